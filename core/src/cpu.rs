@@ -1,0 +1,1296 @@
+//! The 6507: an NMOS 6502 with 13 address lines, as the Arcade Learning Environment
+//! 0.12.1 emulates it (Stella 2.4.2's default `M6502Low` core).
+//!
+//! That core is instruction-granular, and its quirks are part of what ALE's games see:
+//!
+//! - **Cycle accounting.** The whole base cost of an instruction (from [`CYCLES`]) is
+//!   charged right after the opcode fetch, before any operand access. A page-crossing
+//!   read (abs,X / abs,Y / (zp),Y) charges its extra cycle just before the operand read,
+//!   a taken branch charges one cycle (two across a page) after the offset fetch. So a
+//!   TIA or RIOT access inside an instruction sees the clock as it is at the end of the
+//!   instruction; the bus reads it through [`Bus::tick`].
+//! - **Bus traffic.** Only the accesses the core makes are performed: no dummy reads of
+//!   implied or indexed modes and a single write in read-modify-write instructions, but
+//!   the stack dummy reads of JSR, RTS, RTI, PLA and PLP, the padding-byte read of BRK and
+//!   the read of the byte after RTS's return address. Every access moves the data bus,
+//!   which the TIA's undriven bits expose, so the order is kept exactly.
+//! - **Pointers.** `(zp,X)` and `(zp),Y` fetch the pointer's high byte from `pointer + 1`
+//!   without wrapping in page zero ($FF reads $0100). `JMP ($xxFF)` wraps within its page.
+//! - **Decimal mode** works from BCD tables: for valid BCD, A and C are those of the real
+//!   chip; N and Z follow the BCD result and V its own rule. Invalid BCD gives what the
+//!   tables give, including the one out-of-table read of a large SBC borrow.
+//! - **Status.** B is not a latch: the status always reads with bits 4 and 5 set, BRK and
+//!   PHP push it that way and interrupts push it with bit 4 clear. Interrupts also clear
+//!   D, and push the return address minus one.
+//! - **JAM.** The twelve halting opcodes leave the CPU jammed (see [`Cpu::jammed`]) with
+//!   PC past the opcode; it executes nothing more until [`Cpu::reset`].
+//! - **Unstable opcodes** (ANE, LXA, SHA, SHS, SHX, SHY) use magic constant $EE and the
+//!   unmodified address high byte plus one.
+
+/// What the CPU is connected to: memory-mapped devices and the system clock.
+///
+/// The CPU passes the full 16-bit address; folding it onto the 6507's 13 lines is the
+/// console's business (the FE bankswitching scheme watches the upper bits).
+pub trait Bus {
+    /// Reads a byte; devices may react (strobes, bank switches).
+    fn read(&mut self, addr: u16) -> u8;
+    /// Writes a byte.
+    fn write(&mut self, addr: u16, value: u8);
+    /// Advances the system clock by `cycles` CPU cycles.
+    fn tick(&mut self, cycles: u32);
+}
+
+/// Base cycles of each opcode, before page-crossing and branch penalties.
+/// The JAM opcodes are charged two cycles before the CPU halts.
+pub const CYCLES: [u8; 256] = [
+    7, 6, 2, 8, 3, 3, 5, 5, 3, 2, 2, 2, 4, 4, 6, 6, // 0x
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7, // 1x
+    6, 6, 2, 8, 3, 3, 5, 5, 4, 2, 2, 2, 4, 4, 6, 6, // 2x
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7, // 3x
+    6, 6, 2, 8, 3, 3, 5, 5, 3, 2, 2, 2, 3, 4, 6, 6, // 4x
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7, // 5x
+    6, 6, 2, 8, 3, 3, 5, 5, 4, 2, 2, 2, 5, 4, 6, 6, // 6x
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7, // 7x
+    2, 6, 2, 6, 3, 3, 3, 3, 2, 2, 2, 2, 4, 4, 4, 4, // 8x
+    2, 6, 2, 6, 4, 4, 4, 4, 2, 5, 2, 5, 5, 5, 5, 5, // 9x
+    2, 6, 2, 6, 3, 3, 3, 4, 2, 2, 2, 2, 4, 4, 4, 4, // Ax
+    2, 5, 2, 5, 4, 4, 4, 4, 2, 4, 2, 4, 4, 4, 4, 4, // Bx
+    2, 6, 2, 8, 3, 3, 5, 5, 2, 2, 2, 2, 4, 4, 6, 6, // Cx
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7, // Dx
+    2, 6, 2, 8, 3, 3, 5, 5, 2, 2, 2, 2, 4, 4, 6, 6, // Ex
+    2, 5, 2, 8, 4, 4, 6, 6, 2, 4, 2, 7, 4, 4, 7, 7, // Fx
+];
+
+const FLAG_C: u8 = 0x01;
+const FLAG_Z: u8 = 0x02;
+const FLAG_I: u8 = 0x04;
+const FLAG_D: u8 = 0x08;
+const FLAG_B: u8 = 0x10;
+const FLAG_U: u8 = 0x20;
+const FLAG_V: u8 = 0x40;
+const FLAG_N: u8 = 0x80;
+
+const IRQ_PENDING: u8 = 0x01;
+const NMI_PENDING: u8 = 0x02;
+
+/// A packed BCD byte as a binary number; nibbles above 9 count as their value (0..=165).
+#[inline]
+fn bcd_value(byte: u8) -> u8 {
+    (byte >> 4) * 10 + (byte & 0x0f)
+}
+
+/// The BCD encoding of `n mod 100` (tens, ones).
+#[inline]
+fn bcd_encode(n: u8) -> u8 {
+    let n = n % 100;
+    ((n / 10) << 4) | (n % 10)
+}
+
+/// The BCD encoding that a decimal subtraction's result index selects. The index is
+/// negative only for invalid BCD; the table the core uses is then read just before the
+/// encoding row, i.e. in the decoding row at `256 + index`.
+#[inline]
+fn bcd_encode_signed(index: i16) -> u8 {
+    if index >= 0 {
+        bcd_encode(index as u8)
+    } else {
+        bcd_value((256 + index) as u8)
+    }
+}
+
+/// The 6507 register file and execution state.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Cpu {
+    pub a: u8,
+    pub x: u8,
+    pub y: u8,
+    pub sp: u8,
+    pub pc: u16,
+    n: bool,
+    v: bool,
+    d: bool,
+    i: bool,
+    z: bool,
+    c: bool,
+    jammed: bool,
+    pending: u8,
+}
+
+impl Default for Cpu {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Cpu {
+    /// A CPU in its reset state with PC = 0; call [`Cpu::reset`] to load the vector.
+    pub const fn new() -> Self {
+        Cpu {
+            a: 0,
+            x: 0,
+            y: 0,
+            sp: 0xff,
+            pc: 0,
+            n: false,
+            v: false,
+            d: false,
+            i: false,
+            z: false,
+            c: false,
+            jammed: false,
+            pending: 0,
+        }
+    }
+
+    /// Power-on/reset: A = X = Y = 0, SP = $FF, P = $20 (reads as $30), PC from $FFFC.
+    pub fn reset<B: Bus>(&mut self, bus: &mut B) {
+        *self = Cpu::new();
+        self.set_status(FLAG_U);
+        let lo = bus.read(0xfffc);
+        let hi = bus.read(0xfffd);
+        self.pc = u16::from_le_bytes([lo, hi]);
+    }
+
+    /// True once a JAM opcode has halted the CPU.
+    pub fn jammed(&self) -> bool {
+        self.jammed
+    }
+
+    /// The status register as the core reports it (bits 4 and 5 always set).
+    pub fn status(&self) -> u8 {
+        let mut p = FLAG_U | FLAG_B;
+        if self.n {
+            p |= FLAG_N;
+        }
+        if self.v {
+            p |= FLAG_V;
+        }
+        if self.d {
+            p |= FLAG_D;
+        }
+        if self.i {
+            p |= FLAG_I;
+        }
+        if self.z {
+            p |= FLAG_Z;
+        }
+        if self.c {
+            p |= FLAG_C;
+        }
+        p
+    }
+
+    /// Loads the status register (bit 4 and 5 are not stored).
+    pub fn set_status(&mut self, p: u8) {
+        self.n = p & FLAG_N != 0;
+        self.v = p & FLAG_V != 0;
+        self.d = p & FLAG_D != 0;
+        self.i = p & FLAG_I != 0;
+        self.z = p & FLAG_Z != 0;
+        self.c = p & FLAG_C != 0;
+    }
+
+    /// Requests a maskable interrupt, taken before the next instruction if I is clear
+    /// and dropped otherwise.
+    pub fn irq(&mut self) {
+        self.pending |= IRQ_PENDING;
+    }
+
+    /// Requests a non-maskable interrupt, taken before the next instruction.
+    pub fn nmi(&mut self) {
+        self.pending |= NMI_PENDING;
+    }
+
+    /// Executes one instruction (and first any pending interrupt). A jammed CPU does
+    /// nothing.
+    #[inline]
+    pub fn step<B: Bus>(&mut self, bus: &mut B) {
+        if self.jammed {
+            return;
+        }
+        if self.pending != 0 {
+            self.interrupt(bus);
+        }
+        let opcode = self.fetch(bus);
+        bus.tick(u32::from(CYCLES[opcode as usize]));
+        self.execute(bus, opcode);
+    }
+
+    fn interrupt<B: Bus>(&mut self, bus: &mut B) {
+        let vector = if self.pending & IRQ_PENDING != 0 && !self.i {
+            Some(0xfffe)
+        } else if self.pending & NMI_PENDING != 0 {
+            Some(0xfffa)
+        } else {
+            None
+        };
+        self.pending = 0;
+        if let Some(vector) = vector {
+            bus.tick(7);
+            let ret = self.pc.wrapping_sub(1);
+            self.push(bus, (ret >> 8) as u8);
+            self.push(bus, ret as u8);
+            self.push(bus, self.status() & !FLAG_B);
+            self.d = false;
+            if vector == 0xfffe {
+                self.i = true;
+            }
+            let lo = bus.read(vector);
+            let hi = bus.read(vector + 1);
+            self.pc = u16::from_le_bytes([lo, hi]);
+        }
+    }
+
+    // ---- bus helpers -------------------------------------------------------------
+
+    #[inline(always)]
+    fn fetch<B: Bus>(&mut self, bus: &mut B) -> u8 {
+        let v = bus.read(self.pc);
+        self.pc = self.pc.wrapping_add(1);
+        v
+    }
+
+    #[inline(always)]
+    fn fetch_word<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let lo = bus.read(self.pc);
+        let hi = bus.read(self.pc.wrapping_add(1));
+        self.pc = self.pc.wrapping_add(2);
+        u16::from_le_bytes([lo, hi])
+    }
+
+    #[inline(always)]
+    fn push<B: Bus>(&mut self, bus: &mut B, v: u8) {
+        bus.write(0x0100 | u16::from(self.sp), v);
+        self.sp = self.sp.wrapping_sub(1);
+    }
+
+    /// The stack read after a dummy read at the current SP: what PLA, PLP, RTS and RTI do.
+    #[inline(always)]
+    fn stack_dummy_read<B: Bus>(&mut self, bus: &mut B) {
+        bus.read(0x0100 | u16::from(self.sp));
+        self.sp = self.sp.wrapping_add(1);
+    }
+
+    // ---- addressing modes (return the effective address) --------------------------
+
+    #[inline(always)]
+    fn zp<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        u16::from(self.fetch(bus))
+    }
+
+    #[inline(always)]
+    fn zp_indexed<B: Bus>(&mut self, bus: &mut B, index: u8) -> u16 {
+        u16::from(self.fetch(bus).wrapping_add(index))
+    }
+
+    #[inline(always)]
+    fn abs_indexed<B: Bus>(&mut self, bus: &mut B, index: u8, read: bool) -> u16 {
+        let base = self.fetch_word(bus);
+        let addr = base.wrapping_add(u16::from(index));
+        if read && (base ^ addr) & 0xff00 != 0 {
+            bus.tick(1);
+        }
+        addr
+    }
+
+    /// The pointer in page zero; its high byte comes from `pointer + 1`, unwrapped.
+    #[inline(always)]
+    fn pointer<B: Bus>(bus: &mut B, pointer: u8) -> u16 {
+        let lo = bus.read(u16::from(pointer));
+        let hi = bus.read(u16::from(pointer) + 1);
+        u16::from_le_bytes([lo, hi])
+    }
+
+    #[inline(always)]
+    fn ind_x<B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let p = self.fetch(bus).wrapping_add(self.x);
+        Self::pointer(bus, p)
+    }
+
+    #[inline(always)]
+    fn ind_y<B: Bus>(&mut self, bus: &mut B, read: bool) -> u16 {
+        let p = self.fetch(bus);
+        let base = Self::pointer(bus, p);
+        let addr = base.wrapping_add(u16::from(self.y));
+        if read && (base ^ addr) & 0xff00 != 0 {
+            bus.tick(1);
+        }
+        addr
+    }
+
+    // ---- operations ---------------------------------------------------------------
+
+    #[inline(always)]
+    fn set_nz(&mut self, v: u8) {
+        self.n = v & 0x80 != 0;
+        self.z = v == 0;
+    }
+
+    fn adc(&mut self, operand: u8) {
+        let old_a = self.a;
+        let carry = u16::from(self.c);
+        if !self.d {
+            let signed = i16::from(self.a as i8) + i16::from(operand as i8) + carry as i16;
+            self.v = !(-128..=127).contains(&signed);
+            let sum = u16::from(self.a) + u16::from(operand) + carry;
+            self.a = sum as u8;
+            self.c = sum > 0xff;
+            self.set_nz(self.a);
+        } else {
+            let sum = u16::from(bcd_value(self.a)) + u16::from(bcd_value(operand)) + carry;
+            self.c = sum > 99;
+            self.a = bcd_encode(sum as u8);
+            self.set_nz(self.a);
+            self.v = (old_a ^ self.a) & 0x80 != 0 && (self.a ^ operand) & 0x80 != 0;
+        }
+    }
+
+    fn sbc(&mut self, operand: u8) {
+        let old_a = self.a;
+        if !self.d {
+            self.adc_binary_inverted(operand);
+        } else {
+            let borrow = i16::from(!self.c);
+            let mut diff = i16::from(bcd_value(self.a)) - i16::from(bcd_value(operand)) - borrow;
+            if diff < 0 {
+                diff += 100;
+            }
+            self.a = bcd_encode_signed(diff);
+            self.set_nz(self.a);
+            self.c = i16::from(old_a) >= i16::from(operand) + borrow;
+            self.v = (old_a ^ self.a) & 0x80 != 0 && (self.a ^ operand) & 0x80 != 0;
+        }
+    }
+
+    /// Binary SBC: addition of the complement.
+    #[inline(always)]
+    fn adc_binary_inverted(&mut self, operand: u8) {
+        let saved_d = self.d;
+        self.d = false;
+        self.adc(!operand);
+        self.d = saved_d;
+    }
+
+    fn compare(&mut self, reg: u8, operand: u8) {
+        let diff = u16::from(reg).wrapping_sub(u16::from(operand));
+        self.n = diff & 0x80 != 0;
+        self.z = diff & 0xff == 0;
+        self.c = diff & 0x100 == 0;
+    }
+
+    #[inline(always)]
+    fn asl(&mut self, v: u8) -> u8 {
+        self.c = v & 0x80 != 0;
+        let r = v << 1;
+        self.set_nz(r);
+        r
+    }
+
+    #[inline(always)]
+    fn lsr(&mut self, v: u8) -> u8 {
+        self.c = v & 0x01 != 0;
+        let r = v >> 1;
+        self.set_nz(r);
+        r
+    }
+
+    #[inline(always)]
+    fn rol(&mut self, v: u8) -> u8 {
+        let r = (v << 1) | u8::from(self.c);
+        self.c = v & 0x80 != 0;
+        self.set_nz(r);
+        r
+    }
+
+    #[inline(always)]
+    fn ror(&mut self, v: u8) -> u8 {
+        let r = (v >> 1) | (u8::from(self.c) << 7);
+        self.c = v & 0x01 != 0;
+        self.set_nz(r);
+        r
+    }
+
+    fn arr(&mut self, operand: u8) {
+        let value = self.a & operand;
+        let rotated = (value >> 1) | (u8::from(self.c) << 7);
+        if !self.d {
+            self.a = rotated;
+            self.c = rotated & 0x40 != 0;
+            self.v = ((rotated >> 6) ^ (rotated >> 5)) & 1 != 0;
+            self.set_nz(rotated);
+        } else {
+            self.a = rotated;
+            self.n = self.c;
+            self.z = rotated == 0;
+            self.v = (value ^ rotated) & 0x40 != 0;
+            if (value & 0x0f) + (value & 0x01) > 0x05 {
+                self.a = (self.a & 0xf0) | (self.a.wrapping_add(0x06) & 0x0f);
+            }
+            if u16::from(value & 0xf0) + u16::from(value & 0x10) > 0x50 {
+                self.a = self.a.wrapping_add(0x60);
+                self.c = true;
+            } else {
+                self.c = false;
+            }
+        }
+    }
+
+    /// The SHA/SHX/SHY/SHS store: `value & (high byte of the address + 1)`.
+    #[inline(always)]
+    fn store_and_high<B: Bus>(bus: &mut B, addr: u16, value: u8) {
+        let high = ((addr >> 8) as u8).wrapping_add(1);
+        bus.write(addr, value & high);
+    }
+
+    #[inline(always)]
+    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
+        let offset = self.fetch(bus) as i8;
+        if taken {
+            let target = self.pc.wrapping_add(offset as u16);
+            bus.tick(if (self.pc ^ target) & 0xff00 != 0 {
+                2
+            } else {
+                1
+            });
+            self.pc = target;
+        }
+    }
+
+    #[inline(always)]
+    fn rmw<B: Bus>(&mut self, bus: &mut B, addr: u16, op: impl FnOnce(&mut Self, u8) -> u8) {
+        let v = bus.read(addr);
+        let r = op(self, v);
+        bus.write(addr, r);
+    }
+
+    // ---- the opcode matrix ----------------------------------------------------------
+
+    #[inline(always)]
+    fn execute<B: Bus>(&mut self, bus: &mut B, opcode: u8) {
+        // Effective address of the read-type operand for the column/row patterns below.
+        macro_rules! read {
+            (imm) => {
+                self.fetch(bus)
+            };
+            ($mode:ident) => {{
+                let addr = addr!($mode);
+                bus.read(addr)
+            }};
+        }
+        macro_rules! addr {
+            (zp) => {
+                self.zp(bus)
+            };
+            (zpx) => {
+                self.zp_indexed(bus, self.x)
+            };
+            (zpy) => {
+                self.zp_indexed(bus, self.y)
+            };
+            (abs) => {
+                self.fetch_word(bus)
+            };
+            (absx_r) => {
+                self.abs_indexed(bus, self.x, true)
+            };
+            (absy_r) => {
+                self.abs_indexed(bus, self.y, true)
+            };
+            (absx) => {
+                self.abs_indexed(bus, self.x, false)
+            };
+            (absy) => {
+                self.abs_indexed(bus, self.y, false)
+            };
+            (indx) => {
+                self.ind_x(bus)
+            };
+            (indy_r) => {
+                self.ind_y(bus, true)
+            };
+            (indy) => {
+                self.ind_y(bus, false)
+            };
+        }
+        macro_rules! load {
+            ($reg:ident, $mode:tt) => {{
+                let v = read!($mode);
+                self.$reg = v;
+                self.set_nz(v);
+            }};
+        }
+        macro_rules! logic {
+            ($op:tt, $mode:tt) => {{
+                let v = read!($mode);
+                self.a $op v;
+                self.set_nz(self.a);
+            }};
+        }
+        macro_rules! store {
+            ($value:expr, $mode:tt) => {{
+                let addr = addr!($mode);
+                let value = $value;
+                bus.write(addr, value);
+            }};
+        }
+        macro_rules! modify {
+            ($f:expr, $mode:tt) => {{
+                let addr = addr!($mode);
+                self.rmw(bus, addr, $f);
+            }};
+        }
+        macro_rules! modify_acc {
+            ($f:expr) => {{
+                let f: fn(&mut Self, u8) -> u8 = $f;
+                self.a = f(self, self.a);
+            }};
+        }
+
+        match opcode {
+            // --- loads and stores ---
+            0xa9 => load!(a, imm),
+            0xa5 => load!(a, zp),
+            0xb5 => load!(a, zpx),
+            0xad => load!(a, abs),
+            0xbd => load!(a, absx_r),
+            0xb9 => load!(a, absy_r),
+            0xa1 => load!(a, indx),
+            0xb1 => load!(a, indy_r),
+            0xa2 => load!(x, imm),
+            0xa6 => load!(x, zp),
+            0xb6 => load!(x, zpy),
+            0xae => load!(x, abs),
+            0xbe => load!(x, absy_r),
+            0xa0 => load!(y, imm),
+            0xa4 => load!(y, zp),
+            0xb4 => load!(y, zpx),
+            0xac => load!(y, abs),
+            0xbc => load!(y, absx_r),
+            0x85 => store!(self.a, zp),
+            0x95 => store!(self.a, zpx),
+            0x8d => store!(self.a, abs),
+            0x9d => store!(self.a, absx),
+            0x99 => store!(self.a, absy),
+            0x81 => store!(self.a, indx),
+            0x91 => store!(self.a, indy),
+            0x86 => store!(self.x, zp),
+            0x96 => store!(self.x, zpy),
+            0x8e => store!(self.x, abs),
+            0x84 => store!(self.y, zp),
+            0x94 => store!(self.y, zpx),
+            0x8c => store!(self.y, abs),
+
+            // --- transfers and stack ---
+            0xaa => {
+                self.x = self.a;
+                self.set_nz(self.x);
+            }
+            0xa8 => {
+                self.y = self.a;
+                self.set_nz(self.y);
+            }
+            0x8a => {
+                self.a = self.x;
+                self.set_nz(self.a);
+            }
+            0x98 => {
+                self.a = self.y;
+                self.set_nz(self.a);
+            }
+            0xba => {
+                self.x = self.sp;
+                self.set_nz(self.x);
+            }
+            0x9a => self.sp = self.x,
+            0x48 => self.push(bus, self.a),
+            0x08 => self.push(bus, self.status()),
+            0x68 => {
+                self.stack_dummy_read(bus);
+                self.a = bus.read(0x0100 | u16::from(self.sp));
+                self.set_nz(self.a);
+            }
+            0x28 => {
+                self.stack_dummy_read(bus);
+                let p = bus.read(0x0100 | u16::from(self.sp));
+                self.set_status(p);
+            }
+
+            // --- arithmetic and logic ---
+            0x69 => {
+                let v = read!(imm);
+                self.adc(v)
+            }
+            0x65 => {
+                let v = read!(zp);
+                self.adc(v)
+            }
+            0x75 => {
+                let v = read!(zpx);
+                self.adc(v)
+            }
+            0x6d => {
+                let v = read!(abs);
+                self.adc(v)
+            }
+            0x7d => {
+                let v = read!(absx_r);
+                self.adc(v)
+            }
+            0x79 => {
+                let v = read!(absy_r);
+                self.adc(v)
+            }
+            0x61 => {
+                let v = read!(indx);
+                self.adc(v)
+            }
+            0x71 => {
+                let v = read!(indy_r);
+                self.adc(v)
+            }
+            0xe9 | 0xeb => {
+                let v = read!(imm);
+                self.sbc(v)
+            }
+            0xe5 => {
+                let v = read!(zp);
+                self.sbc(v)
+            }
+            0xf5 => {
+                let v = read!(zpx);
+                self.sbc(v)
+            }
+            0xed => {
+                let v = read!(abs);
+                self.sbc(v)
+            }
+            0xfd => {
+                let v = read!(absx_r);
+                self.sbc(v)
+            }
+            0xf9 => {
+                let v = read!(absy_r);
+                self.sbc(v)
+            }
+            0xe1 => {
+                let v = read!(indx);
+                self.sbc(v)
+            }
+            0xf1 => {
+                let v = read!(indy_r);
+                self.sbc(v)
+            }
+            0x29 => logic!(&=, imm),
+            0x25 => logic!(&=, zp),
+            0x35 => logic!(&=, zpx),
+            0x2d => logic!(&=, abs),
+            0x3d => logic!(&=, absx_r),
+            0x39 => logic!(&=, absy_r),
+            0x21 => logic!(&=, indx),
+            0x31 => logic!(&=, indy_r),
+            0x09 => logic!(|=, imm),
+            0x05 => logic!(|=, zp),
+            0x15 => logic!(|=, zpx),
+            0x0d => logic!(|=, abs),
+            0x1d => logic!(|=, absx_r),
+            0x19 => logic!(|=, absy_r),
+            0x01 => logic!(|=, indx),
+            0x11 => logic!(|=, indy_r),
+            0x49 => logic!(^=, imm),
+            0x45 => logic!(^=, zp),
+            0x55 => logic!(^=, zpx),
+            0x4d => logic!(^=, abs),
+            0x5d => logic!(^=, absx_r),
+            0x59 => logic!(^=, absy_r),
+            0x41 => logic!(^=, indx),
+            0x51 => logic!(^=, indy_r),
+            0xc9 => {
+                let v = read!(imm);
+                self.compare(self.a, v)
+            }
+            0xc5 => {
+                let v = read!(zp);
+                self.compare(self.a, v)
+            }
+            0xd5 => {
+                let v = read!(zpx);
+                self.compare(self.a, v)
+            }
+            0xcd => {
+                let v = read!(abs);
+                self.compare(self.a, v)
+            }
+            0xdd => {
+                let v = read!(absx_r);
+                self.compare(self.a, v)
+            }
+            0xd9 => {
+                let v = read!(absy_r);
+                self.compare(self.a, v)
+            }
+            0xc1 => {
+                let v = read!(indx);
+                self.compare(self.a, v)
+            }
+            0xd1 => {
+                let v = read!(indy_r);
+                self.compare(self.a, v)
+            }
+            0xe0 => {
+                let v = read!(imm);
+                self.compare(self.x, v)
+            }
+            0xe4 => {
+                let v = read!(zp);
+                self.compare(self.x, v)
+            }
+            0xec => {
+                let v = read!(abs);
+                self.compare(self.x, v)
+            }
+            0xc0 => {
+                let v = read!(imm);
+                self.compare(self.y, v)
+            }
+            0xc4 => {
+                let v = read!(zp);
+                self.compare(self.y, v)
+            }
+            0xcc => {
+                let v = read!(abs);
+                self.compare(self.y, v)
+            }
+            0x24 | 0x2c => {
+                let v = if opcode == 0x24 {
+                    read!(zp)
+                } else {
+                    read!(abs)
+                };
+                self.z = self.a & v == 0;
+                self.n = v & 0x80 != 0;
+                self.v = v & 0x40 != 0;
+            }
+
+            // --- increments and decrements ---
+            0xe8 => {
+                self.x = self.x.wrapping_add(1);
+                self.set_nz(self.x);
+            }
+            0xc8 => {
+                self.y = self.y.wrapping_add(1);
+                self.set_nz(self.y);
+            }
+            0xca => {
+                self.x = self.x.wrapping_sub(1);
+                self.set_nz(self.x);
+            }
+            0x88 => {
+                self.y = self.y.wrapping_sub(1);
+                self.set_nz(self.y);
+            }
+            0xe6 => modify!(inc, zp),
+            0xf6 => modify!(inc, zpx),
+            0xee => modify!(inc, abs),
+            0xfe => modify!(inc, absx),
+            0xc6 => modify!(dec, zp),
+            0xd6 => modify!(dec, zpx),
+            0xce => modify!(dec, abs),
+            0xde => modify!(dec, absx),
+
+            // --- shifts and rotates ---
+            0x0a => modify_acc!(Self::asl),
+            0x06 => modify!(Self::asl, zp),
+            0x16 => modify!(Self::asl, zpx),
+            0x0e => modify!(Self::asl, abs),
+            0x1e => modify!(Self::asl, absx),
+            0x4a => modify_acc!(Self::lsr),
+            0x46 => modify!(Self::lsr, zp),
+            0x56 => modify!(Self::lsr, zpx),
+            0x4e => modify!(Self::lsr, abs),
+            0x5e => modify!(Self::lsr, absx),
+            0x2a => modify_acc!(Self::rol),
+            0x26 => modify!(Self::rol, zp),
+            0x36 => modify!(Self::rol, zpx),
+            0x2e => modify!(Self::rol, abs),
+            0x3e => modify!(Self::rol, absx),
+            0x6a => modify_acc!(Self::ror),
+            0x66 => modify!(Self::ror, zp),
+            0x76 => modify!(Self::ror, zpx),
+            0x6e => modify!(Self::ror, abs),
+            0x7e => modify!(Self::ror, absx),
+
+            // --- control flow ---
+            0x4c => self.pc = self.fetch_word(bus),
+            0x6c => {
+                let ptr = self.fetch_word(bus);
+                let hi_addr = (ptr & 0xff00) | (ptr.wrapping_add(1) & 0x00ff);
+                let lo = bus.read(ptr);
+                let hi = bus.read(hi_addr);
+                self.pc = u16::from_le_bytes([lo, hi]);
+            }
+            0x20 => {
+                let lo = self.fetch(bus);
+                bus.read(0x0100 | u16::from(self.sp));
+                self.push(bus, (self.pc >> 8) as u8);
+                self.push(bus, self.pc as u8);
+                let hi = bus.read(self.pc);
+                self.pc = u16::from_le_bytes([lo, hi]);
+            }
+            0x60 => {
+                self.stack_dummy_read(bus);
+                let lo = bus.read(0x0100 | u16::from(self.sp));
+                self.sp = self.sp.wrapping_add(1);
+                let hi = bus.read(0x0100 | u16::from(self.sp));
+                self.pc = u16::from_le_bytes([lo, hi]);
+                bus.read(self.pc);
+                self.pc = self.pc.wrapping_add(1);
+            }
+            0x40 => {
+                self.stack_dummy_read(bus);
+                let p = bus.read(0x0100 | u16::from(self.sp));
+                self.set_status(p);
+                self.sp = self.sp.wrapping_add(1);
+                let lo = bus.read(0x0100 | u16::from(self.sp));
+                self.sp = self.sp.wrapping_add(1);
+                let hi = bus.read(0x0100 | u16::from(self.sp));
+                self.pc = u16::from_le_bytes([lo, hi]);
+            }
+            0x00 => {
+                self.fetch(bus);
+                self.push(bus, (self.pc >> 8) as u8);
+                self.push(bus, self.pc as u8);
+                self.push(bus, self.status());
+                self.i = true;
+                let lo = bus.read(0xfffe);
+                let hi = bus.read(0xffff);
+                self.pc = u16::from_le_bytes([lo, hi]);
+            }
+            0x10 => self.branch(bus, !self.n),
+            0x30 => self.branch(bus, self.n),
+            0x50 => self.branch(bus, !self.v),
+            0x70 => self.branch(bus, self.v),
+            0x90 => self.branch(bus, !self.c),
+            0xb0 => self.branch(bus, self.c),
+            0xd0 => self.branch(bus, !self.z),
+            0xf0 => self.branch(bus, self.z),
+
+            // --- flags ---
+            0x18 => self.c = false,
+            0x38 => self.c = true,
+            0x58 => self.i = false,
+            0x78 => self.i = true,
+            0xb8 => self.v = false,
+            0xd8 => self.d = false,
+            0xf8 => self.d = true,
+
+            // --- NOPs, documented and not; the operand is still read ---
+            0xea | 0x1a | 0x3a | 0x5a | 0x7a | 0xda | 0xfa => {}
+            0x80 | 0x82 | 0x89 | 0xc2 | 0xe2 => {
+                read!(imm);
+            }
+            0x04 | 0x44 | 0x64 => {
+                read!(zp);
+            }
+            0x14 | 0x34 | 0x54 | 0x74 | 0xd4 | 0xf4 => {
+                read!(zpx);
+            }
+            0x0c => {
+                read!(abs);
+            }
+            0x1c | 0x3c | 0x5c | 0x7c | 0xdc | 0xfc => {
+                read!(absx_r);
+            }
+
+            // --- undocumented combined operations ---
+            0x03 => modify!(slo, indx),
+            0x07 => modify!(slo, zp),
+            0x0f => modify!(slo, abs),
+            0x13 => modify!(slo, indy),
+            0x17 => modify!(slo, zpx),
+            0x1b => modify!(slo, absy),
+            0x1f => modify!(slo, absx),
+            0x23 => modify!(rla, indx),
+            0x27 => modify!(rla, zp),
+            0x2f => modify!(rla, abs),
+            0x33 => modify!(rla, indy),
+            0x37 => modify!(rla, zpx),
+            0x3b => modify!(rla, absy),
+            0x3f => modify!(rla, absx),
+            0x43 => modify!(sre, indx),
+            0x47 => modify!(sre, zp),
+            0x4f => modify!(sre, abs),
+            0x53 => modify!(sre, indy),
+            0x57 => modify!(sre, zpx),
+            0x5b => modify!(sre, absy),
+            0x5f => modify!(sre, absx),
+            0x63 => modify!(rra, indx),
+            0x67 => modify!(rra, zp),
+            0x6f => modify!(rra, abs),
+            0x73 => modify!(rra, indy),
+            0x77 => modify!(rra, zpx),
+            0x7b => modify!(rra, absy),
+            0x7f => modify!(rra, absx),
+            0xc3 => modify!(dcp, indx),
+            0xc7 => modify!(dcp, zp),
+            0xcf => modify!(dcp, abs),
+            0xd3 => modify!(dcp, indy),
+            0xd7 => modify!(dcp, zpx),
+            0xdb => modify!(dcp, absy),
+            0xdf => modify!(dcp, absx),
+            0xe3 => modify!(isb, indx),
+            0xe7 => modify!(isb, zp),
+            0xef => modify!(isb, abs),
+            0xf3 => modify!(isb, indy),
+            0xf7 => modify!(isb, zpx),
+            0xfb => modify!(isb, absy),
+            0xff => modify!(isb, absx),
+            0x83 => store!(self.a & self.x, indx),
+            0x87 => store!(self.a & self.x, zp),
+            0x8f => store!(self.a & self.x, abs),
+            0x97 => store!(self.a & self.x, zpy),
+            0xa3 => {
+                let v = read!(indx);
+                load_ax(self, v)
+            }
+            0xa7 => {
+                let v = read!(zp);
+                load_ax(self, v)
+            }
+            0xaf => {
+                let v = read!(abs);
+                load_ax(self, v)
+            }
+            0xb3 => {
+                let v = read!(indy_r);
+                load_ax(self, v)
+            }
+            0xb7 => {
+                let v = read!(zpy);
+                load_ax(self, v)
+            }
+            0xbf => {
+                let v = read!(absy_r);
+                load_ax(self, v)
+            }
+            0x0b | 0x2b => {
+                let v = read!(imm);
+                self.a &= v;
+                self.set_nz(self.a);
+                self.c = self.n;
+            }
+            0x4b => {
+                let v = read!(imm);
+                self.a &= v;
+                self.a = self.lsr(self.a);
+            }
+            0x6b => {
+                let v = read!(imm);
+                self.arr(v);
+            }
+            0x8b => {
+                let v = read!(imm);
+                self.a = (self.a | 0xee) & self.x & v;
+                self.set_nz(self.a);
+            }
+            0xab => {
+                let v = read!(imm);
+                self.a = (self.a | 0xee) & v;
+                self.x = self.a;
+                self.set_nz(self.a);
+            }
+            0xcb => {
+                let v = read!(imm);
+                let diff = u16::from(self.x & self.a).wrapping_sub(u16::from(v));
+                self.x = diff as u8;
+                self.set_nz(self.x);
+                self.c = diff & 0x100 == 0;
+            }
+            0xbb => {
+                let v = read!(absy_r);
+                let r = self.sp & v;
+                self.a = r;
+                self.x = r;
+                self.sp = r;
+                self.set_nz(r);
+            }
+            0x93 => {
+                let addr = addr!(indy);
+                Self::store_and_high(bus, addr, self.a & self.x);
+            }
+            0x9f => {
+                let addr = addr!(absy);
+                Self::store_and_high(bus, addr, self.a & self.x);
+            }
+            0x9b => {
+                let addr = addr!(absy);
+                self.sp = self.a & self.x;
+                Self::store_and_high(bus, addr, self.a & self.x);
+            }
+            0x9e => {
+                let addr = addr!(absy);
+                Self::store_and_high(bus, addr, self.x);
+            }
+            0x9c => {
+                let addr = addr!(absx);
+                Self::store_and_high(bus, addr, self.y);
+            }
+
+            // --- JAM: $02 $12 $22 $32 $42 $52 $62 $72 $92 $B2 $D2 $F2 ---
+            _ => self.jammed = true,
+        }
+    }
+}
+
+#[inline(always)]
+fn load_ax(cpu: &mut Cpu, v: u8) {
+    cpu.a = v;
+    cpu.x = v;
+    cpu.set_nz(v);
+}
+
+fn inc(cpu: &mut Cpu, v: u8) -> u8 {
+    let r = v.wrapping_add(1);
+    cpu.set_nz(r);
+    r
+}
+
+fn dec(cpu: &mut Cpu, v: u8) -> u8 {
+    let r = v.wrapping_sub(1);
+    cpu.set_nz(r);
+    r
+}
+
+fn slo(cpu: &mut Cpu, v: u8) -> u8 {
+    cpu.c = v & 0x80 != 0;
+    let r = v << 1;
+    cpu.a |= r;
+    cpu.set_nz(cpu.a);
+    r
+}
+
+fn rla(cpu: &mut Cpu, v: u8) -> u8 {
+    let r = (v << 1) | u8::from(cpu.c);
+    cpu.c = v & 0x80 != 0;
+    cpu.a &= r;
+    cpu.set_nz(cpu.a);
+    r
+}
+
+fn sre(cpu: &mut Cpu, v: u8) -> u8 {
+    cpu.c = v & 0x01 != 0;
+    let r = v >> 1;
+    cpu.a ^= r;
+    cpu.set_nz(cpu.a);
+    r
+}
+
+fn rra(cpu: &mut Cpu, v: u8) -> u8 {
+    let r = (v >> 1) | (u8::from(cpu.c) << 7);
+    cpu.c = v & 0x01 != 0;
+    cpu.adc(r);
+    r
+}
+
+fn dcp(cpu: &mut Cpu, v: u8) -> u8 {
+    let r = v.wrapping_sub(1);
+    cpu.compare(cpu.a, r);
+    r
+}
+
+fn isb(cpu: &mut Cpu, v: u8) -> u8 {
+    let r = v.wrapping_add(1);
+    cpu.sbc(r);
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Ram {
+        mem: [u8; 0x10000],
+        cycles: u32,
+    }
+
+    impl Bus for Ram {
+        fn read(&mut self, addr: u16) -> u8 {
+            self.mem[addr as usize]
+        }
+        fn write(&mut self, addr: u16, value: u8) {
+            self.mem[addr as usize] = value;
+        }
+        fn tick(&mut self, cycles: u32) {
+            self.cycles += cycles;
+        }
+    }
+
+    fn ram_with(program: &[u8], at: u16) -> Box<Ram> {
+        let mut ram = Box::new(Ram {
+            mem: [0; 0x10000],
+            cycles: 0,
+        });
+        ram.mem[at as usize..at as usize + program.len()].copy_from_slice(program);
+        ram.mem[0xfffc] = at as u8;
+        ram.mem[0xfffd] = (at >> 8) as u8;
+        ram
+    }
+
+    #[test]
+    fn reset_state_matches_ale() {
+        let mut ram = ram_with(&[0xea], 0xf000);
+        let mut cpu = Cpu::new();
+        cpu.a = 5;
+        cpu.set_status(0xff);
+        cpu.reset(&mut *ram);
+        assert_eq!(
+            (cpu.a, cpu.x, cpu.y, cpu.sp, cpu.pc),
+            (0, 0, 0, 0xff, 0xf000)
+        );
+        assert_eq!(cpu.status(), 0x30);
+        assert!(!cpu.jammed());
+    }
+
+    #[test]
+    fn jam_halts_until_reset() {
+        let mut ram = ram_with(&[0xa9, 0x01, 0x02, 0xa9, 0x07], 0xf000);
+        let mut cpu = Cpu::new();
+        cpu.reset(&mut *ram);
+        cpu.step(&mut *ram);
+        cpu.step(&mut *ram);
+        assert!(cpu.jammed());
+        assert_eq!(cpu.pc, 0xf003);
+        assert_eq!(ram.cycles, 4);
+        for _ in 0..10 {
+            cpu.step(&mut *ram);
+        }
+        assert_eq!((cpu.pc, cpu.a, ram.cycles), (0xf003, 1, 4));
+        cpu.reset(&mut *ram);
+        assert!(!cpu.jammed());
+    }
+
+    #[test]
+    fn every_jam_opcode_jams() {
+        for op in [
+            0x02u8, 0x12, 0x22, 0x32, 0x42, 0x52, 0x62, 0x72, 0x92, 0xb2, 0xd2, 0xf2,
+        ] {
+            let mut ram = ram_with(&[op], 0x1000);
+            let mut cpu = Cpu::new();
+            cpu.reset(&mut *ram);
+            cpu.step(&mut *ram);
+            assert!(cpu.jammed(), "opcode {op:02x}");
+        }
+    }
+
+    #[test]
+    fn brk_pushes_b_and_rti_returns() {
+        // BRK at $F000 -> handler at $F100: RTI.
+        let mut ram = ram_with(&[0x00, 0xff, 0xea], 0xf000);
+        ram.mem[0xf100] = 0x40;
+        ram.mem[0xfffe] = 0x00;
+        ram.mem[0xffff] = 0xf1;
+        let mut cpu = Cpu::new();
+        cpu.reset(&mut *ram);
+        cpu.set_status(0x09); // D and C
+        cpu.step(&mut *ram);
+        assert_eq!(cpu.pc, 0xf100);
+        assert_eq!(cpu.sp, 0xfc);
+        assert_eq!(&ram.mem[0x1fd..0x200], &[0x39, 0x02, 0xf0]);
+        assert_eq!(
+            cpu.status() & (FLAG_I | FLAG_D),
+            FLAG_I | FLAG_D,
+            "BRK keeps D"
+        );
+        assert_eq!(ram.cycles, 7);
+        cpu.step(&mut *ram);
+        assert_eq!(cpu.pc, 0xf002, "RTI returns past the padding byte");
+        assert_eq!(cpu.status(), 0x39);
+        assert_eq!(ram.cycles, 13);
+    }
+
+    #[test]
+    fn irq_is_taken_when_enabled_and_dropped_when_masked() {
+        let mut ram = ram_with(&[0xea, 0xea, 0xea], 0xf000);
+        ram.mem[0xf200] = 0xea;
+        ram.mem[0xf201] = 0xea;
+        ram.mem[0xfffe] = 0x00;
+        ram.mem[0xffff] = 0xf2;
+        let mut cpu = Cpu::new();
+        cpu.reset(&mut *ram);
+        cpu.set_status(0x0c); // I and D
+        cpu.irq();
+        cpu.step(&mut *ram);
+        assert_eq!(cpu.pc, 0xf001, "masked IRQ is dropped");
+        cpu.set_status(0x08);
+        cpu.irq();
+        cpu.step(&mut *ram);
+        // Serviced (7 cycles, return address minus one, B clear, D cleared) then the
+        // handler's NOP.
+        assert_eq!(cpu.pc, 0xf201);
+        assert_eq!(&ram.mem[0x1fd..0x200], &[0x28, 0x00, 0xf0]);
+        assert_eq!(cpu.status() & (FLAG_I | FLAG_D), FLAG_I);
+        assert_eq!(ram.cycles, 2 + 7 + 2);
+        cpu.irq();
+        cpu.step(&mut *ram);
+        assert_eq!(cpu.pc, 0xf202, "I set by the IRQ masks the next one");
+    }
+
+    #[test]
+    fn nmi_ignores_i_and_leaves_it() {
+        let mut ram = ram_with(&[0xea], 0xf000);
+        ram.mem[0xf300] = 0xea;
+        ram.mem[0xfffa] = 0x00;
+        ram.mem[0xfffb] = 0xf3;
+        let mut cpu = Cpu::new();
+        cpu.reset(&mut *ram);
+        cpu.set_status(0x04);
+        cpu.nmi();
+        cpu.step(&mut *ram);
+        assert_eq!(cpu.pc, 0xf301);
+        assert_eq!(cpu.status() & FLAG_I, FLAG_I);
+    }
+
+    #[test]
+    fn cycles_are_charged_before_the_operand_access() {
+        struct Probe {
+            mem: [u8; 0x10000],
+            cycles: u32,
+            seen: Option<u32>,
+        }
+        impl Bus for Probe {
+            fn read(&mut self, addr: u16) -> u8 {
+                self.mem[addr as usize]
+            }
+            fn write(&mut self, addr: u16, value: u8) {
+                if addr == 0x0002 {
+                    self.seen = Some(self.cycles);
+                }
+                self.mem[addr as usize] = value;
+            }
+            fn tick(&mut self, cycles: u32) {
+                self.cycles += cycles;
+            }
+        }
+        // STA WSYNC ($02) with absolute addressing: the write sees all 4 cycles.
+        let mut p = Box::new(Probe {
+            mem: [0; 0x10000],
+            cycles: 0,
+            seen: None,
+        });
+        p.mem[0xf000..0xf003].copy_from_slice(&[0x8d, 0x02, 0x00]);
+        let mut cpu = Cpu::new();
+        cpu.pc = 0xf000;
+        cpu.step(&mut *p);
+        assert_eq!(p.seen, Some(4));
+    }
+
+    #[test]
+    fn decimal_sbc_with_large_borrow_reads_the_decoding_row() {
+        // $00 - $FF - 1 in decimal: difference -166 + 100 = -66 selects decode($BE) = 124.
+        let mut ram = ram_with(&[0xe9, 0xff], 0xf000);
+        let mut cpu = Cpu::new();
+        cpu.reset(&mut *ram);
+        cpu.set_status(0x08);
+        cpu.step(&mut *ram);
+        assert_eq!(cpu.a, 124);
+    }
+}
