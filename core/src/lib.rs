@@ -19,3 +19,5 @@
 #![deny(unsafe_code)]
 
 pub mod cpu;
+pub mod event;
+pub mod rng;
