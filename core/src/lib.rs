@@ -20,4 +20,6 @@
 
 pub mod cpu;
 pub mod event;
+pub mod md5;
+pub mod riot;
 pub mod rng;
