@@ -23,3 +23,4 @@ pub mod event;
 pub mod md5;
 pub mod riot;
 pub mod rng;
+pub mod tia;

@@ -1,0 +1,991 @@
+//! The TIA (Television Interface Adaptor) as ALE 0.12.1's Stella 2.4.2 emulates it.
+//!
+//! The TIA draws a 228-colour-clock line (68 clocks of horizontal blank, 160 visible
+//! pixels) from five movable objects (players P0/P1, missiles M0/M1, the ball) and the
+//! 40-bit-wide playfield. There are 3 colour clocks per CPU cycle.
+//!
+//! Stella 2.4.2 does not step the beam pixel by pixel: the picture is brought up to date
+//! lazily whenever the CPU touches the TIA ([`Tia::read`], [`Tia::write`]). A write first
+//! draws up to the current clock plus a per-register delay ([`tables::WRITE_DELAY`]),
+//! then changes the register. Objects are drawn from precomputed masks, re-selected on
+//! every position or size change and at the end of every line. The quirks ALE's games
+//! see come from that design and are kept here:
+//!
+//! - the frame buffer holds the 210 (`height`) lines from `ystart` on; two buffers
+//!   alternate, so lines a short frame never reaches keep the picture of two frames ago;
+//! - a pixel stores its colour register & $FE; 0 under VBLANK and in the 8-pixel HMOVE
+//!   blank, which starts on the next line when HMOVE is written at the end of a line;
+//! - RESPx/RESMx/RESBL positions come from the clock of the write (with ALE's special
+//!   cases for a few games' timings), HMOVE moves by [`tables::MOTION`];
+//! - a frame ends on the instruction that clears VSYNC at least one line after setting
+//!   it, or when a write happens past line 290 (NTSC);
+//! - reads return the undriven low six bits from the last value on the data bus;
+//! - INPT0-3 read a paddle's capacitor as charged once enough cycles have passed since
+//!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
+
+pub mod tables;
+
+use crate::event::Events;
+use crate::riot::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
+use tables::*;
+
+/// Colour clocks per line.
+pub const H_CLOCKS: i32 = 228;
+/// Colour clocks of horizontal blank at the start of a line.
+pub const HBLANK: i32 = 68;
+/// Visible pixels per line.
+pub const WIDTH: usize = 160;
+/// Lines in ALE's screen.
+pub const HEIGHT: usize = 210;
+/// Lines of frame buffer (Stella's size; the first frame after a reset can draw past
+/// `HEIGHT` lines).
+pub const BUFFER_LINES: usize = 300;
+const BUFFER_SIZE: usize = WIDTH * BUFFER_LINES;
+
+/// Lines after which a frame is forced to end.
+const MAX_LINES_NTSC: i32 = 290;
+const MAX_LINES_PAL: i32 = 342;
+
+static NO_PIXELS: [u8; 320] = [0; 320];
+
+/// Which part of a 320-entry mask table an object draws from.
+#[derive(Clone, Copy, Debug)]
+struct Mask {
+    row: &'static [u8; 320],
+    base: usize,
+}
+
+impl Mask {
+    const EMPTY: Mask = Mask {
+        row: &NO_PIXELS,
+        base: 0,
+    };
+
+    #[inline(always)]
+    fn at(&self, hpos: usize) -> u8 {
+        self.row[self.base + hpos]
+    }
+
+    fn player(pos: i16, suppress_first: bool, nusiz: u8) -> Mask {
+        Mask {
+            row: &PLAYER_MASK[(pos & 3) as usize][suppress_first as usize][(nusiz & 7) as usize],
+            base: 160 - (pos & 0xfc) as usize,
+        }
+    }
+
+    fn missile(pos: i16, nusiz: u8, size: u8) -> Mask {
+        Mask {
+            row: &MISSILE_MASK[(pos & 3) as usize][(nusiz & 7) as usize][size as usize],
+            base: 160 - (pos & 0xfc) as usize,
+        }
+    }
+
+    fn ball(pos: i16, ctrlpf: u8) -> Mask {
+        Mask {
+            row: &BALL_MASK[(pos & 3) as usize][((ctrlpf & 0x30) >> 4) as usize],
+            base: 160 - (pos & 0xfc) as usize,
+        }
+    }
+}
+
+/// Display settings of a cartridge (ALE's `Display.*` and `Emulation.*` properties).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Display {
+    /// First frame line shown (ALE default 34; Q*bert 40).
+    pub ystart: u32,
+    /// Lines shown (210 for NTSC).
+    pub height: u32,
+    /// Whether HMOVE blanks are drawn (ALE default yes).
+    pub hmove_blanks: bool,
+    /// PAL timing: colour loss and 342 lines before a forced frame end.
+    pub pal: bool,
+}
+
+impl Default for Display {
+    fn default() -> Self {
+        Display {
+            ystart: 34,
+            height: 210,
+            hmove_blanks: true,
+            pal: false,
+        }
+    }
+}
+
+/// What a TIA write asks of the rest of the system.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WriteEffect {
+    /// CPU cycles to add (WSYNC).
+    pub extra_cycles: u32,
+    /// The frame is over: the CPU stops after this instruction.
+    pub end_frame: bool,
+}
+
+/// The TIA state, including both frame buffers (about 94 KiB).
+#[derive(Clone)]
+pub struct Tia {
+    buffers: [[u8; BUFFER_SIZE]; 2],
+    current: usize,
+    frame_ptr: usize,
+    display: Display,
+    start_display_offset: i32,
+    stop_display_offset: i32,
+
+    clock_when_frame_started: i32,
+    clock_start_display: i32,
+    clock_stop_display: i32,
+    clock_at_last_update: i32,
+    clocks_to_end_of_line: i32,
+    lines_last_frame: i32,
+    current_line: u32,
+    max_lines: i32,
+    vsync_finish_clock: i32,
+    partial_frame: bool,
+    frame_greyed: bool,
+    frames: u32,
+
+    enabled: u8,
+    vsync: u8,
+    vblank: u8,
+    nusiz0: u8,
+    nusiz1: u8,
+    priority_score: u8,
+    /// COLUBK, COLUPF, COLUP0, COLUP1 (value & $FE).
+    color: [u8; 4],
+    ctrlpf: u8,
+    refp0: bool,
+    refp1: bool,
+    pf: u32,
+    grp0: u8,
+    grp1: u8,
+    dgrp0: u8,
+    dgrp1: u8,
+    enam0: bool,
+    enam1: bool,
+    enabl: bool,
+    denabl: bool,
+    hmp0: u8,
+    hmp1: u8,
+    hmm0: u8,
+    hmm1: u8,
+    hmbl: u8,
+    vdelp0: bool,
+    vdelp1: bool,
+    vdelbl: bool,
+    resmp0: bool,
+    resmp1: bool,
+    collision: u16,
+    posp0: i16,
+    posp1: i16,
+    posm0: i16,
+    posm1: i16,
+    posbl: i16,
+
+    current_grp0: u8,
+    current_grp1: u8,
+    bl_mask: Mask,
+    m0_mask: Mask,
+    m1_mask: Mask,
+    p0_mask: Mask,
+    p1_mask: Mask,
+    pf_mask: &'static [u32; 160],
+
+    dump_disabled_cycle: i32,
+    dump_enabled: bool,
+    last_hmove_clock: i32,
+    hmove_blank_enabled: bool,
+    m0_cosmic_ark: bool,
+    m0_cosmic_counter: u32,
+}
+
+impl Tia {
+    /// A TIA in its power-on state for a cartridge's display settings.
+    pub fn new(display: Display) -> Self {
+        let mut tia = Tia {
+            buffers: [[0; BUFFER_SIZE]; 2],
+            current: 0,
+            frame_ptr: 0,
+            display,
+            start_display_offset: 0,
+            stop_display_offset: 0,
+            clock_when_frame_started: 0,
+            clock_start_display: 0,
+            clock_stop_display: 0,
+            clock_at_last_update: 0,
+            clocks_to_end_of_line: H_CLOCKS,
+            lines_last_frame: 0,
+            current_line: 0,
+            max_lines: MAX_LINES_NTSC,
+            vsync_finish_clock: i32::MAX,
+            partial_frame: false,
+            frame_greyed: false,
+            frames: 0,
+            enabled: 0,
+            vsync: 0,
+            vblank: 0,
+            nusiz0: 0,
+            nusiz1: 0,
+            priority_score: 0,
+            color: [0; 4],
+            ctrlpf: 0,
+            refp0: false,
+            refp1: false,
+            pf: 0,
+            grp0: 0,
+            grp1: 0,
+            dgrp0: 0,
+            dgrp1: 0,
+            enam0: false,
+            enam1: false,
+            enabl: false,
+            denabl: false,
+            hmp0: 0,
+            hmp1: 0,
+            hmm0: 0,
+            hmm1: 0,
+            hmbl: 0,
+            vdelp0: false,
+            vdelp1: false,
+            vdelbl: false,
+            resmp0: false,
+            resmp1: false,
+            collision: 0,
+            posp0: 0,
+            posp1: 0,
+            posm0: 0,
+            posm1: 0,
+            posbl: 0,
+            current_grp0: 0,
+            current_grp1: 0,
+            bl_mask: Mask::ball(0, 0),
+            m0_mask: Mask::missile(0, 0, 0),
+            m1_mask: Mask::missile(0, 0, 0),
+            p0_mask: Mask::player(0, false, 0),
+            p1_mask: Mask::player(0, false, 0),
+            pf_mask: &PLAYFIELD[0],
+            dump_disabled_cycle: 0,
+            dump_enabled: false,
+            last_hmove_clock: 0,
+            hmove_blank_enabled: false,
+            m0_cosmic_ark: false,
+            m0_cosmic_counter: 0,
+        };
+        tia.reset(0);
+        tia
+    }
+
+    /// Power-on state of the registers and a fresh frame (`cycles`: the system clock,
+    /// which a system reset has just set to 0).
+    pub fn reset(&mut self, cycles: u32) {
+        self.enabled = 0;
+        self.vsync = 0;
+        self.vblank = 0;
+        self.nusiz0 = 0;
+        self.nusiz1 = 0;
+        self.color = [0; 4];
+        self.priority_score = 0;
+        self.ctrlpf = 0;
+        self.refp0 = false;
+        self.refp1 = false;
+        self.pf = 0;
+        self.grp0 = 0;
+        self.grp1 = 0;
+        self.dgrp0 = 0;
+        self.dgrp1 = 0;
+        self.enam0 = false;
+        self.enam1 = false;
+        self.enabl = false;
+        self.denabl = false;
+        self.hmp0 = 0;
+        self.hmp1 = 0;
+        self.hmm0 = 0;
+        self.hmm1 = 0;
+        self.hmbl = 0;
+        self.vdelp0 = false;
+        self.vdelp1 = false;
+        self.vdelbl = false;
+        self.resmp0 = false;
+        self.resmp1 = false;
+        self.collision = 0;
+        self.posp0 = 0;
+        self.posp1 = 0;
+        self.posm0 = 0;
+        self.posm1 = 0;
+        self.posbl = 0;
+        self.current_grp0 = 0;
+        self.current_grp1 = 0;
+        self.bl_mask = Mask::ball(0, 0);
+        self.m0_mask = Mask::missile(0, 0, 0);
+        self.m1_mask = Mask::missile(0, 0, 0);
+        self.p0_mask = Mask::player(0, false, 0);
+        self.p1_mask = Mask::player(0, false, 0);
+        self.pf_mask = &PLAYFIELD[0];
+        self.last_hmove_clock = 0;
+        self.hmove_blank_enabled = false;
+        self.m0_cosmic_ark = false;
+        self.m0_cosmic_counter = 0;
+        self.dump_enabled = false;
+        self.dump_disabled_cycle = 0;
+        self.max_lines = if self.display.pal {
+            MAX_LINES_PAL
+        } else {
+            MAX_LINES_NTSC
+        };
+        self.frame_reset(cycles);
+    }
+
+    /// Clears both buffers and restarts frame timing at the current clock.
+    fn frame_reset(&mut self, cycles: u32) {
+        for b in self.buffers.iter_mut() {
+            b.fill(0);
+        }
+        self.frame_ptr = 0;
+        self.start_display_offset = H_CLOCKS * self.display.ystart as i32;
+        self.stop_display_offset =
+            self.start_display_offset + H_CLOCKS * self.display.height as i32;
+        self.clock_when_frame_started = cycles.wrapping_mul(3) as i32;
+        self.clock_start_display = self.clock_when_frame_started + self.start_display_offset;
+        self.clock_stop_display = self.clock_when_frame_started + self.stop_display_offset;
+        self.clock_at_last_update = self.clock_when_frame_started;
+        self.clocks_to_end_of_line = H_CLOCKS;
+        self.vsync_finish_clock = i32::MAX;
+        self.lines_last_frame = 0;
+        self.current_line = 0;
+    }
+
+    /// The system clock is about to go back to 0 from `cycles`: shift remembered clocks.
+    pub fn system_cycles_reset(&mut self, cycles: u32) {
+        self.dump_disabled_cycle = self.dump_disabled_cycle.wrapping_sub(cycles as i32);
+        let clocks = cycles.wrapping_mul(3) as i32;
+        self.clock_when_frame_started -= clocks;
+        self.clock_start_display -= clocks;
+        self.clock_stop_display -= clocks;
+        self.clock_at_last_update -= clocks;
+        self.vsync_finish_clock = self.vsync_finish_clock.wrapping_sub(clocks);
+        self.last_hmove_clock -= clocks;
+    }
+
+    /// True if the last frame was cut short (the CPU ran out of instructions or jammed);
+    /// the next frame then continues it instead of starting anew.
+    pub fn partial_frame(&self) -> bool {
+        self.partial_frame
+    }
+
+    /// Colour clocks into the current line at system clock `cycles`.
+    pub fn clocks_into_line(&self, cycles: u32) -> u32 {
+        cycles
+            .wrapping_mul(3)
+            .wrapping_sub(self.clock_when_frame_started as u32)
+            % H_CLOCKS as u32
+    }
+
+    /// Begins a frame. The console has just reset the system clock to 0; `clocks_into_line`
+    /// is [`Tia::clocks_into_line`] from before that, so line timing carries over.
+    pub fn start_frame(&mut self, clocks_into_line: u32) {
+        self.current ^= 1;
+        self.clock_when_frame_started = -(clocks_into_line as i32);
+        self.clock_start_display = self.clock_when_frame_started + self.start_display_offset;
+        self.clock_stop_display = self.clock_when_frame_started + self.stop_display_offset;
+        self.clock_at_last_update = self.clock_start_display;
+        self.clocks_to_end_of_line = H_CLOCKS;
+        self.frame_ptr = 0;
+        if self.display.pal {
+            let odd = self.lines_last_frame & 1 != 0;
+            for c in self.color.iter_mut() {
+                *c = if odd { *c | 1 } else { *c & 0xfe };
+            }
+        }
+        self.frame_greyed = false;
+    }
+
+    /// Marks the start of the CPU's run for this frame (ALE sets the partial flag until
+    /// VSYNC clears it).
+    pub fn begin_update(&mut self) {
+        self.partial_frame = true;
+    }
+
+    /// Finishes an update at system clock `cycles`: a complete frame is counted, a
+    /// partial one has its remaining lines dimmed once, as ALE does.
+    pub fn end_update(&mut self, cycles: u32) {
+        let total = cycles
+            .wrapping_mul(3)
+            .wrapping_sub(self.clock_when_frame_started as u32);
+        self.current_line = total / H_CLOCKS as u32;
+        if self.partial_frame {
+            if !self.frame_greyed {
+                self.grey_out_frame(cycles);
+            }
+            self.frame_greyed = true;
+        } else {
+            self.lines_last_frame = self.current_line as i32;
+            self.frames = self.frames.wrapping_add(1);
+            self.frame_greyed = false;
+        }
+    }
+
+    fn grey_out_frame(&mut self, cycles: u32) {
+        let ystart = self.display.ystart;
+        let first = self.scanlines(cycles).max(ystart);
+        let buf = &mut self.buffers[self.current];
+        for line in first..self.display.height + ystart {
+            let row = ((line - ystart) as usize) * WIDTH;
+            if let Some(px) = buf.get_mut(row..row + WIDTH) {
+                for p in px {
+                    *p = (*p & 0x0f) >> 1;
+                }
+            }
+        }
+    }
+
+    /// Lines of the current frame at system clock `cycles`.
+    pub fn scanlines(&self, cycles: u32) -> u32 {
+        cycles
+            .wrapping_mul(3)
+            .wrapping_sub(self.clock_when_frame_started as u32)
+            / H_CLOCKS as u32
+    }
+
+    /// Lines the last complete frame had.
+    pub fn lines_last_frame(&self) -> u32 {
+        self.lines_last_frame as u32
+    }
+
+    /// Completed frames since power-on.
+    pub fn frames(&self) -> u32 {
+        self.frames
+    }
+
+    /// The screen: `height` lines of 160 palette indices (colour & $FE).
+    pub fn screen(&self) -> &[u8] {
+        &self.buffers[self.current][..WIDTH * self.display.height as usize]
+    }
+
+    // ---- drawing --------------------------------------------------------------------
+
+    /// Brings the picture up to colour clock `clock`.
+    fn update_frame(&mut self, mut clock: i32) {
+        if clock < self.clock_start_display
+            || self.clock_at_last_update >= self.clock_stop_display
+            || self.clock_at_last_update >= clock
+        {
+            return;
+        }
+        if clock > self.clock_stop_display {
+            clock = self.clock_stop_display;
+        }
+        loop {
+            let mut clocks_from_line_start = H_CLOCKS - self.clocks_to_end_of_line;
+            let mut count;
+            if clock > self.clock_at_last_update + self.clocks_to_end_of_line {
+                count = self.clocks_to_end_of_line;
+                self.clocks_to_end_of_line = H_CLOCKS;
+                self.clock_at_last_update += count;
+            } else {
+                count = clock - self.clock_at_last_update;
+                self.clocks_to_end_of_line -= count;
+                self.clock_at_last_update = clock;
+            }
+            // Nothing is drawn in horizontal blank.
+            if clocks_from_line_start < HBLANK {
+                let skip = (HBLANK - clocks_from_line_start).min(count);
+                clocks_from_line_start += skip;
+                count -= skip;
+            }
+            let span_start = self.frame_ptr;
+            if count != 0 {
+                self.draw_span(count as usize, (clocks_from_line_start - HBLANK) as usize);
+            }
+            if self.hmove_blank_enabled && clocks_from_line_start < HBLANK + 8 {
+                // The blank covers the first 8 pixels even past what was drawn so far.
+                let blanks = (HBLANK + 8 - clocks_from_line_start) as usize;
+                let end = (span_start + blanks).min(BUFFER_SIZE);
+                self.buffers[self.current][span_start.min(end)..end].fill(0);
+                if count + clocks_from_line_start >= HBLANK + 8 {
+                    self.hmove_blank_enabled = false;
+                }
+            }
+            if self.clocks_to_end_of_line == H_CLOCKS {
+                self.end_of_line();
+            }
+            if self.clock_at_last_update >= clock {
+                break;
+            }
+        }
+    }
+
+    fn end_of_line(&mut self) {
+        self.pf_mask = &PLAYFIELD[(self.ctrlpf & 1) as usize];
+        self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
+        self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
+        if self.m0_cosmic_ark {
+            // ALE's model of the missile-0 HMOVE bug Cosmic Ark's stars use.
+            const STEP: [i16; 4] = [18, 33, 0, 17];
+            self.m0_cosmic_counter = (self.m0_cosmic_counter + 1) & 3;
+            self.posm0 -= STEP[self.m0_cosmic_counter as usize];
+            if self.posm0 >= 160 {
+                self.posm0 -= 160;
+            } else if self.posm0 < 0 {
+                self.posm0 += 160;
+            }
+            let size = (self.nusiz0 & 0x30) >> 4;
+            self.m0_mask = match self.m0_cosmic_counter {
+                1 => Mask::missile(self.posm0, self.nusiz0, size | 1),
+                2 => Mask::EMPTY,
+                _ => Mask::missile(self.posm0, self.nusiz0, size),
+            };
+        }
+    }
+
+    /// Draws `count` pixels of the current line from visible column `hpos`.
+    fn draw_span(&mut self, count: usize, hpos: usize) {
+        let start = self.frame_ptr.min(BUFFER_SIZE);
+        let end = (self.frame_ptr + count).min(BUFFER_SIZE);
+        self.frame_ptr += count;
+        let px = &mut self.buffers[self.current][start..end];
+        if self.vblank & 0x02 != 0 {
+            px.fill(0);
+            return;
+        }
+        let [bk, pf_color, p0_color, p1_color] = self.color;
+        match self.enabled {
+            0 => px.fill(bk),
+            PF_BIT => {
+                let pf = self.pf;
+                let mask = &self.pf_mask[hpos..hpos + px.len()];
+                // With only the playfield on, ALE colours it by half in score mode even
+                // when playfield priority is set.
+                if self.priority_score & SCORE_BIT != 0 {
+                    for (i, (p, m)) in px.iter_mut().zip(mask).enumerate() {
+                        let fg = if hpos + i < 80 { p0_color } else { p1_color };
+                        *p = if pf & m != 0 { fg } else { bk };
+                    }
+                } else {
+                    for (p, m) in px.iter_mut().zip(mask) {
+                        *p = if pf & m != 0 { pf_color } else { bk };
+                    }
+                }
+            }
+            objects => {
+                let mut collision = 0u16;
+                let colors = self.color;
+                for (i, p) in px.iter_mut().enumerate() {
+                    let x = hpos + i;
+                    let mut on = 0u8;
+                    if self.pf & self.pf_mask[x] != 0 {
+                        on |= PF_BIT;
+                    }
+                    if objects & BL_BIT != 0 && self.bl_mask.at(x) != 0 {
+                        on |= BL_BIT;
+                    }
+                    if self.current_grp1 & self.p1_mask.at(x) != 0 {
+                        on |= P1_BIT;
+                    }
+                    if objects & M1_BIT != 0 && self.m1_mask.at(x) != 0 {
+                        on |= M1_BIT;
+                    }
+                    if self.current_grp0 & self.p0_mask.at(x) != 0 {
+                        on |= P0_BIT;
+                    }
+                    if objects & M0_BIT != 0 && self.m0_mask.at(x) != 0 {
+                        on |= M0_BIT;
+                    }
+                    collision |= COLLISION[on as usize];
+                    *p = colors[PRIORITY[(x >= 80) as usize][(on | self.priority_score) as usize]
+                        as usize];
+                }
+                self.collision |= collision;
+            }
+        }
+    }
+
+    // ---- register access ------------------------------------------------------------
+
+    /// Reads a TIA register at system clock `cycles`; `data_bus` is the last value on the
+    /// bus (the undriven bits), `ports` what is plugged into the jacks.
+    pub fn read(
+        &mut self,
+        addr: u16,
+        cycles: u32,
+        data_bus: u8,
+        ports: &Ports,
+        events: &Events,
+    ) -> u8 {
+        self.update_frame(cycles.wrapping_mul(3) as i32);
+        let noise = data_bus & 0x3f;
+        let c = self.collision;
+        let bits = |hi: u16, lo: u16| -> u8 {
+            (if c & hi != 0 { 0x80 } else { 0 }) | (if c & lo != 0 { 0x40 } else { 0 })
+        };
+        match addr & 0x0f {
+            0x00 => bits(0x0001, 0x0002) | noise, // CXM0P
+            0x01 => bits(0x0004, 0x0008) | noise, // CXM1P
+            0x02 => bits(0x0010, 0x0020) | noise, // CXP0FB
+            0x03 => bits(0x0040, 0x0080) | noise, // CXP1FB
+            0x04 => bits(0x0100, 0x0200) | noise, // CXM0FB
+            0x05 => bits(0x0400, 0x0800) | noise, // CXM1FB
+            0x06 => bits(0x1000, 0) | noise,      // CXBLPF
+            0x07 => bits(0x2000, 0x4000) | noise, // CXPPMM
+            0x08 => self.pot(ports.analog(Jack::Left, AnalogPin::Nine, events), cycles) | noise,
+            0x09 => self.pot(ports.analog(Jack::Left, AnalogPin::Five, events), cycles) | noise,
+            0x0a => self.pot(ports.analog(Jack::Right, AnalogPin::Nine, events), cycles) | noise,
+            0x0b => self.pot(ports.analog(Jack::Right, AnalogPin::Five, events), cycles) | noise,
+            0x0c => {
+                (if ports.digital(Jack::Left, DigitalPin::Six, events) {
+                    0x80
+                } else {
+                    0
+                }) | noise
+            }
+            0x0d => {
+                (if ports.digital(Jack::Right, DigitalPin::Six, events) {
+                    0x80
+                } else {
+                    0
+                }) | noise
+            }
+            _ => noise,
+        }
+    }
+
+    /// Bit 7 of INPT0-3: whether the paddle capacitor has charged.
+    fn pot(&self, resistance: i32, cycles: u32) -> u8 {
+        if resistance == 0 {
+            return 0x80;
+        }
+        if resistance == MAX_RESISTANCE || self.dump_enabled {
+            return 0;
+        }
+        // ALE's RC model: t = 1.6 * R * 0.01 uF, at 1.19 MHz; compared in u32 arithmetic.
+        let t = 1.6 * f64::from(resistance) * 0.01e-6;
+        let needed = (t * 1.19e6) as u32;
+        if cycles > (self.dump_disabled_cycle as u32).wrapping_add(needed) {
+            0x80
+        } else {
+            0
+        }
+    }
+
+    /// Writes a TIA register at system clock `cycles`. `last_access_was_read` tells
+    /// whether the CPU's previous bus access was a read (WSYNC only halts then).
+    pub fn write(
+        &mut self,
+        addr: u16,
+        value: u8,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> WriteEffect {
+        let addr = (addr & 0x3f) as usize;
+        let clock = cycles.wrapping_mul(3) as i32;
+        let mut effect = WriteEffect::default();
+        let mut delay = i32::from(WRITE_DELAY[addr]);
+        if delay == -1 {
+            let x = (clock - self.clock_when_frame_started) % H_CLOCKS;
+            delay = PF_DELAY[((x / 3) & 3) as usize];
+        }
+        self.update_frame(clock + delay);
+
+        if (clock - self.clock_when_frame_started) / H_CLOCKS > self.max_lines {
+            effect.end_frame = true;
+            self.partial_frame = false;
+        }
+
+        let hpos = (clock - self.clock_when_frame_started) % H_CLOCKS;
+        match addr {
+            0x00 => {
+                // VSYNC: the frame ends when it is cleared at least a line after being set.
+                self.vsync = value;
+                if value & 0x02 != 0 {
+                    self.vsync_finish_clock = clock + H_CLOCKS;
+                } else if clock >= self.vsync_finish_clock {
+                    self.vsync_finish_clock = i32::MAX;
+                    effect.end_frame = true;
+                    self.partial_frame = false;
+                }
+            }
+            0x01 => {
+                // VBLANK; bit 7 grounds the paddle capacitors.
+                if self.vblank & 0x80 == 0 && value & 0x80 != 0 {
+                    self.dump_enabled = true;
+                }
+                if self.vblank & 0x80 != 0 && value & 0x80 == 0 {
+                    self.dump_enabled = false;
+                    self.dump_disabled_cycle = cycles as i32;
+                }
+                self.vblank = value;
+            }
+            // WSYNC: the 6507 halts only on a read cycle, so a write that follows a write
+            // does not wait.
+            0x02 if last_access_was_read => {
+                let into_line =
+                    cycles.wrapping_sub((self.clock_when_frame_started / 3) as u32) % 76;
+                let to_end = 76 - into_line;
+                if to_end < 76 {
+                    effect.extra_cycles = to_end;
+                }
+            }
+            0x02 => {}
+            0x03 => {} // RSYNC: not emulated by ALE
+            0x04 => {
+                self.nusiz0 = value;
+                self.p0_mask = Mask::player(self.posp0, false, value);
+                self.m0_mask = Mask::missile(self.posm0, value, (value & 0x30) >> 4);
+            }
+            0x05 => {
+                self.nusiz1 = value;
+                self.p1_mask = Mask::player(self.posp1, false, value);
+                self.m1_mask = Mask::missile(self.posm1, value, (value & 0x30) >> 4);
+            }
+            0x06..=0x09 => {
+                let mut color = value & 0xfe;
+                if self.display.pal && self.lines_last_frame & 1 != 0 {
+                    color |= 1;
+                }
+                // COLUP0, COLUP1, COLUPF, COLUBK
+                let slot = [2, 3, 1, 0][addr - 0x06];
+                self.color[slot] = color;
+            }
+            0x0a => {
+                self.ctrlpf = value;
+                self.priority_score = (value & 0x06) << 5;
+                // Reflection switches immediately only on the left half of the line.
+                if hpos < 68 + 79 {
+                    self.pf_mask = &PLAYFIELD[(value & 1) as usize];
+                }
+                self.bl_mask = Mask::ball(self.posbl, value);
+            }
+            0x0b => {
+                let reflect = value & 0x08 != 0;
+                if reflect != self.refp0 {
+                    self.refp0 = reflect;
+                    self.current_grp0 = self.current_grp0.reverse_bits();
+                }
+            }
+            0x0c => {
+                let reflect = value & 0x08 != 0;
+                if reflect != self.refp1 {
+                    self.refp1 = reflect;
+                    self.current_grp1 = self.current_grp1.reverse_bits();
+                }
+            }
+            0x0d => self.set_pf((self.pf & 0x000f_fff0) | u32::from((value >> 4) & 0x0f)),
+            0x0e => self.set_pf((self.pf & 0x000f_f00f) | (u32::from(value) << 4)),
+            0x0f => self.set_pf((self.pf & 0x0000_0fff) | (u32::from(value) << 12)),
+            0x10 | 0x11 => {
+                let p1 = addr == 0x11;
+                let newx = if hpos < HBLANK {
+                    3
+                } else {
+                    ((hpos - HBLANK) + 5) % 160
+                } as i16;
+                let (nusiz, old) = if p1 {
+                    (self.nusiz1, self.posp1)
+                } else {
+                    (self.nusiz0, self.posp0)
+                };
+                let when = reset_when(nusiz, old, newx);
+                if when == 1 {
+                    // Reset during a copy: that copy finishes at the old position first.
+                    self.update_frame(clock + 11);
+                }
+                let mask = Mask::player(newx, when != -1, nusiz);
+                if p1 {
+                    self.posp1 = newx;
+                    self.p1_mask = mask;
+                } else {
+                    self.posp0 = newx;
+                    self.p0_mask = mask;
+                }
+            }
+            0x12 => {
+                self.posm0 = if hpos < HBLANK {
+                    2
+                } else {
+                    (((hpos - HBLANK) + 4) % 160) as i16
+                };
+                // ALE's special case for a RESM0 20 cycles after HMOVE (Dolphin).
+                if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
+                    self.posm0 = 8;
+                }
+                self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
+            }
+            0x13 => {
+                self.posm1 = if hpos < HBLANK {
+                    2
+                } else {
+                    (((hpos - HBLANK) + 4) % 160) as i16
+                };
+                // ALE's special case for a RESM1 3 cycles after HMOVE (Pitfall II).
+                if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
+                    self.posm1 = 3;
+                }
+                self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
+            }
+            0x14 => {
+                self.posbl = if hpos < HBLANK {
+                    2
+                } else {
+                    (((hpos - HBLANK) + 4) % 160) as i16
+                };
+                // ALE's special cases for RESBL shortly after HMOVE (Escape from the
+                // Mindmaster, Decathlon, Robot Tank, Hole Hunter).
+                let since = clock - self.last_hmove_clock;
+                if since == 18 * 3 && (hpos == 60 || hpos == 69) {
+                    self.posbl = 10;
+                } else if since == 3 * 3 && hpos == 18 {
+                    self.posbl = 3;
+                } else if since == 7 * 3 && hpos == 30 {
+                    self.posbl = 6;
+                } else if since == 6 * 3 && hpos == 27 {
+                    self.posbl = 5;
+                }
+                self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
+            }
+            0x15..=0x1a => {} // audio: accepted, not emulated
+            0x1b => {
+                self.grp0 = value;
+                self.dgrp1 = self.grp1;
+                self.refresh_players();
+            }
+            0x1c => {
+                self.grp1 = value;
+                self.dgrp0 = self.grp0;
+                self.denabl = self.enabl;
+                self.refresh_players();
+                self.refresh_ball();
+            }
+            0x1d => {
+                self.enam0 = value & 0x02 != 0;
+                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+            }
+            0x1e => {
+                self.enam1 = value & 0x02 != 0;
+                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+            }
+            0x1f => {
+                self.enabl = value & 0x02 != 0;
+                self.refresh_ball();
+            }
+            0x20 => self.hmp0 = value >> 4,
+            0x21 => self.hmp1 = value >> 4,
+            0x22 => {
+                let nibble = value >> 4;
+                // ALE enables its Cosmic Ark star model on this exact HMM0 sequence.
+                if clock == self.last_hmove_clock + 21 * 3 && self.hmm0 == 7 && nibble == 6 {
+                    self.m0_cosmic_ark = true;
+                    self.m0_cosmic_counter = 0;
+                }
+                self.hmm0 = nibble;
+            }
+            0x23 => self.hmm1 = value >> 4,
+            0x24 => self.hmbl = value >> 4,
+            0x25 => {
+                self.vdelp0 = value & 0x01 != 0;
+                self.refresh_players();
+            }
+            0x26 => {
+                self.vdelp1 = value & 0x01 != 0;
+                self.refresh_players();
+            }
+            0x27 => {
+                self.vdelbl = value & 0x01 != 0;
+                self.refresh_ball();
+            }
+            0x28 => {
+                if self.resmp0 && value & 0x02 == 0 {
+                    self.posm0 = (self.posp0 + player_middle(self.nusiz0)) % 160;
+                    self.m0_mask =
+                        Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
+                }
+                self.resmp0 = value & 0x02 != 0;
+                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+            }
+            0x29 => {
+                if self.resmp1 && value & 0x02 == 0 {
+                    self.posm1 = (self.posp1 + player_middle(self.nusiz1)) % 160;
+                    self.m1_mask =
+                        Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
+                }
+                self.resmp1 = value & 0x02 != 0;
+                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+            }
+            0x2a => self.hmove(clock),
+            0x2b => {
+                self.hmp0 = 0;
+                self.hmp1 = 0;
+                self.hmm0 = 0;
+                self.hmm1 = 0;
+                self.hmbl = 0;
+            }
+            0x2c => self.collision = 0,
+            _ => {}
+        }
+        effect
+    }
+
+    fn hmove(&mut self, clock: i32) {
+        let cycle = (((clock - self.clock_when_frame_started) % H_CLOCKS) / 3) as usize;
+        if self.display.hmove_blanks && hmove_blanks_at(cycle) {
+            self.hmove_blank_enabled = true;
+        }
+        let motion = &MOTION[cycle];
+        let wrap = |p: i16| -> i16 {
+            if p >= 160 {
+                p - 160
+            } else if p < 0 {
+                p + 160
+            } else {
+                p
+            }
+        };
+        self.posp0 = wrap(self.posp0 + i16::from(motion[self.hmp0 as usize]));
+        self.posp1 = wrap(self.posp1 + i16::from(motion[self.hmp1 as usize]));
+        self.posm0 = wrap(self.posm0 + i16::from(motion[self.hmm0 as usize]));
+        self.posm1 = wrap(self.posm1 + i16::from(motion[self.hmm1 as usize]));
+        self.posbl = wrap(self.posbl + i16::from(motion[self.hmbl as usize]));
+        self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
+        self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
+        self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
+        self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
+        self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
+        self.last_hmove_clock = clock;
+        self.m0_cosmic_ark = false;
+    }
+
+    #[inline]
+    fn set_enabled(&mut self, bit: u8, on: bool) {
+        if on {
+            self.enabled |= bit;
+        } else {
+            self.enabled &= !bit;
+        }
+    }
+
+    fn set_pf(&mut self, pf: u32) {
+        self.pf = pf;
+        self.set_enabled(PF_BIT, pf != 0);
+    }
+
+    /// Recomputes the shown GRP0/GRP1 from the delay and reflect state.
+    fn refresh_players(&mut self) {
+        let g0 = if self.vdelp0 { self.dgrp0 } else { self.grp0 };
+        self.current_grp0 = if self.refp0 { g0.reverse_bits() } else { g0 };
+        let g1 = if self.vdelp1 { self.dgrp1 } else { self.grp1 };
+        self.current_grp1 = if self.refp1 { g1.reverse_bits() } else { g1 };
+        self.set_enabled(P0_BIT, self.current_grp0 != 0);
+        self.set_enabled(P1_BIT, self.current_grp1 != 0);
+    }
+
+    fn refresh_ball(&mut self) {
+        let on = if self.vdelbl { self.denabl } else { self.enabl };
+        self.set_enabled(BL_BIT, on);
+    }
+}
+
+/// Offset of a player's centre, where RESMPx leaves the missile.
+fn player_middle(nusiz: u8) -> i16 {
+    match nusiz & 7 {
+        5 => 8,
+        7 => 16,
+        _ => 4,
+    }
+}

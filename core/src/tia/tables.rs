@@ -1,0 +1,450 @@
+//! Lookup tables of the TIA as ALE's Stella 2.4.2 draws it, built at compile time.
+//!
+//! Object masks are 320 entries wide: an object at position `pos` is drawn at screen
+//! column `hpos` from `mask[(160 - (pos & !3)) + hpos]` of the table for `pos & 3`,
+//! so one table per two-bit alignment covers every position and the wrap at 160.
+
+/// Playfield bit (in the 20-bit `PF` image: PF2 in 19..12, PF1 in 11..4, PF0 in 3..0) that
+/// each visible column shows, for the non-reflected `[0]` and reflected `[1]` right half.
+pub static PLAYFIELD: [[u32; 160]; 2] = playfield_table();
+
+/// `[align][size][x]`: 1 where the ball covers.
+pub static BALL_MASK: [[[u8; 320]; 4]; 4] = ball_table();
+
+/// `[align][nusiz number][size][x]`: 1 where a missile copy covers.
+pub static MISSILE_MASK: [[[[u8; 320]; 4]; 8]; 4] = missile_table();
+
+/// `[align][suppress first copy][nusiz number][x]`: the GRP bit each column shows.
+pub static PLAYER_MASK: [[[[u8; 320]; 8]; 2]; 4] = player_table();
+
+/// Collision latch bits (CXxx layout, see `Tia::read`) for a set of object bits.
+pub static COLLISION: [u16; 64] = collision_table();
+
+/// `[right half][objects | score | priority]`: which colour register a pixel shows
+/// (0 = COLUBK, 1 = COLUPF, 2 = COLUP0, 3 = COLUP1).
+pub static PRIORITY: [[u8; 256]; 2] = priority_table();
+
+pub const P0_BIT: u8 = 0x01;
+pub const M0_BIT: u8 = 0x02;
+pub const P1_BIT: u8 = 0x04;
+pub const M1_BIT: u8 = 0x08;
+pub const BL_BIT: u8 = 0x10;
+pub const PF_BIT: u8 = 0x20;
+pub const SCORE_BIT: u8 = 0x40;
+pub const PRIORITY_BIT: u8 = 0x80;
+
+/// Colour clocks a write waits before it takes effect on the picture, per register.
+/// `-1` marks PF0-PF2, whose delay depends on the position within the CPU cycle.
+pub const WRITE_DELAY: [i8; 64] = {
+    let mut d = [0i8; 64];
+    d[0x01] = 1; // VBLANK
+    d[0x04] = 8; // NUSIZ0
+    d[0x05] = 8; // NUSIZ1
+    d[0x0b] = 1; // REFP0
+    d[0x0c] = 1; // REFP1
+    d[0x0d] = -1; // PF0
+    d[0x0e] = -1; // PF1
+    d[0x0f] = -1; // PF2
+    d[0x12] = 8; // RESM0
+    d[0x13] = 8; // RESM1
+    d[0x1b] = 1; // GRP0
+    d[0x1c] = 1; // GRP1
+    d
+};
+
+/// Playfield write delay by `(colour clock within the line / 3) & 3`.
+pub const PF_DELAY: [i32; 4] = [4, 5, 2, 3];
+
+/// CPU cycles within a line (0..76) at which HMOVE starts the 8-pixel blank.
+pub const fn hmove_blanks_at(cycle: usize) -> bool {
+    cycle <= 20 || cycle == 75
+}
+
+/// How far HMOVE moves an object, by the CPU cycle within the line (0..76) at which it is
+/// written and the object's HMxx nibble (0..15, the register's upper four bits). During
+/// horizontal blank the full motion applies; written late in a line, only part of it.
+pub static MOTION: [[i8; 16]; 76] = motion_table();
+
+const fn motion_table() -> [[i8; 16]; 76] {
+    // Full motion for nibble n: n = 0..7 moves left by n, n = 8..15 moves right by 16 - n.
+    const FULL: [i8; 16] = [0, -1, -2, -3, -4, -5, -6, -7, 8, 7, 6, 5, 4, 3, 2, 1];
+    let mut t = [[0i8; 16]; 76];
+    // Rows that are not the plain full motion or zero, as ALE tabulates them.
+    const EARLY: [[i8; 16]; 17] = [
+        [0, -1, -2, -3, -4, -5, -6, -6, 8, 7, 6, 5, 4, 3, 2, 1], // cycle 4
+        [0, -1, -2, -3, -4, -5, -5, -5, 8, 7, 6, 5, 4, 3, 2, 1], // 5
+        [0, -1, -2, -3, -4, -5, -5, -5, 8, 7, 6, 5, 4, 3, 2, 1], // 6
+        [0, -1, -2, -3, -4, -4, -4, -4, 8, 7, 6, 5, 4, 3, 2, 1], // 7
+        [0, -1, -2, -3, -3, -3, -3, -3, 8, 7, 6, 5, 4, 3, 2, 1], // 8
+        [0, -1, -2, -2, -2, -2, -2, -2, 8, 7, 6, 5, 4, 3, 2, 1], // 9
+        [0, -1, -2, -2, -2, -2, -2, -2, 8, 7, 6, 5, 4, 3, 2, 1], // 10
+        [0, -1, -1, -1, -1, -1, -1, -1, 8, 7, 6, 5, 4, 3, 2, 1], // 11
+        [0, 0, 0, 0, 0, 0, 0, 0, 8, 7, 6, 5, 4, 3, 2, 1],        // 12
+        [1, 1, 1, 1, 1, 1, 1, 1, 8, 7, 6, 5, 4, 3, 2, 1],        // 13
+        [1, 1, 1, 1, 1, 1, 1, 1, 8, 7, 6, 5, 4, 3, 2, 1],        // 14
+        [2, 2, 2, 2, 2, 2, 2, 2, 8, 7, 6, 5, 4, 3, 2, 2],        // 15
+        [3, 3, 3, 3, 3, 3, 3, 3, 8, 7, 6, 5, 4, 3, 3, 3],        // 16
+        [4, 4, 4, 4, 4, 4, 4, 4, 8, 7, 6, 5, 4, 4, 4, 4],        // 17
+        [4, 4, 4, 4, 4, 4, 4, 4, 8, 7, 6, 5, 4, 4, 4, 4],        // 18
+        [5, 5, 5, 5, 5, 5, 5, 5, 8, 7, 6, 5, 5, 5, 5, 5],        // 19
+        [6, 6, 6, 6, 6, 6, 6, 6, 8, 7, 6, 6, 6, 6, 6, 6],        // 20
+    ];
+    const LATE: [[i8; 16]; 20] = [
+        [0, 0, 0, 0, 0, 0, 0, -1, 0, 0, 0, 0, 0, 0, 0, 0], // cycle 55
+        [0, 0, 0, 0, 0, 0, -1, -2, 0, 0, 0, 0, 0, 0, 0, 0], // 56
+        [0, 0, 0, 0, 0, -1, -2, -3, 0, 0, 0, 0, 0, 0, 0, 0], // 57
+        [0, 0, 0, 0, 0, -1, -2, -3, 0, 0, 0, 0, 0, 0, 0, 0], // 58
+        [0, 0, 0, 0, -1, -2, -3, -4, 0, 0, 0, 0, 0, 0, 0, 0], // 59
+        [0, 0, 0, -1, -2, -3, -4, -5, 0, 0, 0, 0, 0, 0, 0, 0], // 60
+        [0, 0, -1, -2, -3, -4, -5, -6, 0, 0, 0, 0, 0, 0, 0, 0], // 61
+        [0, 0, -1, -2, -3, -4, -5, -6, 0, 0, 0, 0, 0, 0, 0, 0], // 62
+        [0, -1, -2, -3, -4, -5, -6, -7, 0, 0, 0, 0, 0, 0, 0, 0], // 63
+        [-1, -2, -3, -4, -5, -6, -7, -8, 0, 0, 0, 0, 0, 0, 0, 0], // 64
+        [-2, -3, -4, -5, -6, -7, -8, -9, 0, 0, 0, 0, 0, 0, 0, -1], // 65
+        [-2, -3, -4, -5, -6, -7, -8, -9, 0, 0, 0, 0, 0, 0, 0, -1], // 66
+        [-3, -4, -5, -6, -7, -8, -9, -10, 0, 0, 0, 0, 0, 0, -1, -2], // 67
+        [-4, -5, -6, -7, -8, -9, -10, -11, 0, 0, 0, 0, 0, -1, -2, -3], // 68
+        [
+            -5, -6, -7, -8, -9, -10, -11, -12, 0, 0, 0, 0, -1, -2, -3, -4,
+        ], // 69
+        [
+            -5, -6, -7, -8, -9, -10, -11, -12, 0, 0, 0, 0, -1, -2, -3, -4,
+        ], // 70
+        [
+            -6, -7, -8, -9, -10, -11, -12, -13, 0, 0, 0, -1, -2, -3, -4, -5,
+        ], // 71
+        [
+            -7, -8, -9, -10, -11, -12, -13, -14, 0, 0, -1, -2, -3, -4, -5, -6,
+        ], // 72
+        [
+            -8, -9, -10, -11, -12, -13, -14, -15, 0, -1, -2, -3, -4, -5, -6, -7,
+        ], // 73
+        [
+            -8, -9, -10, -11, -12, -13, -14, -15, 0, -1, -2, -3, -4, -5, -6, -7,
+        ], // 74
+    ];
+    let mut c = 0;
+    while c < 76 {
+        t[c] = if c < 4 || c == 75 {
+            FULL
+        } else if c <= 20 {
+            EARLY[c - 4]
+        } else if c >= 55 && c <= 74 {
+            LATE[c - 55]
+        } else {
+            [0; 16]
+        };
+        c += 1;
+    }
+    t
+}
+
+/// Left half: PF0 (register bits 4..7 = image bits 0..3), PF1 MSB first, PF2 LSB first.
+const fn pf_left(x: usize) -> u32 {
+    if x < 16 {
+        1 << (x / 4)
+    } else if x < 48 {
+        0x800 >> ((x - 16) / 4)
+    } else {
+        0x1000 << ((x - 48) / 4)
+    }
+}
+
+const fn playfield_table() -> [[u32; 160]; 2] {
+    let mut t = [[0u32; 160]; 2];
+    let mut x = 0;
+    while x < 160 {
+        t[0][x] = if x < 80 { pf_left(x) } else { pf_left(x - 80) };
+        // Reflected right half: PF2 MSB first, then PF1 LSB first, then PF0 high to low.
+        t[1][x] = if x < 80 {
+            pf_left(x)
+        } else if x < 112 {
+            0x80000 >> ((x - 80) / 4)
+        } else if x < 144 {
+            0x10 << ((x - 112) / 4)
+        } else {
+            0x8 >> ((x - 144) / 4)
+        };
+        x += 1;
+    }
+    t
+}
+
+/// Rotates an alignment-0 mask right by `align` into the table for that alignment.
+const fn align_row(row0: &[u8; 320], align: usize) -> [u8; 320] {
+    let mut out = [0u8; 320];
+    let mut x = 0;
+    while x < 320 {
+        out[x] = row0[(x + 320 - align) % 320];
+        x += 1;
+    }
+    out
+}
+
+/// Fills 160 columns of a mask from copies at `offsets` of `width` pixels (value 1), and
+/// mirrors them into the wrap-around half.
+const fn copies_row(offsets: &[usize], width: usize) -> [u8; 320] {
+    let mut row = [0u8; 320];
+    let mut i = 0;
+    while i < offsets.len() {
+        let mut k = 0;
+        while k < width {
+            row[(offsets[i] + k) % 160] = 1;
+            k += 1;
+        }
+        i += 1;
+    }
+    let mut x = 0;
+    while x < 160 {
+        row[x + 160] = row[x];
+        x += 1;
+    }
+    row
+}
+
+/// Copy offsets of each NUSIZ number for missiles (players use the same spacing;
+/// numbers 5 and 7 are one wide copy).
+const fn copy_offsets(number: usize) -> &'static [usize] {
+    match number {
+        1 => &[0, 16],
+        2 => &[0, 32],
+        3 => &[0, 16, 32],
+        4 => &[0, 64],
+        6 => &[0, 32, 64],
+        _ => &[0],
+    }
+}
+
+const fn ball_table() -> [[[u8; 320]; 4]; 4] {
+    let mut t = [[[0u8; 320]; 4]; 4];
+    let mut size = 0;
+    while size < 4 {
+        let row0 = copies_row(&[0], 1 << size);
+        let mut align = 0;
+        while align < 4 {
+            t[align][size] = align_row(&row0, align);
+            align += 1;
+        }
+        size += 1;
+    }
+    t
+}
+
+const fn missile_table() -> [[[[u8; 320]; 4]; 8]; 4] {
+    let mut t = [[[[0u8; 320]; 4]; 8]; 4];
+    let mut number = 0;
+    while number < 8 {
+        let mut size = 0;
+        while size < 4 {
+            let row0 = copies_row(copy_offsets(number), 1 << size);
+            let mut align = 0;
+            while align < 4 {
+                t[align][number][size] = align_row(&row0, align);
+                align += 1;
+            }
+            size += 1;
+        }
+        number += 1;
+    }
+    t
+}
+
+const fn player_table() -> [[[[u8; 320]; 8]; 2]; 4] {
+    let mut t = [[[[0u8; 320]; 8]; 2]; 4];
+    let mut suppress = 0;
+    while suppress < 2 {
+        let mut number = 0;
+        while number < 8 {
+            let mut row = [0u8; 320];
+            match number {
+                // One double- or quad-width copy, one pixel late; GRP bits from MSB.
+                5 | 7 => {
+                    let scale = if number == 5 { 2 } else { 4 };
+                    if suppress == 0 {
+                        let mut x = 1;
+                        while x <= 8 * scale {
+                            row[x] = 0x80 >> ((x - 1) / scale);
+                            x += 1;
+                        }
+                    }
+                }
+                _ => {
+                    let offsets = copy_offsets(number);
+                    let mut i = if suppress == 1 { 1 } else { 0 };
+                    while i < offsets.len() {
+                        let mut k = 0;
+                        while k < 8 {
+                            row[offsets[i] + k] = 0x80 >> k;
+                            k += 1;
+                        }
+                        i += 1;
+                    }
+                }
+            }
+            let mut x = 0;
+            while x < 160 {
+                row[x + 160] = row[x];
+                x += 1;
+            }
+            let mut align = 0;
+            while align < 4 {
+                t[align][suppress][number] = align_row(&row, align);
+                align += 1;
+            }
+            number += 1;
+        }
+        suppress += 1;
+    }
+    t
+}
+
+/// Where a player reset lands relative to the copies of a player at `old`: 1 inside a
+/// copy's pixels, -1 in the four clocks before a copy starts, 0 elsewhere.
+pub fn reset_when(number: u8, old: i16, new: i16) -> i8 {
+    let d = (new - old).rem_euclid(160) as usize;
+    let (offsets, width): (&[usize], usize) = match number & 7 {
+        5 => (&[0], 16),
+        7 => (&[0], 32),
+        n => (copy_offsets(n as usize), 8),
+    };
+    for &off in offsets {
+        if d >= off && d < off + 4 {
+            return -1;
+        }
+        if d >= off + 4 && d < off + 4 + width {
+            return 1;
+        }
+    }
+    0
+}
+
+const fn collision_table() -> [u16; 64] {
+    // (pair, latch bit) in the order the CXxx registers report them.
+    const PAIRS: [(u8, u8, u16); 15] = [
+        (M0_BIT, P1_BIT, 0x0001),
+        (M0_BIT, P0_BIT, 0x0002),
+        (M1_BIT, P0_BIT, 0x0004),
+        (M1_BIT, P1_BIT, 0x0008),
+        (P0_BIT, PF_BIT, 0x0010),
+        (P0_BIT, BL_BIT, 0x0020),
+        (P1_BIT, PF_BIT, 0x0040),
+        (P1_BIT, BL_BIT, 0x0080),
+        (M0_BIT, PF_BIT, 0x0100),
+        (M0_BIT, BL_BIT, 0x0200),
+        (M1_BIT, PF_BIT, 0x0400),
+        (M1_BIT, BL_BIT, 0x0800),
+        (BL_BIT, PF_BIT, 0x1000),
+        (P0_BIT, P1_BIT, 0x2000),
+        (M0_BIT, M1_BIT, 0x4000),
+    ];
+    let mut t = [0u16; 64];
+    let mut i = 0;
+    while i < 64 {
+        let mut p = 0;
+        while p < PAIRS.len() {
+            let (a, b, bit) = PAIRS[p];
+            if i as u8 & a != 0 && i as u8 & b != 0 {
+                t[i] |= bit;
+            }
+            p += 1;
+        }
+        i += 1;
+    }
+    t
+}
+
+const fn priority_table() -> [[u8; 256]; 2] {
+    let mut t = [[0u8; 256]; 2];
+    let mut half = 0;
+    while half < 2 {
+        let mut e = 0;
+        while e < 256 {
+            let bits = e as u8;
+            let p0 = bits & (P0_BIT | M0_BIT) != 0;
+            let p1 = bits & (P1_BIT | M1_BIT) != 0;
+            let bl = bits & BL_BIT != 0;
+            let pf = bits & PF_BIT != 0;
+            t[half][e] = if bits & PRIORITY_BIT != 0 {
+                // Playfield and ball above players; score mode is ignored.
+                if pf || bl {
+                    1
+                } else if p0 {
+                    2
+                } else if p1 {
+                    3
+                } else {
+                    0
+                }
+            } else {
+                // Players above playfield and ball. In score mode the playfield takes the
+                // colour of the player of its half, and left-half playfield hides player 1.
+                let mut c = if bl { 1 } else { 0 };
+                if pf {
+                    c = if bits & SCORE_BIT != 0 {
+                        if half == 0 { 2 } else { 3 }
+                    } else {
+                        1
+                    };
+                }
+                if p1 {
+                    c = if c != 2 { 3 } else { 2 };
+                }
+                if p0 {
+                    c = 2;
+                }
+                c
+            };
+            e += 1;
+        }
+        half += 1;
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn playfield_covers_every_bit_four_times_per_half() {
+        for reflect in 0..2 {
+            let mut count = [0u32; 20];
+            for x in 0..80 {
+                count[PLAYFIELD[reflect][x].trailing_zeros() as usize] += 1;
+            }
+            assert!(count.iter().all(|&c| c == 4));
+        }
+        // Reflected right half mirrors the left half.
+        for x in 80..160 {
+            assert_eq!(PLAYFIELD[1][x], PLAYFIELD[1][159 - x]);
+        }
+    }
+
+    #[test]
+    fn reset_when_has_whole_regions() {
+        for number in 0..8u8 {
+            for old in 0..160i16 {
+                let (mut delay, mut shown) = (0, 0);
+                for new in 0..160 {
+                    match reset_when(number, old, new) {
+                        -1 => delay += 1,
+                        1 => shown += 1,
+                        _ => {}
+                    }
+                }
+                assert_eq!(delay % 4, 0);
+                assert_eq!(shown % 8, 0);
+            }
+        }
+    }
+
+    #[test]
+    fn double_width_player_is_one_pixel_late() {
+        let row = &PLAYER_MASK[0][0][5];
+        assert_eq!(row[0], 0);
+        assert_eq!(row[1], 0x80);
+        assert_eq!(row[2], 0x80);
+        assert_eq!(row[16], 0x01);
+        assert_eq!(row[17], 0);
+    }
+}
