@@ -1,0 +1,553 @@
+//! Cartridges: the ROM image borrowed as `&[u8]`, and the bankswitching logic that maps
+//! it into the 4 KiB cartridge window, as ALE 0.12.1 (Stella 2.4.2's `Cart*`) does it.
+//!
+//! The cartridge answers every address with A12 = 1 ([`Cart::selects`]); the console
+//! passes the CPU's full 16-bit address (FE looks at A13) to [`Cart::read`] and
+//! [`Cart::write`]. Bankswitching schemes watch "hotspot" addresses: in ALE both reads
+//! and writes of a hotspot switch (except F4SC, whose writes never do, see [`f4`]),
+//! and a read of a hotspot returns the byte of the newly selected bank. ALE reads most
+//! ROM pages through direct pointers that skip the device, but the hotspots always sit
+//! in pages that go through it, and writes always do, so "every access of a hotspot
+//! switches" is exactly what a game observes.
+//!
+//! [`Cart::new`] picks the scheme as ALE's detector does ([`detect`]); schemes ALE knows
+//! but this crate does not implement yield [`RomError::Unsupported`]. No ROM bytes make
+//! anything here panic: every index is masked into an array whose size the type fixes.
+//!
+//! # Reset
+//!
+//! The console calls [`Cart::reset`] from its `System::reset`, after the RIOT and the
+//! TIA, with the system's generator: Superchip carts draw their 128 RAM bytes from it,
+//! then every scheme selects its reset bank (2K, 4K, FE: nothing; F8: bank 1, or bank 0
+//! for the two swapped ROMs; F8SC: bank 1; F6, F6SC, F4, F4SC: bank 0; E0: slices
+//! 4, 5, 6, 7).
+//!
+//! # Adding a scheme
+//!
+//! 1. Write `cart/<scheme>.rs` with a struct that borrows the image as a fixed-size array
+//!    (`&'rom [u8; N]`, built with `rom.get(..N)?.try_into().ok()?` so short images give
+//!    `None` instead of a panic) and `read`/`write`/`reset` taking the full address;
+//!    mask every index so it stays in range by construction. Document the hotspots and
+//!    the reset bank in its module doc, from the ALE source.
+//! 2. Add a variant to [`Cart`] and arms to the `match`es in this file (`read`, `write`,
+//!    `reset`, `scheme`, `bank`, `ram`), and to `Cart::with_scheme`.
+//! 3. If ALE's detector can produce it, it already has a [`Scheme`]; otherwise add one
+//!    and the detection rule in `detect.rs`, in ALE's order.
+//! 4. Add a unit test of the hotspots and the reset bank, and let the fuzz test below
+//!    cover its size.
+
+pub mod detect;
+pub mod e0;
+pub mod f4;
+pub mod f6;
+pub mod f8;
+pub mod fe;
+pub mod four_k;
+pub mod superchip;
+pub mod two_k;
+
+use core::fmt;
+
+use crate::rng::Mt19937;
+pub use detect::{MAX_ROM_SIZE, detect};
+pub use e0::E0;
+pub use f4::F4;
+pub use f6::F6;
+pub use f8::F8;
+pub use fe::FE;
+pub use four_k::Rom4K;
+pub use superchip::SuperChip;
+pub use two_k::Rom2K;
+
+/// The bankswitching schemes ALE's detector can name, spelled as ALE spells them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Scheme {
+    Rom2K,
+    Rom4K,
+    F8,
+    /// F8 with bank 0 as the reset bank (two ROMs, by MD5).
+    F8Swapped,
+    F8SC,
+    F6,
+    F6SC,
+    F4,
+    F4SC,
+    E0,
+    FE,
+    // Known to ALE, not implemented here:
+    AR,
+    CV,
+    DPC,
+    E7,
+    FASC,
+    MB,
+    MC,
+    ThreeE,
+    ThreeF,
+    UA,
+}
+
+impl Scheme {
+    /// ALE's name of the scheme.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Scheme::Rom2K => "2K",
+            Scheme::Rom4K => "4K",
+            Scheme::F8 => "F8",
+            Scheme::F8Swapped => "F8 swapped",
+            Scheme::F8SC => "F8SC",
+            Scheme::F6 => "F6",
+            Scheme::F6SC => "F6SC",
+            Scheme::F4 => "F4",
+            Scheme::F4SC => "F4SC",
+            Scheme::E0 => "E0",
+            Scheme::FE => "FE",
+            Scheme::AR => "AR",
+            Scheme::CV => "CV",
+            Scheme::DPC => "DPC",
+            Scheme::E7 => "E7",
+            Scheme::FASC => "FASC",
+            Scheme::MB => "MB",
+            Scheme::MC => "MC",
+            Scheme::ThreeE => "3E",
+            Scheme::ThreeF => "3F",
+            Scheme::UA => "UA",
+        }
+    }
+
+    /// The image size the scheme needs (its prefix is used if the ROM is longer).
+    pub const fn image_size(self) -> Option<usize> {
+        match self {
+            Scheme::Rom2K => Some(2048),
+            Scheme::Rom4K => Some(4096),
+            Scheme::F8 | Scheme::F8Swapped | Scheme::F8SC | Scheme::E0 | Scheme::FE => Some(8192),
+            Scheme::F6 | Scheme::F6SC => Some(16384),
+            Scheme::F4 | Scheme::F4SC => Some(32768),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for Scheme {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Why a ROM image cannot be used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RomError {
+    /// The image has no bytes.
+    Empty,
+    /// The image is longer than ALE reads ([`MAX_ROM_SIZE`]).
+    TooLarge(usize),
+    /// No scheme fits an image of this size.
+    BadSize(usize),
+    /// A scheme ALE supports but this crate does not (yet).
+    Unsupported(Scheme),
+    /// The image is too short for the scheme its MD5 names: (scheme, size).
+    TooShort(Scheme, usize),
+}
+
+impl fmt::Display for RomError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            RomError::Empty => f.write_str("the ROM image is empty"),
+            RomError::TooLarge(n) => write!(
+                f,
+                "the ROM image has {n} bytes, more than the {MAX_ROM_SIZE} ALE reads"
+            ),
+            RomError::BadSize(n) => write!(f, "no cartridge scheme has a {n}-byte image"),
+            RomError::Unsupported(s) => write!(f, "the {s} bankswitching scheme is not supported"),
+            RomError::TooShort(s, n) => write!(
+                f,
+                "the ROM image has {n} bytes, too few for its {s} bankswitching scheme"
+            ),
+        }
+    }
+}
+
+/// A cartridge: one variant per bankswitching scheme.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Cart<'rom> {
+    Rom2K(Rom2K<'rom>),
+    Rom4K(Rom4K<'rom>),
+    /// F8 (also "F8 swapped": the reset bank is part of [`F8`]).
+    F8(F8<'rom>),
+    F8SC(F8<'rom>, SuperChip),
+    F6(F6<'rom>),
+    F6SC(F6<'rom>, SuperChip),
+    F4(F4<'rom>),
+    F4SC(F4<'rom>, SuperChip),
+    E0(E0<'rom>),
+    FE(FE<'rom>),
+}
+
+impl<'rom> Cart<'rom> {
+    /// Whether the cartridge answers at `addr` (A12 = 1).
+    #[inline]
+    pub const fn selects(addr: u16) -> bool {
+        addr & 0x1000 != 0
+    }
+
+    /// The cartridge for `rom`, whose MD5 is `md5`, with the scheme ALE would pick.
+    /// Its state is that after ALE installs it; call [`Cart::reset`] before running.
+    pub fn new(rom: &'rom [u8], md5: &[u8; 16]) -> Result<Self, RomError> {
+        let scheme = detect(rom, md5)?;
+        Self::with_scheme(rom, scheme)
+    }
+
+    /// [`Cart::new`], computing the MD5 itself.
+    pub fn from_rom(rom: &'rom [u8]) -> Result<Self, RomError> {
+        Self::new(rom, &crate::md5::md5(rom))
+    }
+
+    /// The cartridge for `rom` with a given scheme (no detection).
+    pub fn with_scheme(rom: &'rom [u8], scheme: Scheme) -> Result<Self, RomError> {
+        if rom.is_empty() {
+            return Err(RomError::Empty);
+        }
+        let cart = match scheme {
+            Scheme::Rom2K => Rom2K::new(rom).map(Cart::Rom2K),
+            Scheme::Rom4K => Rom4K::new(rom).map(Cart::Rom4K),
+            Scheme::F8 => F8::new(rom, false).map(Cart::F8),
+            Scheme::F8Swapped => F8::new(rom, true).map(Cart::F8),
+            Scheme::F8SC => F8::new(rom, false).map(|c| Cart::F8SC(c, SuperChip::new())),
+            Scheme::F6 => F6::new(rom).map(Cart::F6),
+            Scheme::F6SC => F6::new(rom).map(|c| Cart::F6SC(c, SuperChip::new())),
+            Scheme::F4 => F4::new(rom, true).map(Cart::F4),
+            Scheme::F4SC => F4::new(rom, false).map(|c| Cart::F4SC(c, SuperChip::new())),
+            Scheme::E0 => E0::new(rom).map(Cart::E0),
+            Scheme::FE => FE::new(rom).map(Cart::FE),
+            other => return Err(RomError::Unsupported(other)),
+        };
+        cart.ok_or(RomError::TooShort(scheme, rom.len()))
+    }
+
+    /// The scheme of this cartridge.
+    pub fn scheme(&self) -> Scheme {
+        match self {
+            Cart::Rom2K(_) => Scheme::Rom2K,
+            Cart::Rom4K(_) => Scheme::Rom4K,
+            Cart::F8(c) if c.is_swapped() => Scheme::F8Swapped,
+            Cart::F8(_) => Scheme::F8,
+            Cart::F8SC(..) => Scheme::F8SC,
+            Cart::F6(_) => Scheme::F6,
+            Cart::F6SC(..) => Scheme::F6SC,
+            Cart::F4(_) => Scheme::F4,
+            Cart::F4SC(..) => Scheme::F4SC,
+            Cart::E0(_) => Scheme::E0,
+            Cart::FE(_) => Scheme::FE,
+        }
+    }
+
+    /// `System::reset`: Superchip RAM from 128 draws of `rng`, then the reset bank.
+    pub fn reset(&mut self, rng: &mut Mt19937) {
+        match self {
+            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => {}
+            Cart::F8(c) => c.reset(),
+            Cart::F8SC(c, ram) => {
+                ram.reset(rng);
+                c.reset();
+            }
+            Cart::F6(c) => c.reset(),
+            Cart::F6SC(c, ram) => {
+                ram.reset(rng);
+                c.reset();
+            }
+            Cart::F4(c) => c.reset(),
+            Cart::F4SC(c, ram) => {
+                ram.reset(rng);
+                c.reset();
+            }
+            Cart::E0(c) => c.reset(),
+        }
+    }
+
+    /// A read at the full address `addr` (A12 = 1).
+    #[inline]
+    pub fn read(&mut self, addr: u16) -> u8 {
+        match self {
+            Cart::Rom2K(c) => c.read(addr),
+            Cart::Rom4K(c) => c.read(addr),
+            Cart::F8(c) => c.read(addr),
+            Cart::F8SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
+            Cart::F6(c) => c.read(addr),
+            Cart::F6SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
+            Cart::F4(c) => c.read(addr),
+            Cart::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
+            Cart::E0(c) => c.read(addr),
+            Cart::FE(c) => c.read(addr),
+        }
+    }
+
+    /// A write at the full address `addr` (A12 = 1): hotspots and Superchip RAM.
+    #[inline]
+    pub fn write(&mut self, addr: u16, value: u8) {
+        match self {
+            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => {}
+            Cart::F8(c) => c.write(addr),
+            Cart::F8SC(c, ram) => {
+                if !ram.write(addr, value) {
+                    c.write(addr);
+                }
+            }
+            Cart::F6(c) => c.write(addr),
+            Cart::F6SC(c, ram) => {
+                if !ram.write(addr, value) {
+                    c.write(addr);
+                }
+            }
+            Cart::F4(c) => c.write(addr),
+            Cart::F4SC(c, ram) => {
+                if !ram.write(addr, value) {
+                    c.write(addr);
+                }
+            }
+            Cart::E0(c) => c.write(addr),
+        }
+    }
+
+    /// The 4 KiB bank in the window (E0: the slice in segment 0; FE: the bank an
+    /// $Fxxx address reads, always 0).
+    pub fn bank(&self) -> usize {
+        match self {
+            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => 0,
+            Cart::F8(c) | Cart::F8SC(c, _) => c.bank(),
+            Cart::F6(c) | Cart::F6SC(c, _) => c.bank(),
+            Cart::F4(c) | Cart::F4SC(c, _) => c.bank(),
+            Cart::E0(c) => usize::from(c.slices()[0]),
+        }
+    }
+
+    /// The Superchip RAM, if the cartridge has one.
+    pub fn ram(&self) -> Option<&[u8; 128]> {
+        match self {
+            Cart::F8SC(_, ram) | Cart::F6SC(_, ram) | Cart::F4SC(_, ram) => Some(ram.ram()),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::md5::{md5, parse_hex};
+
+    /// An image whose byte at offset `i` tells the 4 KiB bank and the offset apart.
+    fn image<const N: usize>() -> [u8; N] {
+        let mut rom = [0u8; N];
+        for (i, b) in rom.iter_mut().enumerate() {
+            *b = ((i >> 12) as u8).wrapping_mul(0x40) ^ (i as u8) ^ ((i >> 8) as u8);
+        }
+        rom
+    }
+
+    #[test]
+    fn two_k_mirrors() {
+        let rom = image::<2048>();
+        let mut c = Cart::from_rom(&rom).unwrap();
+        assert_eq!(c.scheme(), Scheme::Rom2K);
+        assert_eq!(c.read(0xf123), rom[0x123]);
+        assert_eq!(c.read(0xf923), rom[0x123]);
+        c.write(0x1000, 0xff);
+        assert_eq!(c.read(0x1000), rom[0]);
+    }
+
+    #[test]
+    fn f8_hotspots_on_read_and_write() {
+        let rom = image::<8192>();
+        let mut c = Cart::from_rom(&rom).unwrap();
+        assert_eq!(c.scheme(), Scheme::F8);
+        let mut rng = Mt19937::new(1);
+        c.reset(&mut rng);
+        assert_eq!(c.bank(), 1);
+        assert_eq!(c.read(0xf000), rom[0x1000]);
+        // Reading $1FF8 switches to bank 0 and returns bank 0's byte.
+        assert_eq!(c.read(0x1ff8), rom[0x0ff8]);
+        assert_eq!(c.bank(), 0);
+        assert_eq!(c.read(0xf000), rom[0]);
+        // A write of $FFF9 (a mirror) switches back.
+        c.write(0xfff9, 0);
+        assert_eq!(c.bank(), 1);
+        // No RNG draws for a plain cartridge.
+        assert_eq!(rng, Mt19937::new(1));
+    }
+
+    #[test]
+    fn f8_swapped_by_md5_starts_in_bank_0() {
+        let rom = image::<8192>();
+        let md5 = parse_hex("75ee371ccfc4f43e7d9b8f24e1266b55").unwrap();
+        let mut c = Cart::new(&rom, &md5).unwrap();
+        assert_eq!(c.scheme(), Scheme::F8Swapped);
+        assert_eq!(c.bank(), 1); // as installed
+        c.reset(&mut Mt19937::new(1));
+        assert_eq!(c.bank(), 0);
+        assert_eq!(c.read(0x1000), rom[0]);
+        assert_eq!(
+            Cart::new(&rom[..4096], &md5),
+            Err(RomError::TooShort(Scheme::F8Swapped, 4096))
+        );
+    }
+
+    #[test]
+    fn f6_and_f4_hotspots() {
+        let rom = image::<16384>();
+        let mut c = Cart::with_scheme(&rom, Scheme::F6).unwrap();
+        c.reset(&mut Mt19937::new(1));
+        assert_eq!(c.bank(), 0);
+        for (hotspot, bank) in [(0x1ff9u16, 3usize), (0x1ff7, 1), (0x1ff8, 2), (0x1ff6, 0)] {
+            assert_eq!(
+                c.read(hotspot),
+                rom[bank * 4096 + usize::from(hotspot & 0xfff)]
+            );
+            assert_eq!(c.bank(), bank);
+        }
+        c.write(0x1ff8, 0);
+        assert_eq!(c.bank(), 2);
+
+        let rom = image::<32768>();
+        let mut c = Cart::with_scheme(&rom, Scheme::F4).unwrap();
+        c.write(0x1ffb, 0);
+        assert_eq!(c.bank(), 7);
+        assert_eq!(c.read(0x1ff5), rom[0x1ff5]);
+        assert_eq!(c.bank(), 1);
+    }
+
+    #[test]
+    fn superchip_windows_and_draws() {
+        let mut rom = image::<8192>();
+        // Uniform RAM windows make the detector pick F8SC.
+        rom[..256].fill(0xaa);
+        rom[4096..4096 + 256].fill(0xbb);
+        let mut c = Cart::from_rom(&rom).unwrap();
+        assert_eq!(c.scheme(), Scheme::F8SC);
+        let mut rng = Mt19937::new(7);
+        c.reset(&mut rng);
+        let mut check = Mt19937::new(7);
+        let expected: [u8; 128] = core::array::from_fn(|_| check.next_u32() as u8);
+        assert_eq!(c.ram(), Some(&expected));
+        assert_eq!(rng, check);
+        assert_eq!(c.bank(), 1);
+        // Write window stores, read window returns; reading the write window gives ROM.
+        c.write(0x1005, 0x42);
+        assert_eq!(c.read(0x1085), 0x42);
+        assert_eq!(c.read(0x1005), 0xbb);
+        c.write(0x1085, 0x99); // the read window ignores writes
+        assert_eq!(c.read(0x1085), 0x42);
+        // The hotspots still work.
+        assert_eq!(c.read(0x1ff8), rom[0x0ff8]);
+        assert_eq!(c.bank(), 0);
+    }
+
+    #[test]
+    fn f4sc_writes_do_not_switch() {
+        let mut rom = image::<32768>();
+        for bank in 0..8 {
+            rom[bank * 4096..bank * 4096 + 256].fill(0);
+        }
+        let mut c = Cart::from_rom(&rom).unwrap();
+        assert_eq!(c.scheme(), Scheme::F4SC);
+        c.reset(&mut Mt19937::new(3));
+        c.write(0x1ff7, 0);
+        assert_eq!(c.bank(), 0);
+        c.read(0x1ff7);
+        assert_eq!(c.bank(), 3);
+    }
+
+    #[test]
+    fn e0_segments() {
+        let rom = image::<8192>();
+        let mut c = Cart::with_scheme(&rom, Scheme::E0).unwrap();
+        assert_eq!(c.read(0x1000), rom[4 * 1024]);
+        assert_eq!(c.read(0x1c00), rom[7 * 1024]);
+        c.read(0x1fe2); // segment 0 <- slice 2
+        c.write(0x1fe9, 0); // segment 1 <- slice 1
+        c.read(0x1ff7); // segment 2 <- slice 7
+        assert_eq!(c.read(0x1003), rom[2 * 1024 + 3]);
+        assert_eq!(c.read(0x1403), rom[1024 + 3]);
+        assert_eq!(c.read(0x1803), rom[7 * 1024 + 3]);
+        c.reset(&mut Mt19937::new(1));
+        assert_eq!(c.read(0x1403), rom[5 * 1024 + 3]);
+    }
+
+    #[test]
+    fn fe_follows_a13() {
+        let rom = image::<8192>();
+        let mut c = Cart::with_scheme(&rom, Scheme::FE).unwrap();
+        assert_eq!(c.read(0xf010), rom[0x0010]);
+        assert_eq!(c.read(0xd010), rom[0x1010]);
+        assert_eq!(c.read(0x1010), rom[0x1010]);
+    }
+
+    #[test]
+    fn errors_display() {
+        use core::fmt::Write;
+        let mut s: heapless::String<128> = heapless::String::new();
+        write!(s, "{}", RomError::Unsupported(Scheme::ThreeF)).unwrap();
+        assert_eq!(s, "the 3F bankswitching scheme is not supported");
+        assert_eq!(
+            Cart::from_rom(&[0u8; 12288]),
+            Err(RomError::Unsupported(Scheme::FASC))
+        );
+        assert_eq!(Cart::from_rom(&[]), Err(RomError::Empty));
+    }
+
+    /// No image of any size or content panics, whatever is then read or written.
+    #[test]
+    fn arbitrary_images_never_panic() {
+        let mut rng = Mt19937::new(2024);
+        let mut buf = [0u8; 40_000];
+        let sizes = [
+            0usize, 1, 2, 3, 5, 255, 256, 2047, 2048, 2049, 4095, 4096, 4097, 8191, 8192, 8193,
+            8448, 10240, 12288, 16383, 16384, 16385, 32767, 32768, 32769, 39_999,
+        ];
+        for round in 0..6 {
+            for b in buf.iter_mut() {
+                // Mostly random, sometimes uniform runs (Superchip windows) or signatures.
+                *b = match round {
+                    0 => 0,
+                    1 => 0x85,
+                    _ => rng.next_u32() as u8,
+                };
+            }
+            if round == 3 {
+                buf[100..103].copy_from_slice(&[0xad, 0xe9, 0xff]);
+            }
+            if round == 4 {
+                for i in (0..buf.len() - 1).step_by(97) {
+                    buf[i] = 0x85;
+                    buf[i + 1] = 0x3f;
+                }
+            }
+            for &size in &sizes {
+                let rom = &buf[..size];
+                let md5 = md5(rom);
+                let mut carts = [Cart::new(rom, &md5).ok(), None];
+                for scheme in [
+                    Scheme::Rom2K,
+                    Scheme::F8SC,
+                    Scheme::F6SC,
+                    Scheme::F4SC,
+                    Scheme::E0,
+                    Scheme::FE,
+                ] {
+                    carts[1] = Cart::with_scheme(rom, scheme).ok();
+                    for cart in carts.iter_mut().flatten() {
+                        cart.reset(&mut rng);
+                        for _ in 0..2_000 {
+                            let r = rng.next_u32();
+                            let addr = r as u16;
+                            if r & 0x1_0000 == 0 {
+                                let _ = cart.read(addr);
+                            } else {
+                                cart.write(addr, (r >> 24) as u8);
+                            }
+                            let _ = (cart.bank(), cart.ram(), cart.scheme());
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
