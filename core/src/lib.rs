@@ -18,6 +18,7 @@
 #![cfg_attr(not(test), no_std)]
 #![deny(unsafe_code)]
 
+pub mod ale;
 pub mod cart;
 pub mod cpu;
 pub mod event;

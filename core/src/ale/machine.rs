@@ -1,0 +1,54 @@
+//! The console as the environment layer sees it.
+//!
+//! ALE's `StellaEnvironment` touches the emulator through a handful of calls on Stella's
+//! `OSystem`: it resets the `System`, writes the `Event` table, runs `mediaSource().update()`
+//! once per frame, peeks RIOT RAM after every frame (the per-game reward and terminal
+//! rules, and `getRAM`), and copies the frame buffer (`getScreen`). [`Machine`] is exactly
+//! that surface; the console implements it, and tests implement it with a mock.
+//!
+//! Nothing else crosses the boundary: the sticky-action random generator, frame counters,
+//! paddle positions, mode and difficulty all belong to the environment ([`super::env`]),
+//! while the power-on randomness (RAM contents, RIOT timer) belongs to the console.
+
+use crate::event::Events;
+
+use super::screen::SCREEN_PIXELS;
+
+/// Bytes of RIOT RAM, mapped at 0x80..=0xFF (ALE's `RAM_LENGTH`).
+pub const RAM_SIZE: usize = 128;
+
+/// The primitives ALE's environment layer needs from an Atari 2600.
+pub trait Machine {
+    /// ALE: `console().system().reset()`.
+    ///
+    /// Puts every device in its power-on state: cartridge bank, RIOT (its RAM contents
+    /// and timer drawn from the system's own generator, seeded once when the console is
+    /// built and never re-seeded, so every reset draws fresh values), TIA and CPU. The
+    /// event table is *not* touched.
+    fn system_reset(&mut self);
+
+    /// ALE: `OSystem::event()`, the table the console samples when the game reads its
+    /// switches, joysticks and paddles. The environment writes it before frames.
+    fn events_mut(&mut self) -> &mut Events;
+
+    /// ALE: `console().mediaSource().update()`: run the machine for one whole frame.
+    ///
+    /// Afterwards [`Machine::frame_buffer`] holds the frame just completed and
+    /// [`Machine::ram`] the RAM as the game left it.
+    fn emulate_frame(&mut self);
+
+    /// The 128 bytes of RIOT RAM, `ram()[i]` being the byte at 0x80 + i.
+    ///
+    /// ALE reads RAM with `System::peek(0x80 + (addr & 0x7F))` (`readRam` for the game
+    /// rules, `processRAM` for `getRAM`). On the real system that peek also latches the
+    /// data-bus state; it is harmless because the next frame begins with an opcode fetch
+    /// that overwrites it before any TIA read can see it. So a plain view of the RAM is
+    /// enough here.
+    fn ram(&self) -> &[u8; RAM_SIZE];
+
+    /// ALE: `mediaSource().currentFrameBuffer()`, the visible frame as palette indices,
+    /// 210 rows of 160 pixels, row-major, starting at the game's first displayed line
+    /// (`Display.YStart`). With colour averaging off (ALE's default) this is exactly what
+    /// `getScreen` returns.
+    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS];
+}
