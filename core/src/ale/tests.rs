@@ -371,6 +371,8 @@ fn difficulty_switches_move_on_the_next_frame() {
 
 #[test]
 fn sticky_actions_draw_twice_per_frame() {
+    // ale-py 0.12.1 agrees on the count: with random_seed 12345, three act() calls
+    // leave the serialized generator at position 6 of 624, seeded with 12345 itself.
     let seed = 12_345;
     let p = 0.5f32;
     let config = Config {
@@ -534,4 +536,42 @@ fn screen_passes_the_frame_buffer_through() {
     let mut rgb = vec![0u8; SCREEN_PIXELS * 3];
     env.screen_rgb(rgb.as_mut_slice().try_into().unwrap());
     assert_eq!(&rgb[15..18], &[134, 134, 29]);
+}
+
+#[test]
+fn draws_continue_after_the_episode_ends_and_across_resets() {
+    // ale-py 0.12.1, random_seed 7, max_num_frames_per_episode 5: after 8 act() calls
+    // the frame number is 5 and the serialized generator (cloneState(include_rng=True))
+    // has consumed 16 numbers; reset_game consumes none.
+    let seed = 7;
+    let p = 0.5f32;
+    let config = Config {
+        repeat_action_probability: p,
+        random_seed: seed,
+        max_num_frames_per_episode: 5,
+        ..Config::default()
+    };
+    let mut env = Env::new(Mock::plain(), Game::Seaquest, config).unwrap();
+    for _ in 0..8 {
+        env.act(Action::Fire);
+    }
+    assert_eq!(env.frame_number(), 5);
+    env.reset().unwrap();
+
+    let mut draws = Mt19937::new(seed);
+    for _ in 0..16 {
+        draws.next_f64();
+    }
+    let mut held = Action::Noop;
+    for i in 0..5 {
+        if draws.next_f64() >= f64::from(p) {
+            held = Action::Fire;
+        }
+        draws.next_f64();
+        env.act(Action::Fire);
+        let Some(Log::Frame(seen)) = env.machine().log.last().copied() else {
+            panic!("no frame");
+        };
+        assert_eq!(seen.fire, held.fire(), "frame {i}");
+    }
 }
