@@ -20,6 +20,7 @@
 
 pub mod ale;
 pub mod cart;
+pub mod console;
 pub mod cpu;
 pub mod event;
 pub mod md5;

@@ -1,7 +1,12 @@
 //! `std-host`: the command-line host of `dqn-core`. It loads ROMs, reads and writes files
 //! and runs the subcommands; all emulation and learning happens in the core.
 
+mod files;
+mod record;
+mod rom;
+
 use clap::{Parser, Subcommand};
+use std::process::ExitCode;
 
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
@@ -12,16 +17,27 @@ struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
-enum Command {}
+enum Command {
+    /// Play ALE action ids on a ROM and write an "ALE trace v1" (screens, RAM, rewards).
+    Record(record::RecordArgs),
+}
 
-fn main() {
+fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    let result = match cli.command {
         None => {
             use clap::CommandFactory;
             Cli::command().print_help().ok();
             println!();
+            Ok(())
         }
-        Some(command) => match command {},
+        Some(Command::Record(args)) => record::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("error: {msg}");
+            ExitCode::FAILURE
+        }
     }
 }

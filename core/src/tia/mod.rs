@@ -455,9 +455,13 @@ impl Tia {
         self.frames
     }
 
-    /// The screen: `height` lines of 160 palette indices (colour & $FE).
-    pub fn screen(&self) -> &[u8] {
-        &self.buffers[self.current][..WIDTH * self.display.height as usize]
+    /// The screen: the first 210 lines of the current frame buffer, 160 palette indices
+    /// (colour & $FE) each.
+    pub fn screen(&self) -> &[u8; WIDTH * HEIGHT] {
+        const { assert!(WIDTH * HEIGHT <= BUFFER_SIZE) };
+        self.buffers[self.current]
+            .first_chunk()
+            .expect("the buffer is longer than the screen")
     }
 
     // ---- drawing --------------------------------------------------------------------

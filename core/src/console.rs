@@ -1,0 +1,291 @@
+//! The Atari 2600 console: CPU, TIA, RIOT and cartridge on one bus, run a frame at a
+//! time as ALE 0.12.1 (Stella 2.4.2) runs them.
+//!
+//! The bus ([`System`]) folds the 6507's addresses onto the devices (A12 set: the
+//! cartridge; else A7 set: the RIOT; else the TIA), keeps the system clock in CPU cycles
+//! and remembers the last value on the data bus, which TIA reads return in their undriven
+//! bits. A frame ([`Console::update`], ALE's `TIA::update`) runs the CPU until the TIA
+//! ends the frame, at most 25,000 instructions; a frame that does not end there is
+//! partial and the next update continues it. At the start of each frame the system clock
+//! is reset to 0, and the devices shift the clocks they remember.
+//!
+//! Power-on follows ALE's console construction: the system's Mersenne Twister is seeded
+//! with [`SYSTEM_RANDOM_SEED`], the RIOT fills its RAM from it, and then the display-format
+//! detection runs 60 frames between two system resets, each of which draws the RIOT
+//! timer again.
+
+use crate::ale::env::{Config, Env, EnvError};
+use crate::ale::games::{Controller, Game, GameSpec};
+use crate::ale::machine::{Machine, RAM_SIZE};
+use crate::ale::screen::SCREEN_PIXELS;
+use crate::cart::{Cart, RomError};
+use crate::cpu::{self, Cpu};
+use crate::event::Events;
+use crate::md5::md5;
+use crate::riot::{ControllerKind, Ports, Riot, SYSTEM_RANDOM_SEED, Switches};
+use crate::rng::Mt19937;
+use crate::tia::{Display, Tia};
+
+/// Instructions after which ALE gives up on a frame (`M6502::execute(25000)`).
+pub const MAX_INSTRUCTIONS_PER_FRAME: u32 = 25_000;
+
+/// Frames the display-format detection runs while the console is built.
+const FORMAT_DETECTION_FRAMES: u32 = 60;
+
+/// The cartridge properties the emulator needs (ALE's `Properties` for a ROM).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Properties {
+    pub display: Display,
+    pub ports: Ports,
+    pub switches: Switches,
+}
+
+
+impl Properties {
+    /// The properties ALE's database gives a game's ROM.
+    pub fn for_game(spec: &GameSpec) -> Self {
+        let kind = |c: Controller| match c {
+            Controller::Joystick => ControllerKind::Joystick,
+            Controller::Paddles => ControllerKind::Paddles,
+        };
+        Properties {
+            display: Display {
+                ystart: spec.y_start,
+                height: spec.height,
+                ..Display::default()
+            },
+            ports: Ports::new(
+                kind(spec.left_controller),
+                kind(spec.right_controller),
+                false,
+                spec.swap_paddles,
+            ),
+            switches: Switches::default(),
+        }
+    }
+}
+
+/// Why a ROM could not be turned into an environment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LoadError {
+    /// The cartridge image is unusable.
+    Rom(RomError),
+    /// Neither the MD5 nor the file name is one of the supported games.
+    UnknownGame,
+    /// The environment refused the configuration or could not reset.
+    Env(EnvError),
+}
+
+impl core::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LoadError::Rom(e) => write!(f, "{e}"),
+            LoadError::UnknownGame => f.write_str(
+                "unknown game: the ROM's MD5 and file name match none of beam_rider, breakout, \
+                 enduro, pong, qbert, seaquest, space_invaders",
+            ),
+            LoadError::Env(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// Loads a ROM as ALE's `loadROM` does: identifies the game (by MD5, else by the file
+/// name's stem), builds the console with the game's properties and wraps it in the
+/// environment (which runs its first reset).
+pub fn load_game<'rom>(
+    rom: &'rom [u8],
+    file_stem: &str,
+    config: Config,
+) -> Result<Env<Console<'rom>>, LoadError> {
+    let game: Game = Game::identify(file_stem, &md5(rom))
+        .ok_or(LoadError::UnknownGame)?
+        .game;
+    let console = Console::new(rom, Properties::for_game(game.spec())).map_err(LoadError::Rom)?;
+    Env::new(console, game, config).map_err(LoadError::Env)
+}
+
+/// The bus and the devices on it (ALE's `System`).
+#[derive(Clone)]
+pub struct System<'rom> {
+    pub tia: Tia,
+    pub riot: Riot,
+    pub cart: Cart<'rom>,
+    pub events: Events,
+    cycles: u32,
+    data_bus: u8,
+    last_access_was_read: bool,
+    stop: bool,
+}
+
+impl System<'_> {
+    /// The system clock in CPU cycles since the start of the frame.
+    pub fn cycles(&self) -> u32 {
+        self.cycles
+    }
+
+    /// Zeroes the system clock, letting the devices shift what they remember.
+    fn reset_cycles(&mut self) {
+        self.tia.system_cycles_reset(self.cycles);
+        self.riot.system_cycles_reset(self.cycles);
+        self.cycles = 0;
+    }
+}
+
+impl cpu::Bus for System<'_> {
+    #[inline]
+    fn read(&mut self, addr: u16) -> u8 {
+        let value = if addr & 0x1000 != 0 {
+            self.cart.read(addr)
+        } else if addr & 0x0080 != 0 {
+            self.riot.read(addr, self.cycles, &self.events)
+        } else {
+            self.tia.read(
+                addr,
+                self.cycles,
+                self.data_bus,
+                self.riot.ports(),
+                &self.events,
+            )
+        };
+        self.data_bus = value;
+        self.last_access_was_read = true;
+        value
+    }
+
+    #[inline]
+    fn write(&mut self, addr: u16, value: u8) {
+        if addr & 0x1000 != 0 {
+            self.cart.write(addr, value);
+        } else if addr & 0x0080 != 0 {
+            self.riot.write(addr, value, self.cycles);
+        } else {
+            let effect = self
+                .tia
+                .write(addr, value, self.cycles, self.last_access_was_read);
+            self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
+            self.stop |= effect.end_frame;
+        }
+        self.data_bus = value;
+        self.last_access_was_read = false;
+    }
+
+    #[inline]
+    fn tick(&mut self, cycles: u32) {
+        self.cycles = self.cycles.wrapping_add(cycles);
+    }
+}
+
+/// A running console with a cartridge borrowed from the caller.
+#[derive(Clone)]
+pub struct Console<'rom> {
+    pub cpu: Cpu,
+    pub system: System<'rom>,
+    rng: Mt19937,
+}
+
+impl<'rom> Console<'rom> {
+    /// Builds and powers on a console, as ALE does when it loads a ROM (including the
+    /// 60 frames of display-format detection and the system reset after them).
+    pub fn new(rom: &'rom [u8], properties: Properties) -> Result<Self, RomError> {
+        let digest = md5(rom);
+        let cart = Cart::new(rom, &digest)?;
+        let mut rng = Mt19937::new(SYSTEM_RANDOM_SEED);
+        let riot = Riot::new(&mut rng, properties.ports, properties.switches, 0);
+        let mut console = Console {
+            cpu: Cpu::new(),
+            system: System {
+                tia: Tia::new(properties.display),
+                riot,
+                cart,
+                events: Events::new(),
+                cycles: 0,
+                data_bus: 0,
+                last_access_was_read: true,
+                stop: false,
+            },
+            rng,
+        };
+        console.system_reset();
+        for _ in 0..FORMAT_DETECTION_FRAMES {
+            console.update();
+        }
+        console.system_reset();
+        Ok(console)
+    }
+
+    /// ALE's `System::reset`: the clock to 0, then RIOT, TIA, cartridge and CPU to their
+    /// reset state, in that order.
+    pub fn system_reset(&mut self) {
+        let s = &mut self.system;
+        s.reset_cycles();
+        s.riot.reset(&mut self.rng, 0);
+        s.tia.reset(0);
+        s.cart.reset(&mut self.rng);
+        s.last_access_was_read = true;
+        self.cpu.reset(s);
+    }
+
+    /// Emulates one frame (ALE's `TIA::update`).
+    pub fn update(&mut self) {
+        let s = &mut self.system;
+        if !s.tia.partial_frame() {
+            let clocks = s.tia.clocks_into_line(s.cycles);
+            s.reset_cycles();
+            s.tia.start_frame(clocks);
+        }
+        s.tia.begin_update();
+        s.stop = false;
+        for _ in 0..MAX_INSTRUCTIONS_PER_FRAME {
+            if self.cpu.jammed() {
+                break;
+            }
+            self.cpu.step(s);
+            if s.stop {
+                break;
+            }
+        }
+        s.tia.end_update(s.cycles);
+    }
+
+    /// The events (switches, joysticks, paddles) the devices read.
+    pub fn events_mut(&mut self) -> &mut Events {
+        &mut self.system.events
+    }
+
+    /// The 128 bytes of RIOT RAM.
+    pub fn ram(&self) -> &[u8; 128] {
+        self.system.riot.ram()
+    }
+
+    /// The current screen, 210 lines of 160 palette indices.
+    pub fn screen(&self) -> &[u8; SCREEN_PIXELS] {
+        self.system.tia.screen()
+    }
+
+    /// The system's random generator (ALE's `System::rng`).
+    pub fn rng_mut(&mut self) -> &mut Mt19937 {
+        &mut self.rng
+    }
+}
+
+impl Machine for Console<'_> {
+    fn system_reset(&mut self) {
+        Console::system_reset(self);
+    }
+
+    fn events_mut(&mut self) -> &mut Events {
+        &mut self.system.events
+    }
+
+    fn emulate_frame(&mut self) {
+        self.update();
+    }
+
+    fn ram(&self) -> &[u8; RAM_SIZE] {
+        self.system.riot.ram()
+    }
+
+    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS] {
+        self.system.tia.screen()
+    }
+}

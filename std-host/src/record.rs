@@ -1,0 +1,112 @@
+//! `std-host record`: plays a list of ALE action ids and writes an "ALE trace v1", the
+//! same file `fixtures/ale/record.py` writes with ale-py.
+//!
+//! Format (little-endian): `b"ALETRACE"`, u32 version = 1, u32 steps, u32 width = 160,
+//! u32 height = 210; then per step the screen (`getScreen`, height*width bytes), the 128
+//! RAM bytes, i32 reward, u8 game_over, i32 lives, u32 episode frame number. After a step
+//! that ends the game, the game is reset before the next action.
+
+use crate::files::write_atomically;
+use crate::rom;
+use clap::Args;
+use dqn_core::ale::action::Action;
+use dqn_core::ale::env::Config;
+use dqn_core::console::load_game;
+use std::path::{Path, PathBuf};
+
+#[derive(Args, Debug)]
+pub struct RecordArgs {
+    /// ROM file, or a game name looked up in $ATARI_ROM_DIR and ale-py's ROMs.
+    #[arg(long)]
+    rom: String,
+    /// Text file of whitespace-separated ALE action ids (0..17), one `act` each.
+    #[arg(long)]
+    actions: PathBuf,
+    /// Trace file to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Emulator frames per action (ALE's frame_skip).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    frame_skip: u32,
+}
+
+/// Reads whitespace-separated action ids, naming the position of a bad one.
+pub fn read_actions(path: &Path) -> Result<Vec<Action>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read actions file {}: {e}", path.display()))?;
+    text.split_whitespace()
+        .enumerate()
+        .map(|(i, tok)| {
+            let bad = || {
+                format!(
+                    "{}: action {} (position {i}): {tok:?} is not an ALE action id (0..17)",
+                    path.display(),
+                    i + 1
+                )
+            };
+            let id: u8 = tok.parse().map_err(|_| bad())?;
+            Action::from_id(id).map_err(|_| bad())
+        })
+        .collect()
+}
+
+pub fn run(args: RecordArgs) -> Result<(), String> {
+    let rom = rom::load(&args.rom)?;
+    let actions = read_actions(&args.actions)?;
+    let config = Config {
+        frame_skip: args.frame_skip,
+        repeat_action_probability: 0.0,
+        ..Config::default()
+    };
+    let mut env = load_game(&rom.bytes, &rom.stem(), config)
+        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let trace = record(&mut env, &actions);
+    write_atomically(&args.out, &trace)
+        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    let overs = trace_game_overs(&trace, actions.len());
+    println!(
+        "{}: {} steps, game over at steps {:?}",
+        args.out.display(),
+        actions.len(),
+        overs
+    );
+    Ok(())
+}
+
+const WIDTH: usize = 160;
+const HEIGHT: usize = 210;
+const STEP_BYTES: usize = WIDTH * HEIGHT + 128 + 4 + 1 + 4 + 4;
+const HEADER_BYTES: usize = 8 + 16;
+
+/// Runs the actions and returns the trace bytes.
+pub fn record<M: dqn_core::ale::machine::Machine>(
+    env: &mut dqn_core::ale::env::Env<M>,
+    actions: &[Action],
+) -> Vec<u8> {
+    let mut out = Vec::with_capacity(HEADER_BYTES + STEP_BYTES * actions.len());
+    out.extend_from_slice(b"ALETRACE");
+    for v in [1u32, actions.len() as u32, WIDTH as u32, HEIGHT as u32] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for &action in actions {
+        let reward = env.act(action);
+        out.extend_from_slice(env.screen());
+        out.extend_from_slice(env.ram());
+        out.extend_from_slice(&reward.to_le_bytes());
+        let over = env.game_over();
+        out.push(u8::from(over));
+        out.extend_from_slice(&env.lives().to_le_bytes());
+        out.extend_from_slice(&(env.episode_frame_number() as u32).to_le_bytes());
+        if over {
+            // The environment only fails to reset on a mode it already reached once.
+            let _ = env.reset();
+        }
+    }
+    out
+}
+
+fn trace_game_overs(trace: &[u8], steps: usize) -> Vec<usize> {
+    (0..steps)
+        .filter(|i| trace[HEADER_BYTES + i * STEP_BYTES + WIDTH * HEIGHT + 128 + 4] == 1)
+        .collect()
+}
