@@ -29,8 +29,9 @@ pub const PADDLE_MAX: i32 = 790_196;
 pub const PADDLE_CENTRE: i32 = (PADDLE_MIN + PADDLE_MAX) / 2;
 
 /// Upper bound on SELECT presses while looking for a mode. ALE loops until the mode
-/// byte matches; a correct emulator needs at most a lap of the game's modes (12 for
-/// Breakout), so hitting this bound means the emulation is wrong.
+/// byte matches. Under ale-py 0.12.1 the most any mode needs is 44 presses (Breakout
+/// mode 44: its byte counts up one per press; Space Invaders mode 15 takes 29, Pong
+/// mode 1 one), so hitting this bound means the emulation is wrong.
 pub const MAX_SELECT_PRESSES: u32 = 256;
 
 /// ALE's environment settings, with ALE's defaults (`Settings.cxx`).
