@@ -40,7 +40,6 @@ pub struct Properties {
     pub switches: Switches,
 }
 
-
 impl Properties {
     /// The properties ALE's database gives a game's ROM.
     pub fn for_game(spec: &GameSpec) -> Self {

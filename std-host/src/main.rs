@@ -1,6 +1,7 @@
 //! `std-host`: the command-line host of `dqn-core`. It loads ROMs, reads and writes files
 //! and runs the subcommands; all emulation and learning happens in the core.
 
+mod bench_emu;
 mod files;
 mod record;
 mod rom;
@@ -20,6 +21,17 @@ struct Cli {
 enum Command {
     /// Play ALE action ids on a ROM and write an "ALE trace v1" (screens, RAM, rewards).
     Record(record::RecordArgs),
+    /// Benchmarks (medians of several runs).
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchCommand {
+    /// Emulated frames per second under random held actions, frame skip 1.
+    Emu(bench_emu::EmuBenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +44,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Record(args)) => record::run(args),
+        Some(Command::Bench { what: BenchCommand::Emu(args) }) => bench_emu::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
