@@ -24,6 +24,7 @@ pub mod console;
 pub mod cpu;
 pub mod event;
 pub mod md5;
+pub mod net;
 pub mod riot;
 pub mod rng;
 pub mod tia;

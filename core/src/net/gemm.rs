@@ -1,0 +1,472 @@
+//! Blocked single-precision matrix multiply over strided views, in the BLIS style: the
+//! operands are copied ("packed") block by block into panels that a small register-tiled
+//! micro-kernel streams through, so one driver serves every transposition the layers need.
+//!
+//! `C[m, n] (+)= A[m, k] · B[k, n]`, each operand a [`View`] with its own row and column
+//! strides. The packing buffers live in [`GemmScratch`], owned by the caller (the
+//! trainer), so nothing is allocated.
+//!
+//! The micro-kernel is chosen by [`Kernel`]: a portable one the compiler vectorises for
+//! any target, and on x86_64 AVX2+FMA and AVX-512 ones (module [`super::simd`]) that are
+//! only reachable after the CPU has been asked (`cpuid`) whether it has them.
+
+#[cfg(target_arch = "x86_64")]
+use super::simd;
+
+/// Depth of one packed block (the shared dimension).
+pub const KC: usize = 256;
+/// Rows of `A` packed at once; a multiple of every kernel's `MR`.
+pub const MC: usize = 96;
+/// Columns of `B` packed at once; a multiple of every kernel's `NR`.
+pub const NC: usize = 1024;
+/// Largest micro-tile of any kernel (`MR * NR`).
+const TILE: usize = 512;
+
+/// Packing buffers of the GEMM driver (about 1.1 MB).
+#[derive(Clone)]
+pub struct GemmScratch {
+    a: [f32; MC * KC], // [MC/MR][KC][MR]
+    b: [f32; KC * NC], // [NC/NR][KC][NR]
+}
+
+impl GemmScratch {
+    /// Zeroed buffers.
+    pub const fn new() -> Self {
+        GemmScratch {
+            a: [0.0; MC * KC],
+            b: [0.0; KC * NC],
+        }
+    }
+}
+
+impl Default for GemmScratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A read-only strided matrix: element `(i, j)` is `data[i * rs + j * cs]`.
+#[derive(Clone, Copy)]
+pub struct View<'a> {
+    pub data: &'a [f32],
+    pub rs: usize,
+    pub cs: usize,
+}
+
+impl<'a> View<'a> {
+    /// Row-major `[rows, cols]` with leading dimension `ld`.
+    pub const fn rows(data: &'a [f32], ld: usize) -> Self {
+        View {
+            data,
+            rs: ld,
+            cs: 1,
+        }
+    }
+    /// The transpose of a row-major matrix with leading dimension `ld`.
+    pub const fn trans(data: &'a [f32], ld: usize) -> Self {
+        View {
+            data,
+            rs: 1,
+            cs: ld,
+        }
+    }
+}
+
+/// Which micro-kernel runs the multiply. Only [`Kernel::portable`] can be asked for by
+/// name; the SIMD kernels come from [`Kernel::detect`], which has checked the CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Kernel(Imp);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Imp {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Kernel {
+    /// Plain Rust the compiler vectorises for the build target; runs everywhere.
+    pub const fn portable() -> Self {
+        Kernel(Imp::Portable)
+    }
+
+    /// The fastest kernel this CPU runs (AVX-512, else AVX2+FMA, else portable). The
+    /// answer is cached after the first call.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            match simd::detect() {
+                simd::Level::Avx512 => return Kernel(Imp::Avx512),
+                simd::Level::Avx2 => return Kernel(Imp::Avx2),
+                simd::Level::None => {}
+            }
+        }
+        Kernel(Imp::Portable)
+    }
+
+    /// All kernels available on this CPU, portable first (for tests).
+    pub fn available() -> heapless::Vec<Kernel, 3> {
+        let mut v = heapless::Vec::new();
+        let _ = v.push(Kernel::portable());
+        #[cfg(target_arch = "x86_64")]
+        {
+            let level = simd::detect();
+            if level >= simd::Level::Avx2 {
+                let _ = v.push(Kernel(Imp::Avx2));
+            }
+            if level >= simd::Level::Avx512 {
+                let _ = v.push(Kernel(Imp::Avx512));
+            }
+        }
+        v
+    }
+
+    /// A short name: `portable`, `avx2` or `avx512`.
+    pub const fn name(self) -> &'static str {
+        match self.0 {
+            Imp::Portable => "portable",
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 => "avx2",
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx512 => "avx512",
+        }
+    }
+
+    /// `C (+)= A · B` with `C` row stride `rs_c` and column stride `cs_c`; `accumulate`
+    /// adds to `C`, otherwise `C` is overwritten.
+    #[allow(clippy::too_many_arguments)]
+    pub fn gemm(
+        self,
+        m: usize,
+        n: usize,
+        k: usize,
+        a: View<'_>,
+        b: View<'_>,
+        c: &mut [f32],
+        rs_c: usize,
+        cs_c: usize,
+        accumulate: bool,
+        s: &mut GemmScratch,
+    ) {
+        match self.0 {
+            Imp::Portable => drive::<Portable>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 => drive::<simd::Avx2>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx512 => drive::<simd::Avx512>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
+        }
+    }
+
+    /// `y[j] (+)= Σ_k W[j, k] · x[k]` for row-major `W` `[rows, cols]`: the
+    /// matrix-vector product of a fully connected layer on one sample.
+    pub fn gemv(self, y: &mut [f32], w: &[f32], x: &[f32], rows: usize, cols: usize) {
+        let (y, w, x) = (&mut y[..rows], &w[..rows * cols], &x[..cols]);
+        match self.0 {
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 | Imp::Avx512 => simd::gemv_avx2(y, w, x, cols),
+            _ => {
+                for (yj, row) in y.iter_mut().zip(w.chunks_exact(cols)) {
+                    *yj += dot(row, x);
+                }
+            }
+        }
+    }
+}
+
+/// Dot product in 8 interleaved lanes (vectorisable without reassociation licence).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let mut ca = a.chunks_exact(8);
+    let mut cb = b.chunks_exact(8);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for l in 0..8 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        s += x * y;
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + s
+}
+
+/// A register-tiled micro-kernel: `tile[MR][NR] = Σ_p a[p][..MR] ⊗ b[p][..NR]` over
+/// packed panels `a` `[kc][MR]` and `b` `[kc][NR]`.
+pub(super) trait Micro {
+    const MR: usize;
+    const NR: usize;
+    fn run(kc: usize, a: &[f32], b: &[f32], tile: &mut [f32; TILE]);
+}
+
+/// The portable micro-kernel, 4 x 8: fits the 16 registers of SSE2 or NEON.
+struct Portable;
+
+impl Micro for Portable {
+    const MR: usize = 4;
+    const NR: usize = 8;
+    #[inline(always)]
+    fn run(kc: usize, a: &[f32], b: &[f32], tile: &mut [f32; TILE]) {
+        let mut acc = [[0.0f32; 8]; 4];
+        for (ap, bp) in a.chunks_exact(4).zip(b.chunks_exact(8)).take(kc) {
+            for i in 0..4 {
+                let ai = ap[i];
+                for j in 0..8 {
+                    acc[i][j] += ai * bp[j];
+                }
+            }
+        }
+        for i in 0..4 {
+            tile[i * 8..i * 8 + 8].copy_from_slice(&acc[i]);
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn drive<K: Micro>(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: View<'_>,
+    b: View<'_>,
+    c: &mut [f32],
+    rs_c: usize,
+    cs_c: usize,
+    accumulate: bool,
+    s: &mut GemmScratch,
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    if k == 0 {
+        if !accumulate {
+            for i in 0..m {
+                for j in 0..n {
+                    c[i * rs_c + j * cs_c] = 0.0;
+                }
+            }
+        }
+        return;
+    }
+    let mut tile = [0.0f32; TILE];
+    let mut jc = 0;
+    while jc < n {
+        let nc = (n - jc).min(NC);
+        let mut pc = 0;
+        while pc < k {
+            let kc = (k - pc).min(KC);
+            pack_b::<K>(&mut s.b, b, pc, jc, kc, nc);
+            let acc = accumulate || pc > 0;
+            let mut ic = 0;
+            while ic < m {
+                let mc = (m - ic).min(MC);
+                pack_a::<K>(&mut s.a, a, ic, pc, mc, kc);
+                let mut jr = 0;
+                while jr < nc {
+                    let nr = (nc - jr).min(K::NR);
+                    let bp = &s.b[jr * kc..(jr + K::NR) * kc];
+                    let mut ir = 0;
+                    while ir < mc {
+                        let mr = (mc - ir).min(K::MR);
+                        let ap = &s.a[ir * kc..(ir + K::MR) * kc];
+                        K::run(kc, ap, bp, &mut tile);
+                        let base = (ic + ir) * rs_c + (jc + jr) * cs_c;
+                        store::<K>(&tile, c, base, rs_c, cs_c, mr, nr, acc);
+                        ir += K::MR;
+                    }
+                    jr += K::NR;
+                }
+                ic += MC;
+            }
+            pc += KC;
+        }
+        jc += NC;
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn store<K: Micro>(
+    tile: &[f32; TILE],
+    c: &mut [f32],
+    base: usize,
+    rs_c: usize,
+    cs_c: usize,
+    mr: usize,
+    nr: usize,
+    acc: bool,
+) {
+    if cs_c == 1 {
+        for i in 0..mr {
+            let row = &mut c[base + i * rs_c..base + i * rs_c + nr];
+            let t = &tile[i * K::NR..i * K::NR + nr];
+            if acc {
+                for (x, y) in row.iter_mut().zip(t) {
+                    *x += y;
+                }
+            } else {
+                row.copy_from_slice(t);
+            }
+        }
+    } else {
+        for i in 0..mr {
+            for j in 0..nr {
+                let x = &mut c[base + i * rs_c + j * cs_c];
+                let t = tile[i * K::NR + j];
+                *x = if acc { *x + t } else { t };
+            }
+        }
+    }
+}
+
+/// Packs `A[ic.., pc..]` (`mc x kc`) into panels of `MR` rows, `[kc][MR]` each, padding
+/// the last panel with zeros.
+#[inline(always)]
+fn pack_a<K: Micro>(dst: &mut [f32], a: View<'_>, ic: usize, pc: usize, mc: usize, kc: usize) {
+    let mut ir = 0;
+    while ir < mc {
+        let mr = (mc - ir).min(K::MR);
+        let panel = &mut dst[ir * kc..(ir + K::MR) * kc];
+        let origin = (ic + ir) * a.rs + pc * a.cs;
+        if a.rs == 1 {
+            // Columns of the panel are contiguous in the source (a transposed operand).
+            for (p, out) in panel.chunks_exact_mut(K::MR).enumerate() {
+                let src = &a.data[origin + p * a.cs..origin + p * a.cs + mr];
+                out[..mr].copy_from_slice(src);
+                out[mr..].fill(0.0);
+            }
+        } else {
+            for i in 0..K::MR {
+                if i < mr {
+                    let row = origin + i * a.rs;
+                    for p in 0..kc {
+                        panel[p * K::MR + i] = a.data[row + p * a.cs];
+                    }
+                } else {
+                    for p in 0..kc {
+                        panel[p * K::MR + i] = 0.0;
+                    }
+                }
+            }
+        }
+        ir += K::MR;
+    }
+}
+
+/// Packs `B[pc.., jc..]` (`kc x nc`) into panels of `NR` columns, `[kc][NR]` each.
+#[inline(always)]
+fn pack_b<K: Micro>(dst: &mut [f32], b: View<'_>, pc: usize, jc: usize, kc: usize, nc: usize) {
+    let mut jr = 0;
+    while jr < nc {
+        let nr = (nc - jr).min(K::NR);
+        let panel = &mut dst[jr * kc..(jr + K::NR) * kc];
+        let origin = pc * b.rs + (jc + jr) * b.cs;
+        if b.cs == 1 {
+            for (p, out) in panel.chunks_exact_mut(K::NR).enumerate() {
+                let src = &b.data[origin + p * b.rs..origin + p * b.rs + nr];
+                out[..nr].copy_from_slice(src);
+                out[nr..].fill(0.0);
+            }
+        } else {
+            for j in 0..K::NR {
+                if j < nr {
+                    let col = origin + j * b.cs;
+                    for p in 0..kc {
+                        panel[p * K::NR + j] = b.data[col + p * b.rs];
+                    }
+                } else {
+                    for p in 0..kc {
+                        panel[p * K::NR + j] = 0.0;
+                    }
+                }
+            }
+        }
+        jr += K::NR;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::boxed::Box;
+    use std::vec::Vec;
+
+    fn naive(m: usize, n: usize, k: usize, a: View, b: View) -> Vec<f64> {
+        let mut c = std::vec![0.0f64; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                for p in 0..k {
+                    c[i * n + j] +=
+                        a.data[i * a.rs + p * a.cs] as f64 * b.data[p * b.rs + j * b.cs] as f64;
+                }
+            }
+        }
+        c
+    }
+
+    #[test]
+    fn gemm_matches_naive_all_kernels_and_transposes() {
+        let mut s = Box::new(GemmScratch::new());
+        let mut x = 12345u32;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        for &(m, n, k) in &[
+            (1, 1, 1),
+            (7, 13, 5),
+            (33, 70, 300),
+            (100, 1030, 17),
+            (16, 400, 256),
+        ] {
+            let a: Vec<f32> = (0..m * k).map(|_| rnd()).collect();
+            let b: Vec<f32> = (0..k * n).map(|_| rnd()).collect();
+            for kern in Kernel::available() {
+                for ta in [false, true] {
+                    for tb in [false, true] {
+                        let av = if ta {
+                            View::trans(&a, m)
+                        } else {
+                            View::rows(&a, k)
+                        };
+                        let bv = if tb {
+                            View::trans(&b, k)
+                        } else {
+                            View::rows(&b, n)
+                        };
+                        let want = naive(m, n, k, av, bv);
+                        let mut c = std::vec![1.0f32; m * n];
+                        kern.gemm(m, n, k, av, bv, &mut c, n, 1, true, &mut s);
+                        for (g, w) in c.iter().zip(&want) {
+                            assert!(
+                                (*g as f64 - 1.0 - w).abs() < 1e-4,
+                                "{} {m} {n} {k}",
+                                kern.name()
+                            );
+                        }
+                        // Transposed store, overwrite.
+                        let mut ct = std::vec![7.0f32; m * n];
+                        kern.gemm(m, n, k, av, bv, &mut ct, 1, m, false, &mut s);
+                        for i in 0..m {
+                            for j in 0..n {
+                                assert!((ct[j * m + i] as f64 - want[i * n + j]).abs() < 1e-4);
+                            }
+                        }
+                    }
+                }
+                let mut y = std::vec![0.5f32; m];
+                let x: Vec<f32> = (0..k).map(|i| b[i * n]).collect();
+                kern.gemv(&mut y, &a, &x, m, k);
+                let want = naive(m, 1, k, View::rows(&a, k), View::rows(&x, 1));
+                for (g, w) in y.iter().zip(&want) {
+                    assert!((*g as f64 - 0.5 - w).abs() < 1e-4);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,125 @@
+//! Optimizers as single loops over the flat parameter, gradient and moment buffers.
+//! The arithmetic follows PyTorch's single-tensor (`foreach=False`) CPU implementations
+//! operation by operation, so results agree to the last few ulps.
+
+use libm::{powf, sqrtf};
+
+/// An optimizer and its hyperparameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Optimizer {
+    /// `torch.optim.RMSprop(lr, alpha, eps, centered)` (no momentum, no weight decay):
+    /// `v = alpha v + (1 - alpha) g²`; with `centered`, `m = lerp(m, g, 1 - alpha)` and
+    /// the denominator is `sqrt(v - m²) + eps`, else `sqrt(v) + eps`; `p -= lr g / denom`.
+    RmsProp {
+        lr: f32,
+        alpha: f32,
+        eps: f32,
+        centered: bool,
+    },
+    /// The RMSProp of DeepMind's Nature code (`NeuralQLearner.lua`) and Dopamine
+    /// (TensorFlow's centered RMSProp, momentum 0): `v = decay v + (1 - decay) g²`,
+    /// `m = decay m + (1 - decay) g`, `p -= lr g / sqrt(v - m² + eps)` — epsilon inside
+    /// the square root. Moments start at zero, as in the Lua code.
+    DeepMindRmsProp { lr: f32, decay: f32, eps: f32 },
+    /// `torch.optim.Adam(lr, betas=(beta1, beta2), eps)` (no weight decay, no amsgrad).
+    Adam {
+        lr: f32,
+        beta1: f32,
+        beta2: f32,
+        eps: f32,
+    },
+}
+
+impl Optimizer {
+    /// The paper's RMSProp in PyTorch terms (learning rate 2.5e-4 as in Nature's table;
+    /// the 2013 paper gives no value), `alpha = 0.95`, `eps = 0.01`.
+    pub const NIPS2013: Optimizer = Optimizer::RmsProp {
+        lr: 2.5e-4,
+        alpha: 0.95,
+        eps: 0.01,
+        centered: false,
+    };
+    /// The Nature 2015 / Dopamine optimizer: centered, `decay = 0.95`, `eps = 0.01`.
+    pub const NATURE2015: Optimizer = Optimizer::DeepMindRmsProp {
+        lr: 2.5e-4,
+        decay: 0.95,
+        eps: 0.01,
+    };
+    /// Adam as CleanRL's DQN uses it (`lr = 1e-4`, default betas, `eps = 1e-8`).
+    pub const ADAM: Optimizer = Optimizer::Adam {
+        lr: 1e-4,
+        beta1: 0.9,
+        beta2: 0.999,
+        eps: 1e-8,
+    };
+
+    /// One step over the whole flat buffers. `step` is the 1-based step count (Adam's bias
+    /// correction). `m` and `v` are the first and second moments.
+    pub fn step(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], step: u32) {
+        let n = p.len().min(g.len()).min(m.len()).min(v.len());
+        let (p, g, m, v) = (&mut p[..n], &g[..n], &mut m[..n], &mut v[..n]);
+        match *self {
+            Optimizer::RmsProp {
+                lr,
+                alpha,
+                eps,
+                centered,
+            } => {
+                let one_minus = 1.0 - alpha;
+                for i in 0..n {
+                    let gi = g[i];
+                    v[i] = v[i] * alpha + one_minus * gi * gi;
+                    let avg = if centered {
+                        m[i] = lerp(m[i], gi, one_minus);
+                        sqrtf(v[i] + -m[i] * m[i]) + eps
+                    } else {
+                        sqrtf(v[i]) + eps
+                    };
+                    p[i] += -lr * gi / avg;
+                }
+            }
+            Optimizer::DeepMindRmsProp { lr, decay, eps } => {
+                let one_minus = 1.0 - decay;
+                for i in 0..n {
+                    let gi = g[i];
+                    v[i] = decay * v[i] + one_minus * (gi * gi);
+                    m[i] = decay * m[i] + one_minus * gi;
+                    p[i] -= lr * gi / sqrtf(v[i] - m[i] * m[i] + eps);
+                }
+            }
+            Optimizer::Adam {
+                lr,
+                beta1,
+                beta2,
+                eps,
+            } => {
+                let t = step.max(1) as f32;
+                // PyTorch computes these scalars in double precision and hands them to
+                // the f32 kernels; f32 here differs by an ulp at most.
+                let bc1 = 1.0 - powf(beta1, t);
+                let bc2 = 1.0 - powf(beta2, t);
+                let step_size = lr / bc1;
+                let bc2_sqrt = sqrtf(bc2);
+                let one_minus1 = 1.0 - beta1;
+                let one_minus2 = 1.0 - beta2;
+                for i in 0..n {
+                    let gi = g[i];
+                    m[i] = lerp(m[i], gi, one_minus1);
+                    v[i] = v[i] * beta2 + one_minus2 * gi * gi;
+                    let denom = sqrtf(v[i]) / bc2_sqrt + eps;
+                    p[i] += -step_size * m[i] / denom;
+                }
+            }
+        }
+    }
+}
+
+/// `torch.lerp(a, b, w)` as ATen computes it.
+#[inline(always)]
+fn lerp(a: f32, b: f32, w: f32) -> f32 {
+    if libm::fabsf(w) < 0.5 {
+        a + w * (b - a)
+    } else {
+        b - (b - a) * (1.0 - w)
+    }
+}

@@ -1,0 +1,320 @@
+//! Unit tests of the network: finite-difference gradients, slicing, kernels agreeing,
+//! initialisation statistics, safetensors round trips and robustness.
+
+extern crate std;
+
+use super::*;
+use std::boxed::Box;
+use std::vec::Vec;
+
+/// Runs `f` on a thread with a stack big enough to build the trainers by value.
+fn big<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new()
+        .stack_size(512 << 20)
+        .spawn(f)
+        .unwrap()
+        .join()
+        .unwrap()
+}
+
+fn xorshift(seed: &mut u64) -> u64 {
+    *seed ^= *seed << 13;
+    *seed ^= *seed >> 7;
+    *seed ^= *seed << 17;
+    *seed
+}
+
+struct OwnedBatch {
+    s: Vec<u8>,
+    a: Vec<u8>,
+    r: Vec<f32>,
+    t: Vec<bool>,
+    s2: Vec<u8>,
+}
+
+impl OwnedBatch {
+    fn new(n: usize, n_actions: usize, seed: u64) -> Self {
+        let mut x = seed | 1;
+        let mut bytes = |len| (0..len).map(|_| (xorshift(&mut x) >> 56) as u8).collect();
+        let s = bytes(n * STATE_LEN);
+        let s2 = bytes(n * STATE_LEN);
+        OwnedBatch {
+            s,
+            s2,
+            a: (0..n).map(|i| ((i * 7 + 3) % n_actions) as u8).collect(),
+            r: (0..n).map(|i| [1.0, -1.0, 0.0, 2.5][i % 4]).collect(),
+            t: (0..n).map(|i| i % 3 == 2).collect(),
+        }
+    }
+    fn batch(&self) -> Batch<'_> {
+        Batch {
+            states: &self.s,
+            actions: &self.a,
+            rewards: &self.r,
+            terminals: &self.t,
+            next_states: &self.s2,
+        }
+    }
+}
+
+fn finite_differences<A: Arch, const P: usize, const S: usize>(loss: Loss) {
+    let mut online = Box::new(Params::<A, P>::zeroed());
+    let mut target = Box::new(Params::<A, P>::zeroed());
+    online.init(1, 6).unwrap();
+    target.init(2, 6).unwrap();
+    let mut ws = Box::new(Workspace::<A, P, S>::zeroed());
+    let data = OwnedBatch::new(4, 6, 99);
+    let batch = data.batch();
+    // A fixed target network, so the loss is a function of the online parameters only.
+    let td = TdConfig {
+        gamma: 0.99,
+        loss,
+        target: TargetMode::Separate,
+    };
+    ws.td_gradient(&online, &target, &batch, 0..4, &td).unwrap();
+    let grads: Vec<f32> = ws.grads.to_vec();
+    let mut checked = 0;
+    let mut bad = Vec::new();
+    let mut seed = 7u64;
+    for spec in &online.specs() {
+        let g = spec.of(&grads);
+        let scale = g.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        // The largest-gradient elements and a few random ones.
+        let mut idx: Vec<usize> = (0..g.len()).collect();
+        idx.sort_by(|&i, &j| g[j].abs().partial_cmp(&g[i].abs()).unwrap());
+        idx.truncate(3);
+        for _ in 0..3 {
+            idx.push((xorshift(&mut seed) as usize) % g.len());
+        }
+        for &i in &idx {
+            let k = spec.offset + i;
+            let h = 1e-2f32 * online.flat[k].abs().max(0.05);
+            let orig = online.flat[k];
+            online.flat[k] = orig + h;
+            let lp = ws.td_gradient(&online, &target, &batch, 0..4, &td).unwrap() as f64;
+            online.flat[k] = orig - h;
+            let lm = ws.td_gradient(&online, &target, &batch, 0..4, &td).unwrap() as f64;
+            online.flat[k] = orig;
+            let fd = (lp - lm) / (2.0 * h as f64);
+            let err = (fd - g[i] as f64).abs();
+            checked += 1;
+            if err > 2e-2 * scale as f64 + 1e-4 {
+                bad.push((spec.name, i, g[i], fd));
+            }
+        }
+    }
+    // ReLU kinks can spoil the odd central difference; allow one in twenty.
+    assert!(
+        bad.len() * 20 <= checked,
+        "{} {:?}: {} of {checked} finite differences disagree: {bad:?}",
+        A::NAME,
+        loss,
+        bad.len()
+    );
+}
+
+#[test]
+fn finite_difference_gradients_nips2013() {
+    big(|| {
+        finite_differences::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(Loss::Squared);
+        finite_differences::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(Loss::Huber);
+    });
+}
+
+#[test]
+fn finite_difference_gradients_nature2015() {
+    big(|| {
+        finite_differences::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
+            Loss::Huber,
+        );
+    });
+}
+
+#[test]
+fn slices_sum_to_the_whole_and_kernels_agree() {
+    big(|| {
+        let mut p = Box::new(Nature2015Params::zeroed());
+        p.init(5, 4).unwrap();
+        let data = OwnedBatch::new(6, 4, 3);
+        let batch = data.batch();
+        let td = TdConfig::NATURE2015;
+        let mut whole = Box::new(Nature2015Workspace::zeroed());
+        whole.set_kernel(Kernel::portable());
+        let l = whole.td_gradient(&p, &p, &batch, 0..6, &td).unwrap();
+        let mut a = Box::new(Nature2015Workspace::zeroed());
+        let mut b = Box::new(Nature2015Workspace::zeroed());
+        a.set_kernel(Kernel::portable());
+        let la = a.td_gradient(&p, &p, &batch, 0..2, &td).unwrap();
+        let lb = b.td_gradient(&p, &p, &batch, 2..6, &td).unwrap();
+        assert!((l - la - lb).abs() < 1e-5 * l.abs().max(1.0));
+        let scale = whole.grads.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        for i in 0..Nature2015::PARAMS {
+            let d = (whole.grads[i] - a.grads[i] - b.grads[i]).abs();
+            assert!(
+                d <= 1e-4 * scale,
+                "param {i}: {} vs {}",
+                whole.grads[i],
+                a.grads[i] + b.grads[i]
+            );
+        }
+        // Every available kernel gives the same Q-values.
+        let mut q0 = [0.0f32; 6 * 4];
+        whole.q_values(&p, &data.s, &mut q0).unwrap();
+        for k in Kernel::available() {
+            let mut w = Box::new(Nature2015Workspace::zeroed());
+            w.set_kernel(k);
+            let mut q = [0.0f32; 6 * 4];
+            w.q_values(&p, &data.s, &mut q).unwrap();
+            for (x, y) in q.iter().zip(&q0) {
+                assert!((x - y).abs() < 1e-5 * y.abs().max(1.0), "{}", k.name());
+            }
+            // The single-state path agrees with the batched one.
+            let act = w.act(&p, &data.s[STATE_LEN..2 * STATE_LEN]).unwrap();
+            for (x, y) in w.last_q(0, 4).iter().zip(&q0[4..8]) {
+                assert!((x - y).abs() < 1e-5 * y.abs().max(1.0));
+            }
+            assert!(act < 4);
+        }
+    });
+}
+
+#[test]
+fn init_matches_pytorch_default_distribution() {
+    big(|| {
+        let mut p = Box::new(Nips2013Params::zeroed());
+        p.init(42, 18).unwrap();
+        for s in &p.specs() {
+            let fan_in = if s.rank == 1 {
+                // Bias: fan_in of its layer's weight.
+                p.specs()
+                    .iter()
+                    .find(|w| w.offset + w.len == s.offset)
+                    .unwrap()
+                    .len
+                    / s.len
+            } else {
+                s.len / s.shape[0]
+            };
+            let bound = 1.0 / (fan_in as f32).sqrt();
+            let x = s.of(&p.flat);
+            assert!(x.iter().all(|v| v.abs() <= bound), "{}", s.name);
+            if x.len() > 1000 {
+                let n = x.len() as f64;
+                let mean = x.iter().map(|&v| v as f64).sum::<f64>() / n;
+                let var = x.iter().map(|&v| (v as f64 - mean).powi(2)).sum::<f64>() / n;
+                let want = (bound as f64).powi(2) / 3.0;
+                assert!(
+                    mean.abs() < 4.0 * (want / n).sqrt(),
+                    "{} mean {mean}",
+                    s.name
+                );
+                assert!(
+                    (var / want - 1.0).abs() < 0.05,
+                    "{} var {var} want {want}",
+                    s.name
+                );
+            }
+        }
+        // Seeded: same seed, same parameters; unused output rows stay zero.
+        let mut q = Box::new(Nips2013Params::zeroed());
+        q.init(42, 4).unwrap();
+        let out = Nips2013::LAYOUT.out();
+        assert!(q.flat[out.w + 4 * 256..out.b].iter().all(|&v| v == 0.0));
+        assert_eq!(p.flat[..out.w], q.flat[..out.w]);
+    });
+}
+
+#[test]
+fn safetensors_round_trip_and_corruption() {
+    big(|| {
+        let mut p = Box::new(Nips2013Params::zeroed());
+        p.init(3, 6).unwrap();
+        let mut buf = std::vec![0u8; p.safetensors_len()];
+        let n = p.save_safetensors(&mut buf).unwrap();
+        assert_eq!(n, buf.len());
+        let mut q = Box::new(Nips2013Params::zeroed());
+        q.load_safetensors(&buf).unwrap();
+        assert_eq!(q.n_actions(), 6);
+        assert_eq!(p.flat[..], q.flat[..]);
+        // Every truncation is an error, never a panic.
+        for cut in (0..buf.len()).step_by(997).chain(0..200) {
+            assert!(q.load_safetensors(&buf[..cut]).is_err());
+        }
+        // Random corruption of the header never panics.
+        let hl = u64::from_le_bytes(buf[..8].try_into().unwrap()) as usize;
+        let mut x = 5u64;
+        for _ in 0..3000 {
+            let mut c = buf[..8 + hl].to_vec();
+            c.extend_from_slice(&buf[8 + hl..]);
+            for _ in 0..1 + xorshift(&mut x) % 4 {
+                let i = (xorshift(&mut x) as usize) % (8 + hl);
+                c[i] = (xorshift(&mut x) >> 56) as u8;
+            }
+            let _ = q.load_safetensors(&c);
+        }
+        // Wrong architecture: a nips file into a nature network.
+        let mut r = Box::new(Nature2015Params::zeroed());
+        assert_eq!(
+            r.load_safetensors(&buf).unwrap_err(),
+            safetensors::Error::WrongShape("out.weight")
+        );
+        let e = safetensors::SafeTensors::parse(b"\x02\0\0\0\0\0\0\0{}").unwrap();
+        assert!(e.find("x").unwrap().is_none());
+        assert!(safetensors::SafeTensors::parse(b"\x05\0\0\0\0\0\0\0{\"a\":").is_err());
+        let meta = b"{\"__metadata__\":{\"a\":[1,{\"b\":null}],\"c\":\"d\"}}";
+        let mut f = (meta.len() as u64).to_le_bytes().to_vec();
+        f.extend_from_slice(meta);
+        assert!(safetensors::SafeTensors::parse(&f).is_ok());
+    });
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    big(|| {
+        let mut t = Box::new(Nips2013Trainer::zeroed());
+        let cfg = TrainConfig {
+            td: TdConfig::NIPS2013,
+            optimizer: Optimizer::NIPS2013,
+        };
+        assert_eq!(t.init(0, 0, cfg), Err(NetError::BadActionCount(0)));
+        assert_eq!(t.init(0, 19, cfg), Err(NetError::BadActionCount(19)));
+        t.init(0, 3, cfg).unwrap();
+        let mut data = OwnedBatch::new(2, 3, 1);
+        data.a[1] = 3;
+        assert_eq!(
+            t.update(&data.batch()),
+            Err(NetError::BadAction {
+                index: 1,
+                action: 3
+            })
+        );
+        data.a[1] = 0;
+        data.s.pop();
+        assert_eq!(
+            t.update(&data.batch()),
+            Err(NetError::BadStatesLength(2 * STATE_LEN - 1))
+        );
+        let data = OwnedBatch::new(2, 3, 1);
+        let l0 = t.update(&data.batch()).unwrap();
+        assert!(l0.is_finite());
+        let (on, tg, td, ws) = t.parts();
+        assert_eq!(
+            ws.td_gradient(on, tg, &data.batch(), 1..3, td),
+            Err(NetError::BadRange)
+        );
+    });
+}
+
+#[test]
+fn documented_sizes() {
+    // The numbers in the module docs.
+    use core::mem::size_of;
+    assert_eq!(Nips2013::PARAMS, 680_770);
+    assert_eq!(Nature2015::PARAMS, 1_693_362);
+    if size_of::<usize>() == 8 {
+        assert_eq!(size_of::<Nips2013Trainer>(), 17_298_528);
+        assert_eq!(size_of::<Nips2013Workspace>(), 6_406_156);
+        assert_eq!(size_of::<Nature2015Trainer>(), 39_289_120);
+        assert_eq!(size_of::<Nature2015Workspace>(), 12_195_276);
+    }
+}
