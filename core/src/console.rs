@@ -131,7 +131,7 @@ impl System<'_> {
 }
 
 impl cpu::Bus for System<'_> {
-    #[inline]
+    #[inline(always)]
     fn read(&mut self, addr: u16) -> u8 {
         let value = if addr & 0x1000 != 0 {
             self.cart.read(addr)
@@ -168,9 +168,14 @@ impl cpu::Bus for System<'_> {
         self.last_access_was_read = false;
     }
 
-    #[inline]
+    #[inline(always)]
     fn tick(&mut self, cycles: u32) {
         self.cycles = self.cycles.wrapping_add(cycles);
+    }
+
+    #[inline(always)]
+    fn stop_requested(&self) -> bool {
+        self.stop
     }
 }
 
@@ -234,15 +239,7 @@ impl<'rom> Console<'rom> {
         }
         s.tia.begin_update();
         s.stop = false;
-        for _ in 0..MAX_INSTRUCTIONS_PER_FRAME {
-            if self.cpu.jammed() {
-                break;
-            }
-            self.cpu.step(s);
-            if s.stop {
-                break;
-            }
-        }
+        self.cpu.run(s, MAX_INSTRUCTIONS_PER_FRAME);
         s.tia.end_update(s.cycles);
     }
 

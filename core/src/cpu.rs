@@ -38,6 +38,11 @@ pub trait Bus {
     fn write(&mut self, addr: u16, value: u8);
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
+    /// True when a device has asked the CPU to stop after the current instruction
+    /// (the TIA at the end of a frame). [`Cpu::run`] checks it after every instruction.
+    fn stop_requested(&self) -> bool {
+        false
+    }
 }
 
 /// Base cycles of each opcode, before page-crossing and branch penalties.
@@ -214,6 +219,26 @@ impl Cpu {
         let opcode = self.fetch(bus);
         bus.tick(u32::from(CYCLES[opcode as usize]));
         self.execute(bus, opcode);
+    }
+
+    /// Executes up to `max` instructions, stopping early after an instruction at whose
+    /// end [`Bus::stop_requested`] is true, or when the CPU jams. Returns the number of
+    /// instructions executed. Same effect as repeated [`Cpu::step`], in one call.
+    pub fn run<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
+        let mut done = 0;
+        while done < max && !self.jammed {
+            if self.pending != 0 {
+                self.interrupt(bus);
+            }
+            let opcode = self.fetch(bus);
+            bus.tick(u32::from(CYCLES[opcode as usize]));
+            self.execute(bus, opcode);
+            done += 1;
+            if bus.stop_requested() {
+                break;
+            }
+        }
+        done
     }
 
     fn interrupt<B: Bus>(&mut self, bus: &mut B) {

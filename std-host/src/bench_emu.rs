@@ -34,14 +34,16 @@ pub fn run(args: EmuBenchArgs) -> Result<(), String> {
         repeat_action_probability: 0.0,
         ..Config::default()
     };
-    let mut env = load_game(&rom.bytes, &rom.stem(), config).map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let mut env = load_game(&rom.bytes, &rom.stem(), config)
+        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
     let mut rng = XorShiftRng::seed_from_u64(0x2600);
     let mut fps = Vec::new();
     for _ in 0..args.runs {
         let start = Instant::now();
         let mut frames = 0u64;
         while frames < args.frames {
-            let action = Action::from_id((rng.next_u32() % 18) as u8).expect("ids below 18 are actions");
+            let action =
+                Action::from_id((rng.next_u32() % 18) as u8).expect("ids below 18 are actions");
             let hold = 1 + u64::from(rng.next_u32() % 10);
             for _ in 0..hold.min(args.frames - frames) {
                 env.act(action);

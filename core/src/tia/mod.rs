@@ -570,32 +570,83 @@ impl Tia {
                 }
             }
             objects => {
-                let mut collision = 0u16;
+                // Playfield and background first. Other colours and every collision need
+                // a movable object, so only the pixels some object's mask covers are then
+                // recomputed from all objects, with the full priority rules.
+                let prio = self.priority_score;
+                let pf = self.pf;
+                let pf_mask = self.pf_mask;
+                if objects & PF_BIT != 0 {
+                    let pf_left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
+                    let pf_right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
+                    for (i, (p, m)) in px.iter_mut().zip(&pf_mask[hpos..]).enumerate() {
+                        *p = match (pf & m != 0, hpos + i < 80) {
+                            (false, _) => bk,
+                            (true, true) => pf_left,
+                            (true, false) => pf_right,
+                        };
+                    }
+                } else {
+                    px.fill(bk);
+                }
                 let colors = self.color;
-                for (i, p) in px.iter_mut().enumerate() {
-                    let x = hpos + i;
+                let (grp0, grp1) = (self.current_grp0, self.current_grp1);
+                let (p0, p1, m0, m1, bl) = (
+                    self.p0_mask,
+                    self.p1_mask,
+                    self.m0_mask,
+                    self.m1_mask,
+                    self.bl_mask,
+                );
+                let mut collision = 0u16;
+                let mut pixel = |x: usize| -> u8 {
                     let mut on = 0u8;
-                    if self.pf & self.pf_mask[x] != 0 {
+                    if pf & pf_mask[x] != 0 {
                         on |= PF_BIT;
                     }
-                    if objects & BL_BIT != 0 && self.bl_mask.at(x) != 0 {
+                    if objects & BL_BIT != 0 && bl.at(x) != 0 {
                         on |= BL_BIT;
                     }
-                    if self.current_grp1 & self.p1_mask.at(x) != 0 {
+                    if grp1 & p1.at(x) != 0 {
                         on |= P1_BIT;
                     }
-                    if objects & M1_BIT != 0 && self.m1_mask.at(x) != 0 {
+                    if objects & M1_BIT != 0 && m1.at(x) != 0 {
                         on |= M1_BIT;
                     }
-                    if self.current_grp0 & self.p0_mask.at(x) != 0 {
+                    if grp0 & p0.at(x) != 0 {
                         on |= P0_BIT;
                     }
-                    if objects & M0_BIT != 0 && self.m0_mask.at(x) != 0 {
+                    if objects & M0_BIT != 0 && m0.at(x) != 0 {
                         on |= M0_BIT;
                     }
                     collision |= COLLISION[on as usize];
-                    *p = colors[PRIORITY[(x >= 80) as usize][(on | self.priority_score) as usize]
-                        as usize];
+                    colors[PRIORITY[(x >= 80) as usize][(on | prio) as usize] as usize]
+                };
+                let movers = [
+                    (P0_BIT, p0),
+                    (P1_BIT, p1),
+                    (M0_BIT, m0),
+                    (M1_BIT, m1),
+                    (BL_BIT, bl),
+                ];
+                for (bit, mask) in movers {
+                    if objects & bit == 0 {
+                        continue;
+                    }
+                    let covered = &mask.row[mask.base + hpos..][..px.len()];
+                    let mut i = 0;
+                    while i < covered.len() {
+                        if let Some(chunk) = covered[i..].first_chunk::<8>() {
+                            if u64::from_ne_bytes(*chunk) == 0 {
+                                i += 8;
+                                continue;
+                            }
+                        }
+                        if covered[i] != 0 {
+                            px[i] = pixel(hpos + i);
+                        }
+                        i += 1;
+                    }
                 }
                 self.collision |= collision;
             }
