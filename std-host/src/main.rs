@@ -1,13 +1,9 @@
 //! `std-host`: the command-line host of `dqn-core`. It loads ROMs, reads and writes files
 //! and runs the subcommands; all emulation and learning happens in the core.
 
-mod bench_emu;
-mod files;
-mod record;
-mod rom;
-
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+use std_host::{bench_emu, record};
 
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
@@ -44,7 +40,9 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Record(args)) => record::run(args),
-        Some(Command::Bench { what: BenchCommand::Emu(args) }) => bench_emu::run(args),
+        Some(Command::Bench {
+            what: BenchCommand::Emu(args),
+        }) => bench_emu::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

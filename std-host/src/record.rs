@@ -73,10 +73,53 @@ pub fn run(args: RecordArgs) -> Result<(), String> {
     Ok(())
 }
 
-const WIDTH: usize = 160;
-const HEIGHT: usize = 210;
-const STEP_BYTES: usize = WIDTH * HEIGHT + 128 + 4 + 1 + 4 + 4;
-const HEADER_BYTES: usize = 8 + 16;
+pub const WIDTH: usize = 160;
+pub const HEIGHT: usize = 210;
+/// Bytes of one step: screen, RAM, reward, game_over, lives, frame number.
+pub const STEP_BYTES: usize = WIDTH * HEIGHT + 128 + 4 + 1 + 4 + 4;
+/// Bytes before the first step.
+pub const HEADER_BYTES: usize = 8 + 16;
+
+/// Where two traces first differ, named as step, field and pixel or byte; `None` if
+/// they are identical.
+pub fn first_difference(ours: &[u8], theirs: &[u8]) -> Option<String> {
+    let at = match ours.iter().zip(theirs).position(|(a, b)| a != b) {
+        Some(at) => at,
+        None if ours.len() == theirs.len() => return None,
+        None => {
+            return Some(format!(
+                "lengths differ: {} vs {} bytes",
+                ours.len(),
+                theirs.len()
+            ));
+        }
+    };
+    if at < HEADER_BYTES {
+        return Some(format!("header byte {at}"));
+    }
+    let step = (at - HEADER_BYTES) / STEP_BYTES;
+    let k = (at - HEADER_BYTES) % STEP_BYTES;
+    let (a, b) = (ours[at], theirs[at]);
+    let field = if k < WIDTH * HEIGHT {
+        format!(
+            "screen pixel (row {}, column {}): {a} vs {b}",
+            k / WIDTH,
+            k % WIDTH
+        )
+    } else if k < WIDTH * HEIGHT + 128 {
+        let i = k - WIDTH * HEIGHT;
+        format!("RAM byte {i} (${:02X}): {a} vs {b}", 0x80 + i)
+    } else {
+        let name = match k - WIDTH * HEIGHT - 128 {
+            0..=3 => "reward",
+            4 => "game_over",
+            5..=8 => "lives",
+            _ => "episode frame number",
+        };
+        format!("{name} (byte {a} vs {b})")
+    };
+    Some(format!("step {step}: {field}"))
+}
 
 /// Runs the actions and returns the trace bytes.
 pub fn record<M: dqn_core::ale::machine::Machine>(

@@ -1,0 +1,8 @@
+//! The library half of `std-host`: each subcommand's arguments and implementation, and
+//! the file handling they share. The binary (`main.rs`) only parses and dispatches; the
+//! golden suites in `dqn-tests` call the same code.
+
+pub mod bench_emu;
+pub mod files;
+pub mod record;
+pub mod rom;
