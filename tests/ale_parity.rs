@@ -1,0 +1,324 @@
+//! Golden suite: our emulator and ALE layer against ale-py 0.12.1, step for step.
+//!
+//! `fixtures/ale/golden/GAME.SEQ.{actions,digest}` hold, for each of the seven games, a
+//! sequence of held random actions at frame skip 1 (3,000 steps) and one at frame skip 4
+//! (5,000 steps, through game overs and resets), with ale-py's per-step digest: FNV-1a 64
+//! of the screen and of the RAM, reward, game_over, lives and episode frame number
+//! (format in `fixtures/ale/README.md`). Every field of every step must match.
+//!
+//! ROMs come from `ATARI_ROM_DIR` (ale-py's `roms` directory). On a mismatch the test
+//! names game, step and field; when a Python with ale-py is at hand (`ALE_PYTHON`, else
+//! `.venv/bin/python`, else `python3`) it also re-records the sequence with
+//! `fixtures/ale/record.py` and names the first differing pixel or byte.
+//!
+//! `record_is_byte_identical_to_ale_py` runs `std-host record`'s code and `record.py`
+//! on the `unseen` sequences and compares the two trace files byte for byte.
+
+use dqn_core::ale::action::Action;
+use dqn_core::ale::env::{Config, Env};
+use dqn_core::ale::machine::Machine;
+use dqn_core::console::load_game;
+use dqn_tests::{data_path, is_ci, workspace_root};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std_host::record::{first_difference, read_actions, record};
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(FNV_OFFSET, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(FNV_PRIME)
+    })
+}
+
+/// One step of an ALE digest v1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct StepDigest {
+    screen: u64,
+    ram: u64,
+    reward: i32,
+    game_over: u8,
+    lives: i32,
+    frame: u32,
+}
+
+const RECORD_BYTES: usize = 8 + 8 + 4 + 1 + 4 + 4;
+
+fn read_digest(path: &Path) -> (u32, Vec<StepDigest>) {
+    let data = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        data.len() >= 20 && &data[..8] == b"ALEDIGST",
+        "{}: not an ALE digest",
+        path.display()
+    );
+    let word = |at: usize| u32::from_le_bytes(data[at..at + 4].try_into().unwrap());
+    assert_eq!(word(8), 1, "{}: digest version", path.display());
+    let (steps, frame_skip) = (word(12) as usize, word(16));
+    assert_eq!(
+        data.len(),
+        20 + steps * RECORD_BYTES,
+        "{}: truncated digest",
+        path.display()
+    );
+    let records = data[20..]
+        .chunks_exact(RECORD_BYTES)
+        .map(|r| StepDigest {
+            screen: u64::from_le_bytes(r[0..8].try_into().unwrap()),
+            ram: u64::from_le_bytes(r[8..16].try_into().unwrap()),
+            reward: i32::from_le_bytes(r[16..20].try_into().unwrap()),
+            game_over: r[20],
+            lives: i32::from_le_bytes(r[21..25].try_into().unwrap()),
+            frame: u32::from_le_bytes(r[25..29].try_into().unwrap()),
+        })
+        .collect();
+    (frame_skip, records)
+}
+
+fn rom_dir() -> Option<PathBuf> {
+    data_path(
+        "ale_parity ROMs",
+        "ATARI_ROM_DIR",
+        ".venv/lib/python3.11/site-packages/ale_py/roms",
+    )
+}
+
+fn fixture(set: &str, game: &str, seq: &str, ext: &str) -> PathBuf {
+    workspace_root().join(format!("fixtures/ale/{set}/{game}.{seq}.{ext}"))
+}
+
+fn config(frame_skip: u32) -> Config {
+    Config {
+        frame_skip,
+        repeat_action_probability: 0.0,
+        ..Config::default()
+    }
+}
+
+fn step_digest<M: Machine>(env: &Env<M>, reward: i32) -> StepDigest {
+    StepDigest {
+        screen: fnv1a64(env.screen()),
+        ram: fnv1a64(env.ram()),
+        reward,
+        game_over: u8::from(env.game_over()),
+        lives: env.lives(),
+        frame: env.episode_frame_number() as u32,
+    }
+}
+
+/// A Python that can import ale_py, if any.
+fn ale_python() -> Option<String> {
+    let mut candidates = Vec::new();
+    if let Ok(p) = std::env::var("ALE_PYTHON") {
+        candidates.push(p);
+    }
+    candidates.push(
+        workspace_root()
+            .join(".venv/bin/python")
+            .display()
+            .to_string(),
+    );
+    candidates.push("python3".into());
+    candidates.into_iter().find(|py| {
+        Command::new(py)
+            .args(["-c", "import ale_py"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+/// ale-py's trace of a sequence, recorded now with `fixtures/ale/record.py`.
+fn ale_py_trace(
+    python: &str,
+    rom: &Path,
+    actions: &Path,
+    frame_skip: u32,
+) -> Result<Vec<u8>, String> {
+    let out = std::env::temp_dir().join(format!(
+        "ale_parity_{}_{}.trace",
+        std::process::id(),
+        actions.file_name().unwrap().to_string_lossy()
+    ));
+    let status = Command::new(python)
+        .arg(workspace_root().join("fixtures/ale/record.py"))
+        .arg("--rom")
+        .arg(rom)
+        .arg("--actions")
+        .arg(actions)
+        .arg("--out")
+        .arg(&out)
+        .arg("--frame-skip")
+        .arg(frame_skip.to_string())
+        .output()
+        .map_err(|e| format!("cannot run {python}: {e}"))?;
+    if !status.status.success() {
+        return Err(format!(
+            "record.py failed: {}",
+            String::from_utf8_lossy(&status.stderr)
+        ));
+    }
+    let bytes = std::fs::read(&out).map_err(|e| e.to_string());
+    let _ = std::fs::remove_file(&out);
+    bytes
+}
+
+/// Our trace of a sequence, as `std-host record` writes it.
+fn our_trace(rom_bytes: &[u8], game: &str, actions: &[Action], frame_skip: u32) -> Vec<u8> {
+    let mut env =
+        load_game(rom_bytes, game, config(frame_skip)).unwrap_or_else(|e| panic!("{game}: {e}"));
+    record(&mut env, actions)
+}
+
+/// Runs one golden sequence; returns a description of the first mismatch.
+fn check_sequence(dir: &Path, game: &str, seq: &str) -> Result<usize, String> {
+    let rom_path = dir.join(format!("{game}.bin"));
+    let rom = std::fs::read(&rom_path).map_err(|e| format!("{}: {e}", rom_path.display()))?;
+    let actions_path = fixture("golden", game, seq, "actions");
+    let actions = read_actions(&actions_path)?;
+    let (frame_skip, expected) = read_digest(&fixture("golden", game, seq, "digest"));
+    assert_eq!(
+        expected.len(),
+        actions.len(),
+        "{game}.{seq}: actions and digest lengths"
+    );
+    let mut env = load_game(&rom, game, config(frame_skip)).map_err(|e| format!("{game}: {e}"))?;
+    for (step, (&action, want)) in actions.iter().zip(&expected).enumerate() {
+        let reward = env.act(action);
+        let got = step_digest(&env, reward);
+        if got != *want {
+            let mut fields = Vec::new();
+            for (name, differs) in [
+                ("screen", got.screen != want.screen),
+                ("ram", got.ram != want.ram),
+                ("reward", got.reward != want.reward),
+                ("game_over", got.game_over != want.game_over),
+                ("lives", got.lives != want.lives),
+                ("frame number", got.frame != want.frame),
+            ] {
+                if differs {
+                    fields.push(name);
+                }
+            }
+            let mut msg = format!(
+                "{game}.{seq} (frame skip {frame_skip}) step {step}: {} differ (ours {got:?}, ale-py {want:?})",
+                fields.join(", ")
+            );
+            match ale_python() {
+                Some(py) => match ale_py_trace(&py, &rom_path, &actions_path, frame_skip) {
+                    Ok(theirs) => {
+                        let ours = our_trace(&rom, game, &actions, frame_skip);
+                        if let Some(d) = first_difference(&ours, &theirs) {
+                            msg.push_str(&format!("; first difference in the full traces: {d}"));
+                        }
+                    }
+                    Err(e) => msg.push_str(&format!("; could not re-record with ale-py: {e}")),
+                },
+                None => msg.push_str(
+                    "; for the first differing pixel, install ale-py (ALE_PYTHON) or run fixtures/ale/record.py and std-host record, then fixtures/ale/show_diff.py",
+                ),
+            }
+            return Err(msg);
+        }
+        if env.game_over() {
+            env.reset().map_err(|e| format!("{game}: reset: {e}"))?;
+        }
+    }
+    Ok(actions.len())
+}
+
+fn check_game(game: &str) {
+    let Some(dir) = rom_dir() else { return };
+    let mut failures = Vec::new();
+    for seq in ["fs1", "fs4"] {
+        match check_sequence(&dir, game, seq) {
+            Ok(steps) => println!("{game}.{seq}: {steps} steps match ale-py"),
+            Err(e) => failures.push(e),
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn beam_rider() {
+    check_game("beam_rider");
+}
+
+#[test]
+fn breakout() {
+    check_game("breakout");
+}
+
+#[test]
+fn enduro() {
+    check_game("enduro");
+}
+
+#[test]
+fn pong() {
+    check_game("pong");
+}
+
+#[test]
+fn qbert() {
+    check_game("qbert");
+}
+
+#[test]
+fn seaquest() {
+    check_game("seaquest");
+}
+
+#[test]
+fn space_invaders() {
+    check_game("space_invaders");
+}
+
+#[test]
+fn record_is_byte_identical_to_ale_py() {
+    let Some(dir) = rom_dir() else { return };
+    let Some(python) = ale_python() else {
+        let msg = "record_is_byte_identical_to_ale_py: no Python with ale-py (set ALE_PYTHON)";
+        if is_ci() {
+            panic!("{msg}; CI=true, so this is a failure");
+        }
+        eprintln!("NOTICE: {msg}; the byte-identity check did NOT run.");
+        return;
+    };
+    let unseen = workspace_root().join("fixtures/ale/unseen");
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(&unseen)
+        .unwrap_or_else(|e| panic!("{}: {e}", unseen.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "actions"))
+        .collect();
+    entries.sort();
+    assert!(
+        !entries.is_empty(),
+        "no unseen sequences in {}",
+        unseen.display()
+    );
+    let mut failures = Vec::new();
+    for actions_path in entries {
+        let name = actions_path
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        let game = name.split('.').next().unwrap().to_string();
+        let (frame_skip, digest) = read_digest(&actions_path.with_extension("digest"));
+        let rom_path = dir.join(format!("{game}.bin"));
+        let rom =
+            std::fs::read(&rom_path).unwrap_or_else(|e| panic!("{}: {e}", rom_path.display()));
+        let actions = read_actions(&actions_path).unwrap();
+        let ours = our_trace(&rom, &game, &actions, frame_skip);
+        let theirs = ale_py_trace(&python, &rom_path, &actions_path, frame_skip).unwrap();
+        match first_difference(&ours, &theirs) {
+            None => println!(
+                "{name}: {} steps, {} trace bytes identical",
+                digest.len(),
+                ours.len()
+            ),
+            Some(d) => failures.push(format!("{name}: {d}")),
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
