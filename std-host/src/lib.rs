@@ -2,7 +2,9 @@
 //! the file handling they share. The binary (`main.rs`) only parses and dispatches; the
 //! golden suites in `dqn-tests` call the same code.
 
+pub mod bench;
 pub mod bench_emu;
 pub mod files;
+pub mod infer;
 pub mod record;
 pub mod rom;

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use std_host::{bench_emu, record};
+use std_host::{bench, bench_emu, infer, record};
 
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// Play ALE action ids on a ROM and write an "ALE trace v1" (screens, RAM, rewards).
     Record(record::RecordArgs),
+    /// Q-values of raw u8 states [N, 4, 84, 84] under PyTorch safetensors weights.
+    Infer(infer::InferArgs),
     /// Benchmarks (medians of several runs).
     Bench {
         #[command(subcommand)]
@@ -28,6 +30,8 @@ enum Command {
 enum BenchCommand {
     /// Emulated frames per second under random held actions, frame skip 1.
     Emu(bench_emu::EmuBenchArgs),
+    /// Q-network training update (batch 32) and single-state forward times.
+    Net(bench::NetBenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +44,10 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Record(args)) => record::run(args),
+        Some(Command::Infer(args)) => infer::run(args),
+        Some(Command::Bench {
+            what: BenchCommand::Net(args),
+        }) => bench::run(args),
         Some(Command::Bench {
             what: BenchCommand::Emu(args),
         }) => bench_emu::run(args),

@@ -220,7 +220,7 @@ impl Layout {
 }
 
 /// A Q-network architecture: conv stack, hidden width, and the derived sizes.
-pub trait Arch: 'static + Copy + Default + core::fmt::Debug {
+pub trait Arch: 'static + Copy + Default + Send + Sync + core::fmt::Debug {
     /// `nips2013` or `nature2015`.
     const NAME: &'static str;
     /// All offsets and sizes.

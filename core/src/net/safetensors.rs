@@ -498,8 +498,11 @@ impl<'h> Parser<'h> {
             .try_fold(1usize, |a, &d| a.checked_mul(d))
             .and_then(|n| n.checked_mul(dtype.size()))
             .ok_or(Error::BadOffsets)?;
-        if b > e || e > data.len() || e - b != numel {
+        if b > e || e - b != numel {
             return Err(Error::BadOffsets);
+        }
+        if e > data.len() {
+            return Err(Error::Truncated);
         }
         Ok(TensorView {
             dtype,

@@ -1,0 +1,172 @@
+//! `std-host bench net`: median time of one training update (minibatch 32: forward on
+//! s' for the targets, forward on s, backward, optimizer step) and of one single-state
+//! forward (acting). `fixtures/torch/bench.py` measures PyTorch the same way.
+//!
+//! With `--threads N` the minibatch is split into N contiguous slices, each computed on
+//! its own thread into its own workspace, and the gradients are summed in slice order
+//! before the optimizer step (deterministic for a given N).
+
+use crate::infer::{ArchArg, on_big_stack};
+use clap::Args;
+use dqn_core::net::{
+    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, Optimizer, STATE_LEN, TdConfig, TrainConfig,
+    Trainer, Workspace,
+};
+use std::time::Instant;
+
+#[derive(Args, Debug)]
+pub struct NetBenchArgs {
+    /// Network architecture.
+    #[arg(long, value_enum, default_value_t = ArchArg::Nips2013)]
+    arch: ArchArg,
+    /// Threads sharing each update's minibatch.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=32))]
+    threads: u32,
+    /// Timed updates; the median is reported.
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..))]
+    updates: u32,
+    /// Timed single-state forwards; the median is reported.
+    #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
+    forwards: u32,
+    /// Print one JSON line `{"arch": ..., "threads": ..., "update_ms": ..., "forward_us": ...}`.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: NetBenchArgs) -> Result<(), String> {
+    let (update_ms, forward_us, kernel) = on_big_stack(|| match args.arch {
+        ArchArg::Nips2013 => {
+            bench::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(&args, nips_config())
+        }
+        ArchArg::Nature2015 => {
+            bench::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
+                &args,
+                TrainConfig {
+                    td: TdConfig::NATURE2015,
+                    optimizer: Optimizer::NATURE2015,
+                },
+            )
+        }
+    })?;
+    let arch = args.arch.name();
+    if args.json {
+        println!(
+            "{{\"arch\": \"{arch}\", \"threads\": {}, \"update_ms\": {update_ms:.4}, \"forward_us\": {forward_us:.2}}}",
+            args.threads
+        );
+    } else {
+        println!(
+            "{arch}, {} thread(s), GEMM kernel {kernel}: update (batch 32) {update_ms:.3} ms, \
+             single-state forward {forward_us:.1} us (medians of {} and {})",
+            args.threads, args.updates, args.forwards
+        );
+    }
+    Ok(())
+}
+
+fn nips_config() -> TrainConfig {
+    TrainConfig {
+        td: TdConfig::NIPS2013,
+        optimizer: Optimizer::NIPS2013,
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn bench<A: Arch, const P: usize, const S: usize>(
+    args: &NetBenchArgs,
+    config: TrainConfig,
+) -> Result<(f64, f64, &'static str), String> {
+    const N_ACTIONS: usize = 6;
+    let n = MAX_BATCH;
+    let mut x = 0x2013_u64;
+    let mut bytes = |len: usize| -> Vec<u8> {
+        (0..len)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 56) as u8
+            })
+            .collect()
+    };
+    let states = bytes(n * STATE_LEN);
+    let next_states = bytes(n * STATE_LEN);
+    let actions: Vec<u8> = (0..n).map(|i| (i % N_ACTIONS) as u8).collect();
+    let rewards: Vec<f32> = (0..n).map(|i| [0.0, 1.0, -1.0, 0.0][i % 4]).collect();
+    let terminals: Vec<bool> = (0..n).map(|i| i % 10 == 9).collect();
+    let batch = Batch {
+        states: &states,
+        actions: &actions,
+        rewards: &rewards,
+        terminals: &terminals,
+        next_states: &next_states,
+    };
+    let mut trainer = Box::new(Trainer::<A, P, S>::zeroed());
+    trainer
+        .init(1, N_ACTIONS, config)
+        .map_err(|e| e.to_string())?;
+    let threads = args.threads as usize;
+    let mut extra: Vec<Box<Workspace<A, P, S>>> = (1..threads)
+        .map(|_| Box::new(Workspace::zeroed()))
+        .collect();
+    let kernel = trainer.workspace.kernel().name();
+
+    let mut update = |trainer: &mut Trainer<A, P, S>| -> Result<f32, String> {
+        if threads == 1 {
+            return trainer.update(&batch).map_err(|e| e.to_string());
+        }
+        let per = n.div_ceil(threads);
+        let (online, target, td, ws0) = trainer.parts();
+        let loss = std::thread::scope(|s| {
+            let handles: Vec<_> = extra
+                .iter_mut()
+                .enumerate()
+                .map(|(t, ws)| {
+                    let range = ((t + 1) * per).min(n)..((t + 2) * per).min(n);
+                    s.spawn(move || ws.td_gradient(online, target, &batch, range, td))
+                })
+                .collect();
+            let mut loss = ws0.td_gradient(online, target, &batch, 0..per.min(n), td)?;
+            for h in handles {
+                loss += h.join().expect("worker panicked")?;
+            }
+            Ok::<f32, dqn_core::net::NetError>(loss)
+        })
+        .map_err(|e| e.to_string())?;
+        let others: Vec<&Workspace<A, P, S>> = extra.iter().map(|w| &**w).collect();
+        trainer.apply(&others);
+        Ok(loss)
+    };
+
+    for _ in 0..3 {
+        update(&mut trainer)?;
+    }
+    let mut times = Vec::new();
+    for _ in 0..args.updates {
+        let t = Instant::now();
+        let loss = update(&mut trainer)?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        if !loss.is_finite() {
+            return Err(format!("loss diverged: {loss}"));
+        }
+    }
+    let update_ms = median(times);
+
+    let mut times = Vec::new();
+    let (online, _, _, ws) = trainer.parts();
+    for i in 0..args.forwards as usize + 10 {
+        let s = &states[(i % n) * STATE_LEN..(i % n + 1) * STATE_LEN];
+        let t = Instant::now();
+        let a = ws.act(online, s).map_err(|e| e.to_string())?;
+        let dt = t.elapsed().as_secs_f64() * 1e6;
+        std::hint::black_box(a);
+        if i >= 10 {
+            times.push(dt);
+        }
+    }
+    Ok((update_ms, median(times), kernel))
+}

@@ -1,0 +1,182 @@
+//! `std-host infer`: Q-values of raw states under PyTorch weights.
+//!
+//! Reads a safetensors `state_dict` (`conv1.weight` ... `out.bias`, PyTorch layouts, F32,
+//! F16 or BF16), raw u8 states `[N, 4, 84, 84]`, and writes f32 little-endian `[N, A]`.
+
+use clap::{Args, ValueEnum};
+use dqn_core::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Params, STATE_LEN, Workspace};
+use std::path::{Path, PathBuf};
+
+/// The network architecture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ArchArg {
+    /// The paper's: conv 16x8x8/4, conv 32x4x4/2, fc 256.
+    Nips2013,
+    /// Nature 2015: conv 32x8x8/4, conv 64x4x4/2, conv 64x3x3/1, fc 512.
+    Nature2015,
+}
+
+impl ArchArg {
+    pub fn name(self) -> &'static str {
+        match self {
+            ArchArg::Nips2013 => Nips2013::NAME,
+            ArchArg::Nature2015 => Nature2015::NAME,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct InferArgs {
+    /// PyTorch state_dict as safetensors (F32, F16 or BF16): conv1.weight, conv1.bias,
+    /// ..., fc.weight, fc.bias, out.weight [A, hidden], out.bias.
+    #[arg(long)]
+    weights: PathBuf,
+    /// Raw u8 states, [N, 4, 84, 84] (28,224 bytes each).
+    #[arg(long)]
+    states: PathBuf,
+    /// Output file: f32 little-endian Q-values [N, A].
+    #[arg(long)]
+    out: PathBuf,
+    /// Network architecture of the weights.
+    #[arg(long, value_enum, default_value_t = ArchArg::Nips2013)]
+    arch: ArchArg,
+}
+
+/// Runs `f` on a thread whose stack holds the big network structures.
+pub fn on_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(256 << 20)
+            .spawn_scoped(s, f)
+            .expect("spawning the worker thread")
+            .join()
+            .unwrap_or_else(|e| std::panic::resume_unwind(e))
+    })
+}
+
+pub fn run(args: InferArgs) -> Result<(), String> {
+    let weights =
+        std::fs::read(&args.weights).map_err(|e| format!("{}: {e}", args.weights.display()))?;
+    let states =
+        std::fs::read(&args.states).map_err(|e| format!("{}: {e}", args.states.display()))?;
+    let q = on_big_stack(|| match args.arch {
+        ArchArg::Nips2013 => q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
+            &weights,
+            &args.weights,
+            &states,
+            &args.states,
+        ),
+        ArchArg::Nature2015 => q_values::<
+            Nature2015,
+            { Nature2015::PARAMS },
+            { Nature2015::SCRATCH },
+        >(&weights, &args.weights, &states, &args.states),
+    })?;
+    let bytes: Vec<u8> = q.iter().flat_map(|x| x.to_le_bytes()).collect();
+    let tmp = args.out.with_extension("tmp");
+    std::fs::write(&tmp, &bytes)
+        .and_then(|()| std::fs::rename(&tmp, &args.out))
+        .map_err(|e| format!("{}: {e}", args.out.display()))?;
+    Ok(())
+}
+
+/// Q-values `[N, A]` of `states` under `weights`; errors name the file and the problem.
+pub fn q_values<A: Arch, const P: usize, const S: usize>(
+    weights: &[u8],
+    weights_path: &Path,
+    states: &[u8],
+    states_path: &Path,
+) -> Result<Vec<f32>, String> {
+    if states.len() % STATE_LEN != 0 {
+        return Err(format!(
+            "{}: {} bytes is not a whole number of [4, 84, 84] u8 states ({STATE_LEN} bytes each)",
+            states_path.display(),
+            states.len()
+        ));
+    }
+    let mut params = Box::new(Params::<A, P>::zeroed());
+    params
+        .load_safetensors(weights)
+        .map_err(|e| format!("{}: not {} weights: {e}", weights_path.display(), A::NAME))?;
+    let a = params.n_actions();
+    let mut ws = Box::new(Workspace::<A, P, S>::zeroed());
+    let n = states.len() / STATE_LEN;
+    let mut q = vec![0.0f32; n * a];
+    for (chunk, out) in states
+        .chunks(MAX_BATCH * STATE_LEN)
+        .zip(q.chunks_mut(MAX_BATCH * a))
+    {
+        ws.q_values(&params, chunk, out)
+            .map_err(|e| format!("{}: {e}", states_path.display()))?;
+    }
+    Ok(q)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fixture(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../fixtures/torch")
+            .join(name)
+    }
+
+    #[test]
+    fn infer_matches_pytorch_and_rejects_bad_files() {
+        on_big_stack(check_infer);
+    }
+
+    fn check_infer() {
+        let dir = std::env::temp_dir().join(format!("std-host-infer-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("q.f32");
+        run(InferArgs {
+            weights: fixture("infer_nips2013.safetensors"),
+            states: fixture("infer_states.u8"),
+            out: out.clone(),
+            arch: ArchArg::Nips2013,
+        })
+        .unwrap();
+        let got = std::fs::read(&out).unwrap();
+        let want = std::fs::read(fixture("infer_q.f32")).unwrap();
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.chunks_exact(4).zip(want.chunks_exact(4)) {
+            let g = f32::from_le_bytes(g.try_into().unwrap());
+            let w = f32::from_le_bytes(w.try_into().unwrap());
+            assert!(
+                (g - w).abs() <= 1e-5 || (g - w).abs() <= 1e-4 * w.abs(),
+                "{g} vs {w}"
+            );
+        }
+
+        let weights = std::fs::read(fixture("infer_nips2013.safetensors")).unwrap();
+        let states = std::fs::read(fixture("infer_states.u8")).unwrap();
+        let (wp, sp) = (Path::new("w.safetensors"), Path::new("s.u8"));
+        let nips = q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
+        let e = nips(&weights[..1000], wp, &states, sp).unwrap_err();
+        assert!(
+            e.contains("w.safetensors") && e.contains("truncated"),
+            "{e}"
+        );
+        let e = nips(&weights, wp, &states[..STATE_LEN + 5], sp).unwrap_err();
+        assert!(
+            e.contains("s.u8") && e.contains("not a whole number"),
+            "{e}"
+        );
+        let e = q_values::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
+            &weights, wp, &states, sp,
+        )
+        .unwrap_err();
+        assert!(e.contains("wrong shape") || e.contains("missing"), "{e}");
+        let e = run(InferArgs {
+            weights: dir.join("absent.safetensors"),
+            states: fixture("infer_states.u8"),
+            out,
+            arch: ArchArg::Nips2013,
+        })
+        .unwrap_err();
+        assert!(e.contains("absent.safetensors"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
