@@ -169,13 +169,19 @@ fn our_trace(rom_bytes: &[u8], game: &str, actions: &[Action], frame_skip: u32) 
     record(&mut env, actions)
 }
 
-/// Runs one golden sequence; returns a description of the first mismatch.
-fn check_sequence(dir: &Path, game: &str, seq: &str) -> Result<usize, String> {
-    let rom_path = dir.join(format!("{game}.bin"));
-    let rom = std::fs::read(&rom_path).map_err(|e| format!("{}: {e}", rom_path.display()))?;
-    let actions_path = fixture("golden", game, seq, "actions");
+/// Runs one golden sequence of `fixture_game` with the ROM at `rom_path` loaded as
+/// `game` (the name ALE identifies it by; the file's stem must be a name ALE knows, for
+/// the re-recording on a mismatch); returns a description of the first mismatch.
+fn check_sequence(
+    rom_path: &Path,
+    game: &str,
+    fixture_game: &str,
+    seq: &str,
+) -> Result<usize, String> {
+    let rom = std::fs::read(rom_path).map_err(|e| format!("{}: {e}", rom_path.display()))?;
+    let actions_path = fixture("golden", fixture_game, seq, "actions");
     let actions = read_actions(&actions_path)?;
-    let (frame_skip, expected) = read_digest(&fixture("golden", game, seq, "digest"));
+    let (frame_skip, expected) = read_digest(&fixture("golden", fixture_game, seq, "digest"));
     assert_eq!(
         expected.len(),
         actions.len(),
@@ -200,11 +206,11 @@ fn check_sequence(dir: &Path, game: &str, seq: &str) -> Result<usize, String> {
                 }
             }
             let mut msg = format!(
-                "{game}.{seq} (frame skip {frame_skip}) step {step}: {} differ (ours {got:?}, ale-py {want:?})",
+                "{fixture_game}.{seq} as {game} (frame skip {frame_skip}) step {step}: {} differ (ours {got:?}, ale-py {want:?})",
                 fields.join(", ")
             );
             match ale_python() {
-                Some(py) => match ale_py_trace(&py, &rom_path, &actions_path, frame_skip) {
+                Some(py) => match ale_py_trace(&py, rom_path, &actions_path, frame_skip) {
                     Ok(theirs) => {
                         let ours = our_trace(&rom, game, &actions, frame_skip);
                         if let Some(d) = first_difference(&ours, &theirs) {
@@ -229,8 +235,9 @@ fn check_sequence(dir: &Path, game: &str, seq: &str) -> Result<usize, String> {
 fn check_game(game: &str) {
     let Some(dir) = rom_dir() else { return };
     let mut failures = Vec::new();
+    let rom_path = dir.join(format!("{game}.bin"));
     for seq in ["fs1", "fs4"] {
-        match check_sequence(&dir, game, seq) {
+        match check_sequence(&rom_path, game, game, seq) {
             Ok(steps) => println!("{game}.{seq}: {steps} steps match ale-py"),
             Err(e) => failures.push(e),
         }
@@ -271,6 +278,29 @@ fn seaquest() {
 #[test]
 fn space_invaders() {
     check_game("space_invaders");
+}
+
+/// Our own game, Catch (`fixtures/roms/catch.bin`, so no `ATARI_ROM_DIR` needed). ale-py
+/// only runs ROMs it knows, so `fixtures/roms/make_parity_fixture.py` recorded it saved
+/// as `seaquest.bin`, under Seaquest's rules, which read the bytes where Catch keeps
+/// its score, game-over flag and spare lives. We replay it the same way.
+#[test]
+fn catch() {
+    let rom = workspace_root().join("fixtures/roms/catch.bin");
+    // Under ALE's name, for the re-recording with ale-py on a mismatch.
+    let dir = std::env::temp_dir().join(format!("ale_parity_catch_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let as_seaquest = dir.join("seaquest.bin");
+    std::fs::copy(&rom, &as_seaquest).unwrap_or_else(|e| panic!("{}: {e}", rom.display()));
+    let mut failures = Vec::new();
+    for seq in ["fs1", "fs4"] {
+        match check_sequence(&as_seaquest, "seaquest", "catch", seq) {
+            Ok(steps) => println!("catch.{seq} as seaquest: {steps} steps match ale-py"),
+            Err(e) => failures.push(e),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
