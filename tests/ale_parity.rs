@@ -283,7 +283,8 @@ fn space_invaders() {
 /// Our own game, Catch (`fixtures/roms/catch.bin`, so no `ATARI_ROM_DIR` needed). ale-py
 /// only runs ROMs it knows, so `fixtures/roms/make_parity_fixture.py` recorded it saved
 /// as `seaquest.bin`, under Seaquest's rules, which read the bytes where Catch keeps
-/// its score, game-over flag and spare lives. We replay it the same way.
+/// its score, game-over flag and spare lives. We replay it the same way, and as our own
+/// `catch`, whose rules must read the same rewards, game overs and lives from it.
 #[test]
 fn catch() {
     let rom = workspace_root().join("fixtures/roms/catch.bin");
@@ -293,10 +294,12 @@ fn catch() {
     let as_seaquest = dir.join("seaquest.bin");
     std::fs::copy(&rom, &as_seaquest).unwrap_or_else(|e| panic!("{}: {e}", rom.display()));
     let mut failures = Vec::new();
-    for seq in ["fs1", "fs4"] {
-        match check_sequence(&as_seaquest, "seaquest", "catch", seq) {
-            Ok(steps) => println!("catch.{seq} as seaquest: {steps} steps match ale-py"),
-            Err(e) => failures.push(e),
+    for identity in ["seaquest", "catch"] {
+        for seq in ["fs1", "fs4"] {
+            match check_sequence(&as_seaquest, identity, "catch", seq) {
+                Ok(steps) => println!("catch.{seq} as {identity}: {steps} steps match ale-py"),
+                Err(e) => failures.push(e),
+            }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -1,4 +1,5 @@
-//! The seven games of Mnih et al. (2013), with ALE 0.12.1's rules for each.
+//! The seven games of Mnih et al. (2013), with ALE 0.12.1's rules for each, and Catch,
+//! a game of our own that ALE does not know ([`catch`]).
 //!
 //! A game has two halves:
 //!
@@ -16,6 +17,7 @@
 
 pub mod beam_rider;
 pub mod breakout;
+pub mod catch;
 pub mod enduro;
 pub mod pong;
 pub mod qbert;
@@ -162,7 +164,8 @@ pub trait GameRules {
     fn lives(&self) -> i32;
 }
 
-/// One of the seven supported games, in ALE's table order (`games/Roms.cpp`).
+/// One of the seven supported ALE games, in ALE's table order (`games/Roms.cpp`), or
+/// one of our own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Game {
     BeamRider,
@@ -172,6 +175,8 @@ pub enum Game {
     Qbert,
     Seaquest,
     SpaceInvaders,
+    /// Our own game (`fixtures/roms/catch.asm`); not in ALE's table.
+    Catch,
 }
 
 /// A ROM matched to a game (see [`Game::identify`]).
@@ -184,7 +189,7 @@ pub struct Identified {
 }
 
 impl Game {
-    /// Every game, in ALE's table order.
+    /// Every ALE game, in ALE's table order.
     pub const ALL: [Game; 7] = [
         Game::BeamRider,
         Game::Breakout,
@@ -194,6 +199,9 @@ impl Game {
         Game::Seaquest,
         Game::SpaceInvaders,
     ];
+
+    /// Our own games, which ALE does not know; identified after ALE's.
+    pub const OURS: [Game; 1] = [Game::Catch];
 
     /// The game's static facts.
     pub const fn spec(self) -> &'static GameSpec {
@@ -205,6 +213,7 @@ impl Game {
             Game::Qbert => &qbert::SPEC,
             Game::Seaquest => &seaquest::SPEC,
             Game::SpaceInvaders => &space_invaders::SPEC,
+            Game::Catch => &catch::SPEC,
         }
     }
 
@@ -213,10 +222,11 @@ impl Game {
         self.spec().name
     }
 
-    /// The game with ALE ROM name `name` (ASCII case ignored).
+    /// The game with ALE ROM name (or, for ours, name) `name` (ASCII case ignored).
     pub fn from_name(name: &str) -> Option<Game> {
         Game::ALL
             .into_iter()
+            .chain(Game::OURS)
             .find(|g| g.name().eq_ignore_ascii_case(name))
     }
 
@@ -228,10 +238,12 @@ impl Game {
     ///
     /// Only these seven games are known here, so a ROM that ALE would match to an earlier
     /// entry of its full table (another game's MD5 under one of these names) is matched
-    /// by name instead.
+    /// by name instead. Our own games come after ALE's table: under an ALE game's name
+    /// their ROM is that game, as in ALE.
     pub fn identify(file_stem: &str, md5: &[u8; 16]) -> Option<Identified> {
         Game::ALL
             .into_iter()
+            .chain(Game::OURS)
             .find(|g| g.spec().md5 == *md5 || g.name().eq_ignore_ascii_case(file_stem))
             .map(|game| Identified {
                 game,
@@ -249,6 +261,7 @@ impl Game {
             Game::Qbert => Rules::Qbert(qbert::Qbert::new()),
             Game::Seaquest => Rules::Seaquest(seaquest::Seaquest::new()),
             Game::SpaceInvaders => Rules::SpaceInvaders(space_invaders::SpaceInvaders::new()),
+            Game::Catch => Rules::Catch(catch::Catch::new()),
         }
     }
 }
@@ -259,7 +272,7 @@ impl fmt::Display for Game {
     }
 }
 
-/// The per-episode state of whichever game is loaded (static dispatch over the seven).
+/// The per-episode state of whichever game is loaded (static dispatch over the games).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Rules {
     BeamRider(beam_rider::BeamRider),
@@ -269,6 +282,7 @@ pub enum Rules {
     Qbert(qbert::Qbert),
     Seaquest(seaquest::Seaquest),
     SpaceInvaders(space_invaders::SpaceInvaders),
+    Catch(catch::Catch),
 }
 
 macro_rules! each_rules {
@@ -281,6 +295,7 @@ macro_rules! each_rules {
             Rules::Qbert($r) => $body,
             Rules::Seaquest($r) => $body,
             Rules::SpaceInvaders($r) => $body,
+            Rules::Catch($r) => $body,
         }
     };
 }
@@ -296,6 +311,7 @@ impl Rules {
             Rules::Qbert(_) => Game::Qbert,
             Rules::Seaquest(_) => Game::Seaquest,
             Rules::SpaceInvaders(_) => Game::SpaceInvaders,
+            Rules::Catch(_) => Game::Catch,
         }
     }
 }
