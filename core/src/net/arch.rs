@@ -1,6 +1,8 @@
 //! The two architectures as constants: layer shapes, the flat parameter layout and the
 //! per-worker scratch layout, all computed at compile time.
 
+use super::layers::S2D_PAD;
+
 /// Frames stacked into one state (the paper's phi keeps the last 4).
 pub const FRAMES: usize = 4;
 /// Side of a pre-processed frame.
@@ -88,11 +90,15 @@ pub struct Layout {
     /// Per-sample conv gradients, two ping-pong buffers of the largest conv output.
     pub dcur: usize,
     pub dprev: usize,
-    /// im2col of one sample `[patch, positions]`, and its gradient.
+    /// One sample's im2row `[positions, patch]` (backward) or widened conv output
+    /// `[C_out, H', H / s]` (forward); and the widened output gradient.
     pub col: usize,
     pub dcol: usize,
-    /// Input scaled to f32 for one sample `[4, 84, 84]`.
-    pub x: usize,
+    /// Each conv's weights regrouped for the shifted GEMMs (`layers::regroup_weights`).
+    pub wg: [usize; MAX_CONVS],
+    /// Space-to-depth copy of one sample's conv input (largest input, `[4, 84, 84]`),
+    /// plus zero padding.
+    pub s2d: usize,
     pub scratch: usize,
 }
 
@@ -114,13 +120,16 @@ impl Layout {
         let mut i = 0;
         let mut max_out = 0;
         let mut max_col = 0;
+        let mut max_ext = 0;
         while i < convs.len() {
             let c = convs[i];
             if i > 0 {
                 let p = convs[i - 1];
                 assert!(c.c_in == p.c_out && c.side_in == p.side_out());
             }
-            assert!(c.side_in >= c.k && c.stride > 0);
+            // Space-to-depth im2col needs the stride to divide the input side.
+            assert!(c.side_in >= c.k && c.stride > 0 && c.side_in % c.stride == 0);
+            assert!(c.k % c.stride == 0);
             arr[i] = c;
             slots[i] = Slot {
                 w: off,
@@ -135,6 +144,10 @@ impl Layout {
             }
             if c.patch() * c.positions() > max_col {
                 max_col = c.patch() * c.positions();
+            }
+            let ext = c.c_out * c.side_out() * (c.side_in / c.stride);
+            if ext > max_ext {
+                max_ext = ext;
             }
             i += 1;
         }
@@ -182,11 +195,18 @@ impl Layout {
         let dprev = s;
         s += max_out;
         let col = s;
-        s += max_col;
+        s += if max_col > max_ext { max_col } else { max_ext };
         let dcol = s;
-        s += max_col;
-        let x = s;
-        s += STATE_LEN;
+        s += max_ext;
+        let mut wg = [0; MAX_CONVS];
+        let mut i = 0;
+        while i < convs.len() {
+            wg[i] = s;
+            s += convs[i].weights();
+            i += 1;
+        }
+        let s2d = s;
+        s += STATE_LEN + S2D_PAD;
         Layout {
             convs: arr,
             n_convs: n,
@@ -204,7 +224,8 @@ impl Layout {
             dprev,
             col,
             dcol,
-            x,
+            wg,
+            s2d,
             scratch: s,
         }
     }

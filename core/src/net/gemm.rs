@@ -192,12 +192,31 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + s
 }
 
-/// A register-tiled micro-kernel: `tile[MR][NR] = Σ_p a[p][..MR] ⊗ b[p][..NR]` over
-/// packed panels `a` `[kc][MR]` and `b` `[kc][NR]`.
+/// A register-tiled micro-kernel: `tile[MR][NR] = Σ_p a[p][..MR] ⊗ b[p * ldb..][..NR]`
+/// over a packed panel `a` `[kc][MR]` and rows of `b` `ldb` apart (a packed panel has
+/// `ldb = NR`; a row-major operand is read in place).
 pub(super) trait Micro {
     const MR: usize;
     const NR: usize;
-    fn run(kc: usize, a: &[f32], b: &[f32], tile: &mut [f32; TILE]);
+    fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; TILE]);
+    /// Like `run` with `A` read in place: `MR` rows of `kc` floats, `lda` apart.
+    fn run_rows(kc: usize, a: &[f32], lda: usize, b: &[f32], ldb: usize, tile: &mut [f32; TILE]);
+    /// Optionally, `run` (`lda = None`) or `run_rows` with the full `MR x NR` result added
+    /// to (`acc`) or written over row-major `c` directly; `false` if not implemented.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn run_to_c(
+        _kc: usize,
+        _a: &[f32],
+        _lda: Option<usize>,
+        _b: &[f32],
+        _ldb: usize,
+        _c: &mut [f32],
+        _ldc: usize,
+        _acc: bool,
+    ) -> bool {
+        false
+    }
 }
 
 /// The portable micro-kernel, 4 x 8: fits the 16 registers of SSE2 or NEON.
@@ -207,11 +226,28 @@ impl Micro for Portable {
     const MR: usize = 4;
     const NR: usize = 8;
     #[inline(always)]
-    fn run(kc: usize, a: &[f32], b: &[f32], tile: &mut [f32; TILE]) {
+    fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; TILE]) {
         let mut acc = [[0.0f32; 8]; 4];
-        for (ap, bp) in a.chunks_exact(4).zip(b.chunks_exact(8)).take(kc) {
+        for (p, ap) in a.chunks_exact(4).take(kc).enumerate() {
+            let bp = &b[p * ldb..p * ldb + 8];
             for i in 0..4 {
                 let ai = ap[i];
+                for j in 0..8 {
+                    acc[i][j] += ai * bp[j];
+                }
+            }
+        }
+        for i in 0..4 {
+            tile[i * 8..i * 8 + 8].copy_from_slice(&acc[i]);
+        }
+    }
+    #[inline(always)]
+    fn run_rows(kc: usize, a: &[f32], lda: usize, b: &[f32], ldb: usize, tile: &mut [f32; TILE]) {
+        let mut acc = [[0.0f32; 8]; 4];
+        for p in 0..kc {
+            let bp = &b[p * ldb..p * ldb + 8];
+            for i in 0..4 {
+                let ai = a[i * lda + p];
                 for j in 0..8 {
                     acc[i][j] += ai * bp[j];
                 }
@@ -251,28 +287,74 @@ fn drive<K: Micro>(
         return;
     }
     let mut tile = [0.0f32; TILE];
+    // A row-major B is read in place, full NR-wide panels at least; only a ragged last
+    // panel is packed (zero-padded).
+    let direct = b.cs == 1;
+    let direct_a = a.cs == 1;
     let mut jc = 0;
     while jc < n {
         let nc = (n - jc).min(NC);
         let mut pc = 0;
         while pc < k {
             let kc = (k - pc).min(KC);
-            pack_b::<K>(&mut s.b, b, pc, jc, kc, nc);
+            let ragged = nc % K::NR;
+            if !direct {
+                pack_b::<K>(&mut s.b, b, pc, jc, kc, nc);
+            } else if ragged != 0 {
+                pack_b::<K>(&mut s.b, b, pc, jc + nc - ragged, kc, ragged);
+            }
             let acc = accumulate || pc > 0;
             let mut ic = 0;
             while ic < m {
                 let mc = (m - ic).min(MC);
-                pack_a::<K>(&mut s.a, a, ic, pc, mc, kc);
+                // A with contiguous rows is read in place too (full MR-row panels); only
+                // a ragged last panel is packed.
+                let a_ragged = mc % K::MR;
+                if !direct_a {
+                    pack_a::<K>(&mut s.a, a, ic, pc, mc, kc);
+                } else if a_ragged != 0 {
+                    pack_a::<K>(&mut s.a, a, ic + mc - a_ragged, pc, a_ragged, kc);
+                }
                 let mut jr = 0;
                 while jr < nc {
                     let nr = (nc - jr).min(K::NR);
-                    let bp = &s.b[jr * kc..(jr + K::NR) * kc];
+                    let (bp, ldb) = if !direct {
+                        (&s.b[jr * kc..(jr + K::NR) * kc], K::NR)
+                    } else if nr < K::NR {
+                        (&s.b[..K::NR * kc], K::NR)
+                    } else {
+                        let origin = pc * b.rs + jc + jr;
+                        (&b.data[origin..origin + (kc - 1) * b.rs + K::NR], b.rs)
+                    };
                     let mut ir = 0;
                     while ir < mc {
                         let mr = (mc - ir).min(K::MR);
-                        let ap = &s.a[ir * kc..(ir + K::MR) * kc];
-                        K::run(kc, ap, bp, &mut tile);
                         let base = (ic + ir) * rs_c + (jc + jr) * cs_c;
+                        if cs_c == 1 && mr == K::MR && nr == K::NR {
+                            let cc = &mut c[base..base + (K::MR - 1) * rs_c + K::NR];
+                            let done = if !direct_a {
+                                let ap = &s.a[ir * kc..(ir + K::MR) * kc];
+                                K::run_to_c(kc, ap, None, bp, ldb, cc, rs_c, acc)
+                            } else {
+                                let origin = (ic + ir) * a.rs + pc;
+                                let ap = &a.data[origin..origin + (K::MR - 1) * a.rs + kc];
+                                K::run_to_c(kc, ap, Some(a.rs), bp, ldb, cc, rs_c, acc)
+                            };
+                            if done {
+                                ir += K::MR;
+                                continue;
+                            }
+                        }
+                        if !direct_a {
+                            let ap = &s.a[ir * kc..(ir + K::MR) * kc];
+                            K::run(kc, ap, bp, ldb, &mut tile);
+                        } else if mr < K::MR {
+                            K::run(kc, &s.a[..K::MR * kc], bp, ldb, &mut tile);
+                        } else {
+                            let origin = (ic + ir) * a.rs + pc;
+                            let ap = &a.data[origin..origin + (K::MR - 1) * a.rs + kc];
+                            K::run_rows(kc, ap, a.rs, bp, ldb, &mut tile);
+                        }
                         store::<K>(&tile, c, base, rs_c, cs_c, mr, nr, acc);
                         ir += K::MR;
                     }
@@ -287,7 +369,7 @@ fn drive<K: Micro>(
 }
 
 #[allow(clippy::too_many_arguments)]
-#[inline(always)]
+#[inline(never)]
 fn store<K: Micro>(
     tile: &[f32; TILE],
     c: &mut [f32],
@@ -323,7 +405,7 @@ fn store<K: Micro>(
 
 /// Packs `A[ic.., pc..]` (`mc x kc`) into panels of `MR` rows, `[kc][MR]` each, padding
 /// the last panel with zeros.
-#[inline(always)]
+#[inline(never)]
 fn pack_a<K: Micro>(dst: &mut [f32], a: View<'_>, ic: usize, pc: usize, mc: usize, kc: usize) {
     let mut ir = 0;
     while ir < mc {
@@ -356,7 +438,7 @@ fn pack_a<K: Micro>(dst: &mut [f32], a: View<'_>, ic: usize, pc: usize, mc: usiz
 }
 
 /// Packs `B[pc.., jc..]` (`kc x nc`) into panels of `NR` columns, `[kc][NR]` each.
-#[inline(always)]
+#[inline(never)]
 fn pack_b<K: Micro>(dst: &mut [f32], b: View<'_>, pc: usize, jc: usize, kc: usize, nc: usize) {
     let mut jr = 0;
     while jr < nc {
@@ -448,6 +530,12 @@ mod tests {
                                 "{} {m} {n} {k}",
                                 kern.name()
                             );
+                        }
+                        // Row-major store, overwrite.
+                        let mut co = std::vec![7.0f32; m * n];
+                        kern.gemm(m, n, k, av, bv, &mut co, n, 1, false, &mut s);
+                        for (g, w) in co.iter().zip(&want) {
+                            assert!((*g as f64 - w).abs() < 1e-4, "{} overwrite", kern.name());
                         }
                         // Transposed store, overwrite.
                         let mut ct = std::vec![7.0f32; m * n];

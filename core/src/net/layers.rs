@@ -5,53 +5,112 @@
 use super::arch::Conv;
 use super::gemm::{GemmScratch, Kernel, View};
 
-/// `col[(c, ky, kx), (oy, ox)] = inp[c, oy * s + ky, ox * s + kx]`.
-pub fn im2col(col: &mut [f32], inp: &[f32], cv: &Conv) {
-    // col: [C_in * k * k, H' * W'], inp: [C_in, H, W]
-    let (k, s, side, so) = (cv.k, cv.stride, cv.side_in, cv.side_out());
-    let p = cv.positions();
-    let mut r = 0;
+/// A layer input: activations, or the u8 frames of a state (scaled by 1/255 on the fly).
+#[derive(Clone, Copy)]
+pub enum Input<'a> {
+    F32(&'a [f32]),
+    U8(&'a [u8]),
+}
+
+/// `LUT[v] = v / 255` exactly as PyTorch's `x.float() / 255.0` rounds it.
+static LUT: [f32; 256] = {
+    let mut t = [0.0f32; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = i as f32 / 255.0;
+        i += 1;
+    }
+    t
+};
+
+/// Space-to-depth by the stride: `s2d[c*s*s + dy*s + dx, Y, X] = inp[c, Y*s + dy, X*s + dx]`.
+/// A stride-`s` convolution becomes a stride-1 one over `s*s` times the channels, whose
+/// im2col rows are contiguous runs.
+fn space_to_depth(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
+    // s2d: [C_in * s * s, H / s, W / s], inp: [C_in, H, W]
+    let (s, side) = (cv.stride, cv.side_in);
+    let q = side / s;
+    let mut o = 0;
     for c in 0..cv.c_in {
-        let plane = &inp[c * side * side..(c + 1) * side * side];
-        for ky in 0..k {
-            for kx in 0..k {
-                let row = &mut col[r * p..(r + 1) * p];
-                for oy in 0..so {
-                    let src = &plane[(oy * s + ky) * side + kx..];
-                    let dst = &mut row[oy * so..(oy + 1) * so];
-                    if s == 1 {
-                        dst.copy_from_slice(&src[..so]);
-                    } else {
-                        for (ox, d) in dst.iter_mut().enumerate() {
-                            *d = src[ox * s];
+        for dy in 0..s {
+            for dx in 0..s {
+                for y in 0..q {
+                    let row = c * side * side + (y * s + dy) * side + dx;
+                    let dst = &mut s2d[o..o + q];
+                    match inp {
+                        Input::F32(x) => {
+                            for (xx, d) in dst.iter_mut().enumerate() {
+                                *d = x[row + xx * s];
+                            }
+                        }
+                        Input::U8(x) => {
+                            for (xx, d) in dst.iter_mut().enumerate() {
+                                *d = LUT[usize::from(x[row + xx * s])];
+                            }
                         }
                     }
+                    o += q;
                 }
-                r += 1;
             }
         }
     }
 }
 
-/// The adjoint of [`im2col`]: `dinp = 0; dinp[c, oy*s+ky, ox*s+kx] += dcol[...]`.
-pub fn col2im(dinp: &mut [f32], dcol: &[f32], cv: &Conv) {
-    // dinp: [C_in, H, W], dcol: [C_in * k * k, H' * W']
+/// `row[(oy, ox), (c, ky, kx)] = inp[c, oy * s + ky, ox * s + kx]`: the transpose of
+/// [`im2col`], built directly (runs of `k` contiguous inputs), so that the weight
+/// gradient reads it as a row-major operand without a transposing copy.
+pub fn im2row(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
+    // row: [H' * W', C_in * k * k], inp: [C_in, H, W]
     let (k, s, side, so) = (cv.k, cv.stride, cv.side_in, cv.side_out());
-    let p = cv.positions();
-    dinp[..cv.in_len()].fill(0.0);
-    let mut r = 0;
-    for c in 0..cv.c_in {
-        let plane = &mut dinp[c * side * side..(c + 1) * side * side];
-        for ky in 0..k {
-            for kx in 0..k {
-                let row = &dcol[r * p..(r + 1) * p];
-                for oy in 0..so {
-                    let base = (oy * s + ky) * side + kx;
-                    for ox in 0..so {
-                        plane[base + ox * s] += row[oy * so + ox];
+    let kk = cv.patch();
+    for oy in 0..so {
+        for ox in 0..so {
+            let dst = &mut row[(oy * so + ox) * kk..(oy * so + ox + 1) * kk];
+            let mut o = 0;
+            for c in 0..cv.c_in {
+                for ky in 0..k {
+                    let at = c * side * side + (oy * s + ky) * side + ox * s;
+                    let d = &mut dst[o..o + k];
+                    match inp {
+                        Input::F32(x) => copy_short(d, &x[at..at + k]),
+                        Input::U8(x) => {
+                            for (d, v) in d.iter_mut().zip(&x[at..at + k]) {
+                                *d = LUT[usize::from(*v)];
+                            }
+                        }
+                    }
+                    o += k;
+                }
+            }
+        }
+    }
+}
+
+/// Floats of zero padding a space-to-depth buffer needs past the input (the shifted
+/// GEMMs read up to `k / s` elements beyond the last row).
+pub const S2D_PAD: usize = 64;
+
+/// The shifted-GEMM form of a convolution. After space-to-depth (`q = H / s`, `t = k / s`,
+/// `C' = C_in * s * s`), output position `(oy, ox)` of kernel group `(gy, gx)` reads input
+/// `[c', oy + gy, ox + gx]`. Computing `q` columns per output row (the last `t - 1` are
+/// junk and dropped) makes that read `s2d[c' * q² + gy * q + gx + (oy * q + ox)]`: for each
+/// of the `t²` groups, a plain GEMM over a row-major view of the input with row stride
+/// `q²` — no im2col copy at all. `wg[g]` holds the weights of group `g` as `[C_out, C']`.
+pub fn regroup_weights(wg: &mut [f32], w: &[f32], cv: &Conv) {
+    // wg: [t * t, C_out, C_in * s * s], w: [C_out, C_in, k, k]
+    let (k, s, ci, co) = (cv.k, cv.stride, cv.c_in, cv.c_out);
+    let (t, cs) = (k / s, ci * s * s);
+    for g in 0..t * t {
+        let (gy, gx) = (g / t, g % t);
+        for o in 0..co {
+            let dst = &mut wg[(g * co + o) * cs..(g * co + o + 1) * cs];
+            for c in 0..ci {
+                for dy in 0..s {
+                    for dx in 0..s {
+                        dst[c * s * s + dy * s + dx] =
+                            w[((o * ci + c) * k + gy * s + dy) * k + gx * s + dx];
                     }
                 }
-                r += 1;
             }
         }
     }
@@ -61,32 +120,49 @@ pub fn col2im(dinp: &mut [f32], dcol: &[f32], cv: &Conv) {
 #[allow(clippy::too_many_arguments)]
 pub fn conv_forward(
     out: &mut [f32], // [C_out, H', W']
-    col: &mut [f32], // scratch [C_in * k * k, H' * W']
-    inp: &[f32],     // [C_in, H, W]
-    w: &[f32],       // [C_out, C_in, k, k]
+    ext: &mut [f32], // scratch [C_out, H', q]
+    s2d: &mut [f32], // scratch [C_in * s * s, q, q] + S2D_PAD
+    inp: Input<'_>,  // [C_in, H, W]
+    wg: &[f32],      // [t * t, C_out, C_in * s * s], from regroup_weights
     b: &[f32],       // [C_out]
     cv: &Conv,
     kern: Kernel,
     gs: &mut GemmScratch,
 ) {
-    let (p, kk) = (cv.positions(), cv.patch());
-    im2col(col, inp, cv);
-    for (row, &bias) in out.chunks_exact_mut(p).zip(&b[..cv.c_out]) {
+    let (s, so, co) = (cv.stride, cv.side_out(), cv.c_out);
+    let (q, t, cs) = (cv.side_in / s, cv.k / s, cv.c_in * s * s);
+    let n = so * q;
+    space_to_depth(s2d, inp, cv);
+    s2d[cv.in_len()..cv.in_len() + S2D_PAD].fill(0.0);
+    let ext = &mut ext[..co * n];
+    for (row, &bias) in ext.chunks_exact_mut(n).zip(&b[..co]) {
         row.fill(bias);
     }
-    let col = &col[..kk * p];
-    kern.gemm(
-        cv.c_out,
-        p,
-        kk,
-        View::rows(w, kk),
-        View::rows(col, p),
-        out,
-        p,
-        1,
-        true,
-        gs,
-    );
+    for g in 0..t * t {
+        let base = (g / t) * q + g % t;
+        kern.gemm(
+            co,
+            n,
+            cs,
+            View::rows(&wg[g * co * cs..(g + 1) * co * cs], cs),
+            View {
+                data: &s2d[base..],
+                rs: q * q,
+                cs: 1,
+            },
+            ext,
+            n,
+            1,
+            true,
+            gs,
+        );
+    }
+    for (o, e) in out[..co * so * so]
+        .chunks_exact_mut(so)
+        .zip(ext.chunks_exact(q))
+    {
+        copy_short(o, &e[..so]);
+    }
 }
 
 /// Backward of [`conv_forward`] for one sample: accumulates `dw`, `db`; writes `dinp`
@@ -97,48 +173,84 @@ pub fn conv_backward(
     dw: &mut [f32],           // [C_out, C_in, k, k], accumulated
     db: &mut [f32],           // [C_out], accumulated
     dout: &[f32],             // [C_out, H', W']
-    inp: &[f32],              // [C_in, H, W]
-    w: &[f32],                // [C_out, C_in, k, k]
-    col: &mut [f32],          // scratch [C_in * k * k, H' * W']
-    dcol: &mut [f32],         // scratch [C_in * k * k, H' * W']
+    inp: Input<'_>,           // [C_in, H, W]
+    wg: &[f32],               // [t * t, C_out, C_in * s * s], from regroup_weights
+    row: &mut [f32],          // scratch im2row [H' * W', C_in * k * k]
+    dext: &mut [f32],         // scratch [C_out, H', q]
+    s2d: &mut [f32],          // scratch [C_in * s * s, q, q] + S2D_PAD
     cv: &Conv,
     kern: Kernel,
     gs: &mut GemmScratch,
 ) {
     let (p, kk, co) = (cv.positions(), cv.patch(), cv.c_out);
     let dout = &dout[..co * p];
-    im2col(col, inp, cv);
-    // dW[co, r] += Σ_p dout[co, p] · col[r, p]
+    im2row(row, inp, cv);
+    // dW[co, r] += Σ_p dout[co, p] · row[p, r]
     kern.gemm(
         co,
         kk,
         p,
         View::rows(dout, p),
-        View::trans(&col[..kk * p], p),
+        View::rows(&row[..kk * p], kk),
         dw,
         kk,
         1,
         true,
         gs,
     );
-    for (d, row) in db[..co].iter_mut().zip(dout.chunks_exact(p)) {
-        *d += sum(row);
+    for (d, r) in db[..co].iter_mut().zip(dout.chunks_exact(p)) {
+        *d += sum(r);
     }
     if let Some(dinp) = dinp {
-        // dcol[r, p] = Σ_co W[co, r] · dout[co, p]
-        kern.gemm(
-            kk,
-            p,
-            co,
-            View::trans(&w[..co * kk], kk),
-            View::rows(dout, p),
-            dcol,
-            p,
-            1,
-            false,
-            gs,
-        );
-        col2im(dinp, dcol, cv);
+        // The adjoint of the shifted GEMMs: ds2d[c', base + j] += Σ_co wg[co, c'] dext[co, j],
+        // with dout spread over the q-wide rows (junk columns zero).
+        let (s, so, side) = (cv.stride, cv.side_out(), cv.side_in);
+        let (q, t, cs) = (side / s, cv.k / s, cv.c_in * s * s);
+        let n = so * q;
+        let dext = &mut dext[..co * n];
+        for (e, d) in dext.chunks_exact_mut(q).zip(dout.chunks_exact(so)) {
+            copy_short(&mut e[..so], d);
+            for x in &mut e[so..] {
+                *x = 0.0;
+            }
+        }
+        s2d[..cv.in_len() + S2D_PAD].fill(0.0);
+        for g in 0..t * t {
+            let base = (g / t) * q + g % t;
+            kern.gemm(
+                cs,
+                n,
+                co,
+                View::trans(&wg[g * co * cs..(g + 1) * co * cs], cs),
+                View::rows(dext, n),
+                &mut s2d[base..],
+                q * q,
+                1,
+                true,
+                gs,
+            );
+        }
+        depth_to_space(dinp, s2d, cv);
+    }
+}
+
+/// The inverse permutation of [`space_to_depth`].
+fn depth_to_space(out: &mut [f32], s2d: &[f32], cv: &Conv) {
+    let (s, side) = (cv.stride, cv.side_in);
+    let q = side / s;
+    let mut o = 0;
+    for c in 0..cv.c_in {
+        for dy in 0..s {
+            for dx in 0..s {
+                for y in 0..q {
+                    let row = c * side * side + (y * s + dy) * side + dx;
+                    for (xx, v) in s2d[o..o + q].iter().enumerate() {
+                        out[row + xx * s] = *v;
+                    }
+                    o += q;
+                }
+            }
+        }
     }
 }
 
@@ -163,15 +275,17 @@ pub fn linear_forward(
     if n == 1 {
         kern.gemv(out, w, inp, o, i);
     } else {
+        // out^T[o, n] = W[o, i] · inp^T[i, n]: the weights are read in place, only the
+        // (small) minibatch is packed.
         kern.gemm(
-            n,
             o,
+            n,
             i,
-            View::rows(&inp[..n * i], i),
-            View::trans(&w[..o * i], i),
+            View::rows(&w[..o * i], i),
+            View::trans(&inp[..n * i], i),
             out,
-            ld_out,
             1,
+            ld_out,
             true,
             gs,
         );
@@ -245,6 +359,26 @@ pub fn relu_backward(dx: &mut [f32], y: &[f32]) {
             *d = 0.0;
         }
     }
+}
+
+/// `dst.copy_from_slice(src)` for the short runs of im2row and the conv outputs (the
+/// run lengths these architectures have), as inline fixed-size moves: a `memcpy` call per
+/// 3-to-20-float run costs more than the copy.
+#[inline(always)]
+fn copy_short(dst: &mut [f32], src: &[f32]) {
+    macro_rules! fixed {
+        ($($n:literal)*) => {
+            match (dst.len(), src.len()) {
+                $(($n, $n) => {
+                    let mut v = [0.0f32; $n];
+                    v.copy_from_slice(&src[..$n]);
+                    dst[..$n].copy_from_slice(&v);
+                })*
+                _ => dst.copy_from_slice(src),
+            }
+        };
+    }
+    fixed!(3 4 7 8 9 20)
 }
 
 fn sum(x: &[f32]) -> f32 {

@@ -22,11 +22,12 @@
 //!
 //! | | parameters | `size_of` trainer | `size_of` extra workspace |
 //! |---|---|---|---|
-//! | [`Nips2013Trainer`] | 680,770 | 17,298,528 B (16.5 MiB) | 6,406,156 B (6.1 MiB) |
-//! | [`Nature2015Trainer`] | 1,693,362 | 39,289,120 B (37.5 MiB) | 12,195,276 B (11.6 MiB) |
+//! | [`Nips2013Trainer`] | 680,770 | 16,965,216 B (16.2 MiB) | 6,072,844 B (5.8 MiB) |
+//! | [`Nature2015Trainer`] | 1,693,362 | 39,244,832 B (37.4 MiB) | 12,150,988 B (11.6 MiB) |
 //!
 //! (online + target + two moments + the workspace's gradient, activations for 32
-//! samples, im2col and 1.1 MB of GEMM packing buffers). They are too big for a default
+//! samples, one sample's im2row and space-to-depth buffers, regrouped conv weights, and
+//! 1.1 MB of GEMM packing buffers). They are too big for a default
 //! stack: put them in a `static`, or box them on a thread with a big stack.
 //!
 //! Splitting a minibatch: [`Workspace::td_gradient`] computes the gradient of a range of
@@ -49,7 +50,7 @@ pub use arch::{Arch, Conv, Layout, MAX_ACTIONS, MAX_BATCH, Nature2015, Nips2013,
 pub use gemm::{GemmScratch, Kernel};
 pub use optim::Optimizer;
 
-use layers::{conv_backward, conv_forward, linear_backward, linear_forward};
+use layers::{Input, conv_backward, conv_forward, linear_backward, linear_forward};
 use layers::{relu_backward, relu_forward};
 use rand_core::{RngCore, SeedableRng};
 
@@ -588,24 +589,44 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         let l = A::LAYOUT;
         let kern = self.kernel();
         let w = &prm.flat;
+        for i in 0..l.n_convs {
+            let (cv, s) = (&l.convs[i], &l.slots[i]);
+            layers::regroup_weights(
+                &mut self.mem[l.wg[i]..l.wg[i] + s.w_len],
+                &w[s.w..s.w + s.w_len],
+                cv,
+            );
+        }
         for b in 0..n {
-            let x = &mut self.mem[l.x..l.x + STATE_LEN];
-            scale_state(x, &states[b * STATE_LEN..(b + 1) * STATE_LEN]);
+            let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
             for i in 0..l.n_convs {
                 let (cv, s) = (&l.convs[i], &l.slots[i]);
                 let out_r = l.act[i] + b * cv.out_len()..l.act[i] + (b + 1) * cv.out_len();
                 let in_r = if i == 0 {
-                    l.x..l.x + STATE_LEN
+                    0..0
                 } else {
                     l.act[i - 1] + b * cv.in_len()..l.act[i - 1] + (b + 1) * cv.in_len()
                 };
-                let col_r = l.col..l.col + cv.patch() * cv.positions();
-                let [out, inp, col] = split(&mut self.mem, [out_r, in_r, col_r]);
+                let [out, inp, ext, s2d, wg] = split(
+                    &mut self.mem,
+                    [
+                        out_r,
+                        in_r,
+                        l.col..l.dcol,
+                        l.s2d..l.s2d + STATE_LEN + layers::S2D_PAD,
+                        l.wg[i]..l.wg[i] + s.w_len,
+                    ],
+                );
                 conv_forward(
                     out,
-                    col,
-                    inp,
-                    &w[s.w..s.w + s.w_len],
+                    ext,
+                    s2d,
+                    if i == 0 {
+                        Input::U8(state)
+                    } else {
+                        Input::F32(inp)
+                    },
+                    wg,
                     &w[s.b..s.b + s.b_len],
                     cv,
                     kern,
@@ -731,40 +752,41 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
                     let [d, y] = split(&mut self.mem, [cur..cur + ol, out_r]);
                     relu_backward(d, y);
                 }
-                if i == 0 {
-                    scale_state(
-                        &mut self.mem[l.x..l.x + STATE_LEN],
-                        &states[b * STATE_LEN..(b + 1) * STATE_LEN],
-                    );
-                }
                 let in_r = if i == 0 {
-                    l.x..l.x + STATE_LEN
+                    0..0
                 } else {
                     l.act[i - 1] + b * il..l.act[i - 1] + (b + 1) * il
                 };
-                let cc = cv.patch() * cv.positions();
                 let next = bufs[t];
                 t ^= 1;
-                let [dout, inp, col, dcol, dinp] = split(
+                let [dout, inp, row, dext, dinp, s2d, wg] = split(
                     &mut self.mem,
                     [
                         cur..cur + ol,
                         in_r,
-                        l.col..l.col + cc,
-                        l.dcol..l.dcol + cc,
+                        l.col..l.dcol,
+                        l.dcol..l.wg[0],
                         next..next + if i > 0 { il } else { 0 },
+                        l.s2d..l.s2d + STATE_LEN + layers::S2D_PAD,
+                        l.wg[i]..l.wg[i] + s.w_len,
                     ],
                 );
+                let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
                 let [dw, db] = split(&mut self.grads, [s.w..s.w + s.w_len, s.b..s.b + s.b_len]);
                 conv_backward(
                     if i > 0 { Some(dinp) } else { None },
                     dw,
                     db,
                     dout,
-                    inp,
-                    &w[s.w..s.w + s.w_len],
-                    col,
-                    dcol,
+                    if i == 0 {
+                        Input::U8(state)
+                    } else {
+                        Input::F32(inp)
+                    },
+                    wg,
+                    row,
+                    dext,
+                    s2d,
                     cv,
                     kern,
                     &mut self.gemm,
@@ -772,13 +794,6 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
                 cur = next;
             }
         }
-    }
-}
-
-/// `x = frame / 255` as PyTorch's `x.float() / 255.0` computes it.
-fn scale_state(x: &mut [f32], s: &[u8]) {
-    for (d, &v) in x.iter_mut().zip(s) {
-        *d = f32::from(v) / 255.0;
     }
 }
 

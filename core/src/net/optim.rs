@@ -58,6 +58,8 @@ impl Optimizer {
     pub fn step(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], step: u32) {
         let n = p.len().min(g.len()).min(m.len()).min(v.len());
         let (p, g, m, v) = (&mut p[..n], &g[..n], &mut m[..n], &mut v[..n]);
+        // Each rule is `moments(i) -> x`, then `p[i] = update(i, sqrt(x))`; square roots
+        // are taken four lanes at a time (correctly rounded either way).
         match *self {
             Optimizer::RmsProp {
                 lr,
@@ -66,26 +68,34 @@ impl Optimizer {
                 centered,
             } => {
                 let one_minus = 1.0 - alpha;
-                for i in 0..n {
-                    let gi = g[i];
-                    v[i] = v[i] * alpha + one_minus * gi * gi;
-                    let avg = if centered {
-                        m[i] = lerp(m[i], gi, one_minus);
-                        sqrtf(v[i] + -m[i] * m[i]) + eps
-                    } else {
-                        sqrtf(v[i]) + eps
-                    };
-                    p[i] += -lr * gi / avg;
-                }
+                lanes(
+                    n,
+                    |i| {
+                        let gi = g[i];
+                        v[i] = v[i] * alpha + one_minus * gi * gi;
+                        let x = if centered {
+                            m[i] = lerp(m[i], gi, one_minus);
+                            v[i] + -m[i] * m[i]
+                        } else {
+                            v[i]
+                        };
+                        (x, gi)
+                    },
+                    |i, root, gi| p[i] += -lr * gi / (root + eps),
+                );
             }
             Optimizer::DeepMindRmsProp { lr, decay, eps } => {
                 let one_minus = 1.0 - decay;
-                for i in 0..n {
-                    let gi = g[i];
-                    v[i] = decay * v[i] + one_minus * (gi * gi);
-                    m[i] = decay * m[i] + one_minus * gi;
-                    p[i] -= lr * gi / sqrtf(v[i] - m[i] * m[i] + eps);
-                }
+                lanes(
+                    n,
+                    |i| {
+                        let gi = g[i];
+                        v[i] = decay * v[i] + one_minus * (gi * gi);
+                        m[i] = decay * m[i] + one_minus * gi;
+                        (v[i] - m[i] * m[i] + eps, gi)
+                    },
+                    |i, root, gi| p[i] -= lr * gi / root,
+                );
             }
             Optimizer::Adam {
                 lr,
@@ -102,15 +112,46 @@ impl Optimizer {
                 let bc2_sqrt = sqrtf(bc2);
                 let one_minus1 = 1.0 - beta1;
                 let one_minus2 = 1.0 - beta2;
-                for i in 0..n {
-                    let gi = g[i];
-                    m[i] = lerp(m[i], gi, one_minus1);
-                    v[i] = v[i] * beta2 + one_minus2 * gi * gi;
-                    let denom = sqrtf(v[i]) / bc2_sqrt + eps;
-                    p[i] += -step_size * m[i] / denom;
-                }
+                lanes(
+                    n,
+                    |i| {
+                        let gi = g[i];
+                        m[i] = lerp(m[i], gi, one_minus1);
+                        v[i] = v[i] * beta2 + one_minus2 * gi * gi;
+                        (v[i], m[i])
+                    },
+                    |i, root, mi| {
+                        let denom = root / bc2_sqrt + eps;
+                        p[i] += -step_size * mi / denom;
+                    },
+                );
             }
         }
+    }
+}
+
+/// Runs `pre` on every index (a radicand and a value to carry), takes the square roots
+/// four at a time, and hands root and carried value to `post`.
+#[inline(always)]
+fn lanes(
+    n: usize,
+    mut pre: impl FnMut(usize) -> (f32, f32),
+    mut post: impl FnMut(usize, f32, f32),
+) {
+    let mut i = 0;
+    while i + 4 <= n {
+        let (a, b, c, d) = (pre(i), pre(i + 1), pre(i + 2), pre(i + 3));
+        let mut x = [a.0, b.0, c.0, d.0];
+        super::simd::sqrt4(&mut x);
+        for (l, (r, k)) in x.iter().zip([a.1, b.1, c.1, d.1]).enumerate() {
+            post(i + l, *r, k);
+        }
+        i += 4;
+    }
+    while i < n {
+        let (x, k) = pre(i);
+        post(i, sqrtf(x), k);
+        i += 1;
     }
 }
 

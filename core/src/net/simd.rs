@@ -18,6 +18,25 @@
 #[cfg(target_arch = "x86_64")]
 pub(super) use x86::*;
 
+/// Four correctly rounded square roots in place (`sqrtps`, part of the x86_64 baseline).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) fn sqrt4(x: &mut [f32; 4]) {
+    use core::arch::x86_64::{_mm_loadu_ps, _mm_sqrt_ps, _mm_storeu_ps};
+    // SAFETY: SSE is always enabled on x86_64; the pointers cover exactly the 4 floats
+    // of `x`.
+    unsafe { _mm_storeu_ps(x.as_mut_ptr(), _mm_sqrt_ps(_mm_loadu_ps(x.as_ptr()))) }
+}
+
+/// Four correctly rounded square roots in place.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+pub(super) fn sqrt4(x: &mut [f32; 4]) {
+    for v in x {
+        *v = libm::sqrtf(*v);
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::gemm::Micro;
@@ -89,22 +108,36 @@ mod x86 {
         const MR: usize = 6;
         const NR: usize = 16;
         #[inline(always)]
-        fn run(kc: usize, a: &[f32], b: &[f32], tile: &mut [f32; 512]) {
-            assert!(a.len() >= kc * 6 && b.len() >= kc * 16);
+        fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; 512]) {
+            assert!(kc > 0 && a.len() >= kc * 6 && b.len() >= (kc - 1) * ldb + 16);
             // SAFETY: lengths checked above; only constructed after `detect` saw AVX2+FMA.
-            unsafe { ukr_avx2(kc, a.as_ptr(), b.as_ptr(), tile.as_mut_ptr()) }
+            unsafe { ukr_avx2(kc, a.as_ptr(), 1, 6, b.as_ptr(), ldb, tile.as_mut_ptr()) }
+        }
+        #[inline(always)]
+        fn run_rows(kc: usize, a: &[f32], lda: usize, b: &[f32], ldb: usize, t: &mut [f32; 512]) {
+            assert!(kc > 0 && a.len() >= 5 * lda + kc && b.len() >= (kc - 1) * ldb + 16);
+            // SAFETY: as `run`, with A's rows `lda` apart (checked above).
+            unsafe { ukr_avx2(kc, a.as_ptr(), lda, 1, b.as_ptr(), ldb, t.as_mut_ptr()) }
         }
     }
 
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn ukr_avx2(kc: usize, a: *const f32, b: *const f32, t: *mut f32) {
+    unsafe fn ukr_avx2(
+        kc: usize,
+        a: *const f32,
+        a_rs: usize,
+        a_cs: usize,
+        b: *const f32,
+        ldb: usize,
+        t: *mut f32,
+    ) {
         unsafe {
             let mut c = [[_mm256_setzero_ps(); 2]; 6];
             for p in 0..kc {
-                let b0 = _mm256_loadu_ps(b.add(p * 16));
-                let b1 = _mm256_loadu_ps(b.add(p * 16 + 8));
+                let b0 = _mm256_loadu_ps(b.add(p * ldb));
+                let b1 = _mm256_loadu_ps(b.add(p * ldb + 8));
                 for (i, ci) in c.iter_mut().enumerate() {
-                    let ai = _mm256_broadcast_ss(&*a.add(p * 6 + i));
+                    let ai = _mm256_broadcast_ss(&*a.add(p * a_cs + i * a_rs));
                     ci[0] = _mm256_fmadd_ps(ai, b0, ci[0]);
                     ci[1] = _mm256_fmadd_ps(ai, b1, ci[1]);
                 }
@@ -116,127 +149,478 @@ mod x86 {
         }
     }
 
-    /// AVX-512 micro-kernel, 12 x 32: 24 accumulators of 16 lanes, two B vectors and
+    /// AVX-512 micro-kernel, 8 x 32: 16 accumulators of 16 lanes, two B vectors and
     /// two broadcast registers, in inline assembly. (AVX-512 intrinsics and the
     /// `avx512f` target feature need Rust 1.89; the workspace's MSRV is 1.85, whose
     /// `asm!` is stable. The assembler takes the instructions without a target feature;
-    /// `detect` has checked the CPU and OS.)
+    /// `detect` has checked the CPU and OS.) `MR = 8` divides every row count the
+    /// network has (channels, batch, patch sizes), so no row of a tile is wasted.
     pub struct Avx512;
 
     impl Micro for Avx512 {
-        const MR: usize = 12;
+        const MR: usize = 8;
         const NR: usize = 32;
         #[inline(always)]
-        fn run(kc: usize, a: &[f32], b: &[f32], tile: &mut [f32; 512]) {
-            assert!(kc > 0 && a.len() >= kc * 12 && b.len() >= kc * 32);
+        fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; 512]) {
+            assert!(kc > 0 && a.len() >= kc * 8 && b.len() >= (kc - 1) * ldb + 32);
             debug_assert!(detect() == Level::Avx512);
-            // SAFETY: the loop reads kc * 12 floats of `a` and kc * 32 of `b` (checked
-            // above) and writes 12 * 32 <= 512 floats of `tile`. All vector registers
-            // are declared clobbered (`clobber_abi`), the upper halves are cleared at the
-            // end (`vzeroupper`) so later SSE code pays no transition penalty, and no
-            // stack is touched.
+            // SAFETY: the loop reads kc * 8 floats of `a` and rows 0..kc of 32 floats,
+            // `ldb` apart, of `b` (checked above) and writes 8 * 32 <= 512 floats of
+            // `tile`. All vector registers are declared clobbered (`clobber_abi`), the
+            // upper halves are cleared at the end (`vzeroupper`) so later SSE code pays
+            // no transition penalty, and no stack is touched.
             unsafe {
                 core::arch::asm!(
-                "vpxord zmm0, zmm0, zmm0",
-                "vpxord zmm1, zmm1, zmm1",
-                "vpxord zmm2, zmm2, zmm2",
-                "vpxord zmm3, zmm3, zmm3",
-                "vpxord zmm4, zmm4, zmm4",
-                "vpxord zmm5, zmm5, zmm5",
-                "vpxord zmm6, zmm6, zmm6",
-                "vpxord zmm7, zmm7, zmm7",
-                "vpxord zmm8, zmm8, zmm8",
-                "vpxord zmm9, zmm9, zmm9",
-                "vpxord zmm10, zmm10, zmm10",
-                "vpxord zmm11, zmm11, zmm11",
-                "vpxord zmm12, zmm12, zmm12",
-                "vpxord zmm13, zmm13, zmm13",
-                "vpxord zmm14, zmm14, zmm14",
-                "vpxord zmm15, zmm15, zmm15",
-                "vpxord zmm16, zmm16, zmm16",
-                "vpxord zmm17, zmm17, zmm17",
-                "vpxord zmm18, zmm18, zmm18",
-                "vpxord zmm19, zmm19, zmm19",
-                "vpxord zmm20, zmm20, zmm20",
-                "vpxord zmm21, zmm21, zmm21",
-                "vpxord zmm22, zmm22, zmm22",
-                "vpxord zmm23, zmm23, zmm23",
-                "2:",
-                "vmovups zmm30, zmmword ptr [rdx]",
-                "vmovups zmm31, zmmword ptr [rdx + 64]",
-                "vbroadcastss zmm28, dword ptr [rsi + 0]",
-                "vfmadd231ps zmm0, zmm28, zmm30",
-                "vfmadd231ps zmm1, zmm28, zmm31",
-                "vbroadcastss zmm29, dword ptr [rsi + 4]",
-                "vfmadd231ps zmm2, zmm29, zmm30",
-                "vfmadd231ps zmm3, zmm29, zmm31",
-                "vbroadcastss zmm28, dword ptr [rsi + 8]",
-                "vfmadd231ps zmm4, zmm28, zmm30",
-                "vfmadd231ps zmm5, zmm28, zmm31",
-                "vbroadcastss zmm29, dword ptr [rsi + 12]",
-                "vfmadd231ps zmm6, zmm29, zmm30",
-                "vfmadd231ps zmm7, zmm29, zmm31",
-                "vbroadcastss zmm28, dword ptr [rsi + 16]",
-                "vfmadd231ps zmm8, zmm28, zmm30",
-                "vfmadd231ps zmm9, zmm28, zmm31",
-                "vbroadcastss zmm29, dword ptr [rsi + 20]",
-                "vfmadd231ps zmm10, zmm29, zmm30",
-                "vfmadd231ps zmm11, zmm29, zmm31",
-                "vbroadcastss zmm28, dword ptr [rsi + 24]",
-                "vfmadd231ps zmm12, zmm28, zmm30",
-                "vfmadd231ps zmm13, zmm28, zmm31",
-                "vbroadcastss zmm29, dword ptr [rsi + 28]",
-                "vfmadd231ps zmm14, zmm29, zmm30",
-                "vfmadd231ps zmm15, zmm29, zmm31",
-                "vbroadcastss zmm28, dword ptr [rsi + 32]",
-                "vfmadd231ps zmm16, zmm28, zmm30",
-                "vfmadd231ps zmm17, zmm28, zmm31",
-                "vbroadcastss zmm29, dword ptr [rsi + 36]",
-                "vfmadd231ps zmm18, zmm29, zmm30",
-                "vfmadd231ps zmm19, zmm29, zmm31",
-                "vbroadcastss zmm28, dword ptr [rsi + 40]",
-                "vfmadd231ps zmm20, zmm28, zmm30",
-                "vfmadd231ps zmm21, zmm28, zmm31",
-                "vbroadcastss zmm29, dword ptr [rsi + 44]",
-                "vfmadd231ps zmm22, zmm29, zmm30",
-                "vfmadd231ps zmm23, zmm29, zmm31",
-                "add rsi, 48",
-                "add rdx, 128",
-                "dec rcx",
-                "jnz 2b",
-                "vmovups zmmword ptr [rdi + 0], zmm0",
-                "vmovups zmmword ptr [rdi + 64], zmm1",
-                "vmovups zmmword ptr [rdi + 128], zmm2",
-                "vmovups zmmword ptr [rdi + 192], zmm3",
-                "vmovups zmmword ptr [rdi + 256], zmm4",
-                "vmovups zmmword ptr [rdi + 320], zmm5",
-                "vmovups zmmword ptr [rdi + 384], zmm6",
-                "vmovups zmmword ptr [rdi + 448], zmm7",
-                "vmovups zmmword ptr [rdi + 512], zmm8",
-                "vmovups zmmword ptr [rdi + 576], zmm9",
-                "vmovups zmmword ptr [rdi + 640], zmm10",
-                "vmovups zmmword ptr [rdi + 704], zmm11",
-                "vmovups zmmword ptr [rdi + 768], zmm12",
-                "vmovups zmmword ptr [rdi + 832], zmm13",
-                "vmovups zmmword ptr [rdi + 896], zmm14",
-                "vmovups zmmword ptr [rdi + 960], zmm15",
-                "vmovups zmmword ptr [rdi + 1024], zmm16",
-                "vmovups zmmword ptr [rdi + 1088], zmm17",
-                "vmovups zmmword ptr [rdi + 1152], zmm18",
-                "vmovups zmmword ptr [rdi + 1216], zmm19",
-                "vmovups zmmword ptr [rdi + 1280], zmm20",
-                "vmovups zmmword ptr [rdi + 1344], zmm21",
-                "vmovups zmmword ptr [rdi + 1408], zmm22",
-                "vmovups zmmword ptr [rdi + 1472], zmm23",
-                "vzeroupper",
+                    "vpxord zmm0, zmm0, zmm0",
+                    "vpxord zmm1, zmm1, zmm1",
+                    "vpxord zmm2, zmm2, zmm2",
+                    "vpxord zmm3, zmm3, zmm3",
+                    "vpxord zmm4, zmm4, zmm4",
+                    "vpxord zmm5, zmm5, zmm5",
+                    "vpxord zmm6, zmm6, zmm6",
+                    "vpxord zmm7, zmm7, zmm7",
+                    "vpxord zmm8, zmm8, zmm8",
+                    "vpxord zmm9, zmm9, zmm9",
+                    "vpxord zmm10, zmm10, zmm10",
+                    "vpxord zmm11, zmm11, zmm11",
+                    "vpxord zmm12, zmm12, zmm12",
+                    "vpxord zmm13, zmm13, zmm13",
+                    "vpxord zmm14, zmm14, zmm14",
+                    "vpxord zmm15, zmm15, zmm15",
+                    "2:",
+                    "vmovups zmm30, zmmword ptr [rdx]",
+                    "vmovups zmm31, zmmword ptr [rdx + 64]",
+                    "vbroadcastss zmm28, dword ptr [rsi + 0]",
+                    "vfmadd231ps zmm0, zmm28, zmm30",
+                    "vfmadd231ps zmm1, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [rsi + 4]",
+                    "vfmadd231ps zmm2, zmm29, zmm30",
+                    "vfmadd231ps zmm3, zmm29, zmm31",
+                    "vbroadcastss zmm28, dword ptr [rsi + 8]",
+                    "vfmadd231ps zmm4, zmm28, zmm30",
+                    "vfmadd231ps zmm5, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [rsi + 12]",
+                    "vfmadd231ps zmm6, zmm29, zmm30",
+                    "vfmadd231ps zmm7, zmm29, zmm31",
+                    "vbroadcastss zmm28, dword ptr [rsi + 16]",
+                    "vfmadd231ps zmm8, zmm28, zmm30",
+                    "vfmadd231ps zmm9, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [rsi + 20]",
+                    "vfmadd231ps zmm10, zmm29, zmm30",
+                    "vfmadd231ps zmm11, zmm29, zmm31",
+                    "vbroadcastss zmm28, dword ptr [rsi + 24]",
+                    "vfmadd231ps zmm12, zmm28, zmm30",
+                    "vfmadd231ps zmm13, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [rsi + 28]",
+                    "vfmadd231ps zmm14, zmm29, zmm30",
+                    "vfmadd231ps zmm15, zmm29, zmm31",
+                    "add rsi, 32",
+                    "add rdx, r8",
+                    "dec rcx",
+                    "jnz 2b",
+                    "vmovups zmmword ptr [rdi + 0], zmm0",
+                    "vmovups zmmword ptr [rdi + 64], zmm1",
+                    "vmovups zmmword ptr [rdi + 128], zmm2",
+                    "vmovups zmmword ptr [rdi + 192], zmm3",
+                    "vmovups zmmword ptr [rdi + 256], zmm4",
+                    "vmovups zmmword ptr [rdi + 320], zmm5",
+                    "vmovups zmmword ptr [rdi + 384], zmm6",
+                    "vmovups zmmword ptr [rdi + 448], zmm7",
+                    "vmovups zmmword ptr [rdi + 512], zmm8",
+                    "vmovups zmmword ptr [rdi + 576], zmm9",
+                    "vmovups zmmword ptr [rdi + 640], zmm10",
+                    "vmovups zmmword ptr [rdi + 704], zmm11",
+                    "vmovups zmmword ptr [rdi + 768], zmm12",
+                    "vmovups zmmword ptr [rdi + 832], zmm13",
+                    "vmovups zmmword ptr [rdi + 896], zmm14",
+                    "vmovups zmmword ptr [rdi + 960], zmm15",
+                    "vzeroupper",
                     inout("rsi") a.as_ptr() => _,
                     inout("rdx") b.as_ptr() => _,
                     inout("rcx") kc => _,
+                    in("r8") ldb * 4,
                     in("rdi") tile.as_mut_ptr(),
                     clobber_abi("C"),
                     options(nostack),
                 );
             }
+        }
+        #[inline(always)]
+        fn run_rows(kc: usize, a: &[f32], lda: usize, b: &[f32], ldb: usize, t: &mut [f32; 512]) {
+            assert!(kc > 0 && a.len() >= 7 * lda + kc && b.len() >= (kc - 1) * ldb + 32);
+            debug_assert!(detect() == Level::Avx512);
+            // SAFETY: as `run`, with A's 8 rows read in place `lda` apart: rows 0-3 from
+            // `rsi`, rows 4-7 from `r10 = rsi + 4 lda`, offsets 0, lda, 2 lda, 3 lda
+            // (lengths checked above).
+            unsafe {
+                core::arch::asm!(
+                    "vpxord zmm0, zmm0, zmm0",
+                    "vpxord zmm1, zmm1, zmm1",
+                    "vpxord zmm2, zmm2, zmm2",
+                    "vpxord zmm3, zmm3, zmm3",
+                    "vpxord zmm4, zmm4, zmm4",
+                    "vpxord zmm5, zmm5, zmm5",
+                    "vpxord zmm6, zmm6, zmm6",
+                    "vpxord zmm7, zmm7, zmm7",
+                    "vpxord zmm8, zmm8, zmm8",
+                    "vpxord zmm9, zmm9, zmm9",
+                    "vpxord zmm10, zmm10, zmm10",
+                    "vpxord zmm11, zmm11, zmm11",
+                    "vpxord zmm12, zmm12, zmm12",
+                    "vpxord zmm13, zmm13, zmm13",
+                    "vpxord zmm14, zmm14, zmm14",
+                    "vpxord zmm15, zmm15, zmm15",
+                    "2:",
+                    "vmovups zmm30, zmmword ptr [rdx]",
+                    "vmovups zmm31, zmmword ptr [rdx + 64]",
+                    "vbroadcastss zmm28, dword ptr [rsi]",
+                    "vfmadd231ps zmm0, zmm28, zmm30",
+                    "vfmadd231ps zmm1, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [rsi + r9]",
+                    "vfmadd231ps zmm2, zmm29, zmm30",
+                    "vfmadd231ps zmm3, zmm29, zmm31",
+                    "vbroadcastss zmm28, dword ptr [rsi + r9*2]",
+                    "vfmadd231ps zmm4, zmm28, zmm30",
+                    "vfmadd231ps zmm5, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [rsi + r11]",
+                    "vfmadd231ps zmm6, zmm29, zmm30",
+                    "vfmadd231ps zmm7, zmm29, zmm31",
+                    "vbroadcastss zmm28, dword ptr [r10]",
+                    "vfmadd231ps zmm8, zmm28, zmm30",
+                    "vfmadd231ps zmm9, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [r10 + r9]",
+                    "vfmadd231ps zmm10, zmm29, zmm30",
+                    "vfmadd231ps zmm11, zmm29, zmm31",
+                    "vbroadcastss zmm28, dword ptr [r10 + r9*2]",
+                    "vfmadd231ps zmm12, zmm28, zmm30",
+                    "vfmadd231ps zmm13, zmm28, zmm31",
+                    "vbroadcastss zmm29, dword ptr [r10 + r11]",
+                    "vfmadd231ps zmm14, zmm29, zmm30",
+                    "vfmadd231ps zmm15, zmm29, zmm31",
+                    "add rsi, 4",
+                    "add r10, 4",
+                    "add rdx, r8",
+                    "dec rcx",
+                    "jnz 2b",
+                    "vmovups zmmword ptr [rdi + 0], zmm0",
+                    "vmovups zmmword ptr [rdi + 64], zmm1",
+                    "vmovups zmmword ptr [rdi + 128], zmm2",
+                    "vmovups zmmword ptr [rdi + 192], zmm3",
+                    "vmovups zmmword ptr [rdi + 256], zmm4",
+                    "vmovups zmmword ptr [rdi + 320], zmm5",
+                    "vmovups zmmword ptr [rdi + 384], zmm6",
+                    "vmovups zmmword ptr [rdi + 448], zmm7",
+                    "vmovups zmmword ptr [rdi + 512], zmm8",
+                    "vmovups zmmword ptr [rdi + 576], zmm9",
+                    "vmovups zmmword ptr [rdi + 640], zmm10",
+                    "vmovups zmmword ptr [rdi + 704], zmm11",
+                    "vmovups zmmword ptr [rdi + 768], zmm12",
+                    "vmovups zmmword ptr [rdi + 832], zmm13",
+                    "vmovups zmmword ptr [rdi + 896], zmm14",
+                    "vmovups zmmword ptr [rdi + 960], zmm15",
+                    "vzeroupper",
+                    inout("rsi") a.as_ptr() => _,
+                    inout("r10") a.as_ptr().add(4 * lda) => _,
+                    in("r9") lda * 4,
+                    in("r11") lda * 12,
+                    inout("rdx") b.as_ptr() => _,
+                    inout("rcx") kc => _,
+                    in("r8") ldb * 4,
+                    in("rdi") t.as_mut_ptr(),
+                    clobber_abi("C"),
+                    options(nostack),
+                );
+            }
+        }
+        #[inline(always)]
+        fn run_to_c(
+            kc: usize,
+            a: &[f32],
+            lda: Option<usize>,
+            b: &[f32],
+            ldb: usize,
+            c: &mut [f32],
+            ldc: usize,
+            acc: bool,
+        ) -> bool {
+            assert!(kc > 0 && b.len() >= (kc - 1) * ldb + 32 && c.len() >= 7 * ldc + 32);
+            debug_assert!(detect() == Level::Avx512);
+            match lda {
+                None => {
+                    assert!(a.len() >= kc * 8);
+                    // SAFETY: as `run`, but the 8 x 32 result is added to (or written
+                    // over) `c`, rows `ldc` apart (length checked above).
+                    unsafe {
+                        core::arch::asm!(
+                        "vpxord zmm0, zmm0, zmm0",
+                        "vpxord zmm1, zmm1, zmm1",
+                        "vpxord zmm2, zmm2, zmm2",
+                        "vpxord zmm3, zmm3, zmm3",
+                        "vpxord zmm4, zmm4, zmm4",
+                        "vpxord zmm5, zmm5, zmm5",
+                        "vpxord zmm6, zmm6, zmm6",
+                        "vpxord zmm7, zmm7, zmm7",
+                        "vpxord zmm8, zmm8, zmm8",
+                        "vpxord zmm9, zmm9, zmm9",
+                        "vpxord zmm10, zmm10, zmm10",
+                        "vpxord zmm11, zmm11, zmm11",
+                        "vpxord zmm12, zmm12, zmm12",
+                        "vpxord zmm13, zmm13, zmm13",
+                        "vpxord zmm14, zmm14, zmm14",
+                        "vpxord zmm15, zmm15, zmm15",
+                        "2:",
+                        "vmovups zmm30, zmmword ptr [rdx]",
+                        "vmovups zmm31, zmmword ptr [rdx + 64]",
+                        "vbroadcastss zmm28, dword ptr [rsi + 0]",
+                        "vfmadd231ps zmm0, zmm28, zmm30",
+                        "vfmadd231ps zmm1, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [rsi + 4]",
+                        "vfmadd231ps zmm2, zmm29, zmm30",
+                        "vfmadd231ps zmm3, zmm29, zmm31",
+                        "vbroadcastss zmm28, dword ptr [rsi + 8]",
+                        "vfmadd231ps zmm4, zmm28, zmm30",
+                        "vfmadd231ps zmm5, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [rsi + 12]",
+                        "vfmadd231ps zmm6, zmm29, zmm30",
+                        "vfmadd231ps zmm7, zmm29, zmm31",
+                        "vbroadcastss zmm28, dword ptr [rsi + 16]",
+                        "vfmadd231ps zmm8, zmm28, zmm30",
+                        "vfmadd231ps zmm9, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [rsi + 20]",
+                        "vfmadd231ps zmm10, zmm29, zmm30",
+                        "vfmadd231ps zmm11, zmm29, zmm31",
+                        "vbroadcastss zmm28, dword ptr [rsi + 24]",
+                        "vfmadd231ps zmm12, zmm28, zmm30",
+                        "vfmadd231ps zmm13, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [rsi + 28]",
+                        "vfmadd231ps zmm14, zmm29, zmm30",
+                        "vfmadd231ps zmm15, zmm29, zmm31",
+                        "add rsi, 32",
+                        "add rdx, r8",
+                        "dec rcx",
+                        "jnz 2b",
+                        "test r12, r12",
+                        "jz 3f",
+                        "vaddps zmm0, zmm0, zmmword ptr [rdi]",
+                        "vaddps zmm1, zmm1, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm0",
+                        "vmovups zmmword ptr [rdi + 64], zmm1",
+                        "add rdi, r13",
+                        "vaddps zmm2, zmm2, zmmword ptr [rdi]",
+                        "vaddps zmm3, zmm3, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm2",
+                        "vmovups zmmword ptr [rdi + 64], zmm3",
+                        "add rdi, r13",
+                        "vaddps zmm4, zmm4, zmmword ptr [rdi]",
+                        "vaddps zmm5, zmm5, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm4",
+                        "vmovups zmmword ptr [rdi + 64], zmm5",
+                        "add rdi, r13",
+                        "vaddps zmm6, zmm6, zmmword ptr [rdi]",
+                        "vaddps zmm7, zmm7, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm6",
+                        "vmovups zmmword ptr [rdi + 64], zmm7",
+                        "add rdi, r13",
+                        "vaddps zmm8, zmm8, zmmword ptr [rdi]",
+                        "vaddps zmm9, zmm9, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm8",
+                        "vmovups zmmword ptr [rdi + 64], zmm9",
+                        "add rdi, r13",
+                        "vaddps zmm10, zmm10, zmmword ptr [rdi]",
+                        "vaddps zmm11, zmm11, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm10",
+                        "vmovups zmmword ptr [rdi + 64], zmm11",
+                        "add rdi, r13",
+                        "vaddps zmm12, zmm12, zmmword ptr [rdi]",
+                        "vaddps zmm13, zmm13, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm12",
+                        "vmovups zmmword ptr [rdi + 64], zmm13",
+                        "add rdi, r13",
+                        "vaddps zmm14, zmm14, zmmword ptr [rdi]",
+                        "vaddps zmm15, zmm15, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm14",
+                        "vmovups zmmword ptr [rdi + 64], zmm15",
+                        "add rdi, r13",
+                        "jmp 4f",
+                        "3:",
+                        "vmovups zmmword ptr [rdi], zmm0",
+                        "vmovups zmmword ptr [rdi + 64], zmm1",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm2",
+                        "vmovups zmmword ptr [rdi + 64], zmm3",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm4",
+                        "vmovups zmmword ptr [rdi + 64], zmm5",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm6",
+                        "vmovups zmmword ptr [rdi + 64], zmm7",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm8",
+                        "vmovups zmmword ptr [rdi + 64], zmm9",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm10",
+                        "vmovups zmmword ptr [rdi + 64], zmm11",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm12",
+                        "vmovups zmmword ptr [rdi + 64], zmm13",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm14",
+                        "vmovups zmmword ptr [rdi + 64], zmm15",
+                        "add rdi, r13",
+                        "4:",
+                        "vzeroupper",
+                                inout("rsi") a.as_ptr() => _,
+                                inout("rdx") b.as_ptr() => _,
+                                inout("rcx") kc => _,
+                                in("r8") ldb * 4,
+                                inout("rdi") c.as_mut_ptr() => _,
+                                in("r12") usize::from(acc),
+                                in("r13") ldc * 4,
+                                clobber_abi("C"),
+                                options(nostack),
+                            );
+                    }
+                }
+                Some(lda) => {
+                    assert!(a.len() >= 7 * lda + kc);
+                    // SAFETY: as `run_rows`, with the result going to `c` as above.
+                    unsafe {
+                        core::arch::asm!(
+                        "vpxord zmm0, zmm0, zmm0",
+                        "vpxord zmm1, zmm1, zmm1",
+                        "vpxord zmm2, zmm2, zmm2",
+                        "vpxord zmm3, zmm3, zmm3",
+                        "vpxord zmm4, zmm4, zmm4",
+                        "vpxord zmm5, zmm5, zmm5",
+                        "vpxord zmm6, zmm6, zmm6",
+                        "vpxord zmm7, zmm7, zmm7",
+                        "vpxord zmm8, zmm8, zmm8",
+                        "vpxord zmm9, zmm9, zmm9",
+                        "vpxord zmm10, zmm10, zmm10",
+                        "vpxord zmm11, zmm11, zmm11",
+                        "vpxord zmm12, zmm12, zmm12",
+                        "vpxord zmm13, zmm13, zmm13",
+                        "vpxord zmm14, zmm14, zmm14",
+                        "vpxord zmm15, zmm15, zmm15",
+                        "2:",
+                        "vmovups zmm30, zmmword ptr [rdx]",
+                        "vmovups zmm31, zmmword ptr [rdx + 64]",
+                        "vbroadcastss zmm28, dword ptr [rsi]",
+                        "vfmadd231ps zmm0, zmm28, zmm30",
+                        "vfmadd231ps zmm1, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [rsi + r9]",
+                        "vfmadd231ps zmm2, zmm29, zmm30",
+                        "vfmadd231ps zmm3, zmm29, zmm31",
+                        "vbroadcastss zmm28, dword ptr [rsi + r9*2]",
+                        "vfmadd231ps zmm4, zmm28, zmm30",
+                        "vfmadd231ps zmm5, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [rsi + r11]",
+                        "vfmadd231ps zmm6, zmm29, zmm30",
+                        "vfmadd231ps zmm7, zmm29, zmm31",
+                        "vbroadcastss zmm28, dword ptr [r10]",
+                        "vfmadd231ps zmm8, zmm28, zmm30",
+                        "vfmadd231ps zmm9, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [r10 + r9]",
+                        "vfmadd231ps zmm10, zmm29, zmm30",
+                        "vfmadd231ps zmm11, zmm29, zmm31",
+                        "vbroadcastss zmm28, dword ptr [r10 + r9*2]",
+                        "vfmadd231ps zmm12, zmm28, zmm30",
+                        "vfmadd231ps zmm13, zmm28, zmm31",
+                        "vbroadcastss zmm29, dword ptr [r10 + r11]",
+                        "vfmadd231ps zmm14, zmm29, zmm30",
+                        "vfmadd231ps zmm15, zmm29, zmm31",
+                        "add rsi, 4",
+                        "add r10, 4",
+                        "add rdx, r8",
+                        "dec rcx",
+                        "jnz 2b",
+                        "test r12, r12",
+                        "jz 3f",
+                        "vaddps zmm0, zmm0, zmmword ptr [rdi]",
+                        "vaddps zmm1, zmm1, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm0",
+                        "vmovups zmmword ptr [rdi + 64], zmm1",
+                        "add rdi, r13",
+                        "vaddps zmm2, zmm2, zmmword ptr [rdi]",
+                        "vaddps zmm3, zmm3, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm2",
+                        "vmovups zmmword ptr [rdi + 64], zmm3",
+                        "add rdi, r13",
+                        "vaddps zmm4, zmm4, zmmword ptr [rdi]",
+                        "vaddps zmm5, zmm5, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm4",
+                        "vmovups zmmword ptr [rdi + 64], zmm5",
+                        "add rdi, r13",
+                        "vaddps zmm6, zmm6, zmmword ptr [rdi]",
+                        "vaddps zmm7, zmm7, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm6",
+                        "vmovups zmmword ptr [rdi + 64], zmm7",
+                        "add rdi, r13",
+                        "vaddps zmm8, zmm8, zmmword ptr [rdi]",
+                        "vaddps zmm9, zmm9, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm8",
+                        "vmovups zmmword ptr [rdi + 64], zmm9",
+                        "add rdi, r13",
+                        "vaddps zmm10, zmm10, zmmword ptr [rdi]",
+                        "vaddps zmm11, zmm11, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm10",
+                        "vmovups zmmword ptr [rdi + 64], zmm11",
+                        "add rdi, r13",
+                        "vaddps zmm12, zmm12, zmmword ptr [rdi]",
+                        "vaddps zmm13, zmm13, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm12",
+                        "vmovups zmmword ptr [rdi + 64], zmm13",
+                        "add rdi, r13",
+                        "vaddps zmm14, zmm14, zmmword ptr [rdi]",
+                        "vaddps zmm15, zmm15, zmmword ptr [rdi + 64]",
+                        "vmovups zmmword ptr [rdi], zmm14",
+                        "vmovups zmmword ptr [rdi + 64], zmm15",
+                        "add rdi, r13",
+                        "jmp 4f",
+                        "3:",
+                        "vmovups zmmword ptr [rdi], zmm0",
+                        "vmovups zmmword ptr [rdi + 64], zmm1",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm2",
+                        "vmovups zmmword ptr [rdi + 64], zmm3",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm4",
+                        "vmovups zmmword ptr [rdi + 64], zmm5",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm6",
+                        "vmovups zmmword ptr [rdi + 64], zmm7",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm8",
+                        "vmovups zmmword ptr [rdi + 64], zmm9",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm10",
+                        "vmovups zmmword ptr [rdi + 64], zmm11",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm12",
+                        "vmovups zmmword ptr [rdi + 64], zmm13",
+                        "add rdi, r13",
+                        "vmovups zmmword ptr [rdi], zmm14",
+                        "vmovups zmmword ptr [rdi + 64], zmm15",
+                        "add rdi, r13",
+                        "4:",
+                        "vzeroupper",
+                                inout("rsi") a.as_ptr() => _,
+                                inout("r10") a.as_ptr().add(4 * lda) => _,
+                                in("r9") lda * 4,
+                                in("r11") lda * 12,
+                                inout("rdx") b.as_ptr() => _,
+                                inout("rcx") kc => _,
+                                in("r8") ldb * 4,
+                                inout("rdi") c.as_mut_ptr() => _,
+                                in("r12") usize::from(acc),
+                                in("r13") ldc * 4,
+                                clobber_abi("C"),
+                                options(nostack),
+                            );
+                    }
+                }
+            }
+            true
         }
     }
 

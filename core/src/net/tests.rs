@@ -312,9 +312,9 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        assert_eq!(size_of::<Nips2013Trainer>(), 17_298_528);
-        assert_eq!(size_of::<Nips2013Workspace>(), 6_406_156);
-        assert_eq!(size_of::<Nature2015Trainer>(), 39_289_120);
-        assert_eq!(size_of::<Nature2015Workspace>(), 12_195_276);
+        assert_eq!(size_of::<Nips2013Trainer>(), 16_965_216);
+        assert_eq!(size_of::<Nips2013Workspace>(), 6_072_844);
+        assert_eq!(size_of::<Nature2015Trainer>(), 39_244_832);
+        assert_eq!(size_of::<Nature2015Workspace>(), 12_150_988);
     }
 }
