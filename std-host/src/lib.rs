@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod bench_emu;
+pub mod builtin;
 pub mod files;
 pub mod infer;
 pub mod record;

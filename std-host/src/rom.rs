@@ -2,8 +2,10 @@
 //!
 //! `--rom` takes a file path, or a game name such as `pong` that is looked up as
 //! `NAME.bin` in `$ATARI_ROM_DIR`, then in the ROM directory of an installed ale-py
-//! (the `roms` folder next to its `__init__.py`, found by asking `python3`).
+//! (the `roms` folder next to its `__init__.py`, found by asking `python3`). The name
+//! `catch` is the game built into the binary ([`crate::builtin`]).
 
+use crate::builtin;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -29,6 +31,9 @@ impl Rom {
 /// Resolves `spec` (a path or a game name) and reads the ROM, refusing files that cannot
 /// be a cartridge.
 pub fn load(spec: &str) -> Result<Rom, String> {
+    if spec.eq_ignore_ascii_case(builtin::NAME) && !Path::new(spec).is_file() {
+        return Ok(built_in());
+    }
     let path = resolve(spec)?;
     let bytes =
         std::fs::read(&path).map_err(|e| format!("cannot read ROM {}: {e}", path.display()))?;
@@ -43,6 +48,14 @@ pub fn load(spec: &str) -> Result<Rom, String> {
         ));
     }
     Ok(Rom { path, bytes })
+}
+
+/// The built-in game, under a path whose stem is its name (the path is only shown).
+pub fn built_in() -> Rom {
+    Rom {
+        path: PathBuf::from(format!("(built-in)/{}.bin", builtin::NAME)),
+        bytes: builtin::ROM.to_vec(),
+    }
 }
 
 fn resolve(spec: &str) -> Result<PathBuf, String> {
@@ -95,4 +108,17 @@ pub fn ale_py_rom_dir() -> Option<PathBuf> {
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn catch_is_built_in() {
+        let rom = load("catch").unwrap();
+        assert_eq!(rom.stem(), "catch");
+        assert_eq!(rom.bytes, builtin::ROM);
+        assert_eq!(load("CATCH").unwrap().stem(), "catch");
+    }
 }
