@@ -114,6 +114,8 @@ pub struct System<'rom> {
     data_bus: u8,
     last_access_was_read: bool,
     stop: bool,
+    /// The last 5-byte loop found not to be a timer poll, with the bank it was in.
+    not_polling: (u16, usize),
 }
 
 impl System<'_> {
@@ -177,6 +179,58 @@ impl cpu::Bus for System<'_> {
     fn stop_requested(&self) -> bool {
         self.stop
     }
+
+    /// Fast-forwards `LDA INTIM; Bxx loop`, the wait for the RIOT timer almost every game
+    /// spends its vertical blank and overscan in. An iteration is skipped only when its
+    /// effect is certain: the loop sits in plain cartridge ROM (no hotspot or Superchip
+    /// RAM among its five bytes, see [`Cart::is_plain_rom`]), the read would find the timer still counting (a read
+    /// with no side effect) and the branch would be taken. Skipped iterations touch
+    /// nothing but the clock: the data bus keeps the branch offset the last real
+    /// iteration left on it, as the skipped ones would.
+    fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> (u32, u8) {
+        let here = (loop_pc, self.cart.bank());
+        if here == self.not_polling {
+            return (0, 0);
+        }
+        let plain = |a: u16| a & 0x1000 != 0 && self.cart.is_plain_rom(a);
+        let addr = u16::from_le_bytes([
+            self.cart.peek(loop_pc.wrapping_add(1)),
+            self.cart.peek(loop_pc.wrapping_add(2)),
+        ]);
+        // LDA INTIM: RIOT (A12 = 0, A7 = 1), I/O (A9 = 1), register 4 or 6.
+        let polls_timer = (0..5).all(|k| plain(loop_pc.wrapping_add(k)))
+            && self.cart.peek(loop_pc) == 0xad
+            && addr & 0x1080 == 0x0080
+            && addr & 0x0200 != 0
+            && addr & 0x05 == 0x04;
+        if !polls_timer {
+            self.not_polling = here;
+            return (0, 0);
+        }
+        let crosses_page = (loop_pc.wrapping_add(5) ^ loop_pc) & 0xff00 != 0;
+        // LDA abs (4 cycles) and the taken branch (2, +1, +1 across a page).
+        let per_iteration = 7 + u32::from(crosses_page);
+        let (mut iterations, mut last) = (0, 0);
+        while iterations < max_iterations {
+            let Some(value) = self.riot.peek_intim(self.cycles.wrapping_add(4)) else {
+                break;
+            };
+            let taken = match branch_opcode {
+                0x10 => value & 0x80 == 0,
+                0x30 => value & 0x80 != 0,
+                0xd0 => value != 0,
+                0xf0 => value == 0,
+                _ => false,
+            };
+            if !taken {
+                break;
+            }
+            self.cycles = self.cycles.wrapping_add(per_iteration);
+            iterations += 1;
+            last = value;
+        }
+        (iterations, last)
+    }
 }
 
 /// A running console with a cartridge borrowed from the caller.
@@ -206,6 +260,7 @@ impl<'rom> Console<'rom> {
                 data_bus: 0,
                 last_access_was_read: true,
                 stop: false,
+                not_polling: (0, usize::MAX),
             },
             rng,
         };

@@ -43,6 +43,16 @@ pub trait Bus {
     fn stop_requested(&self) -> bool {
         false
     }
+    /// Called by [`Cpu::run`] when a taken branch (`branch_opcode`, one of BPL BMI BNE
+    /// BEQ) has jumped 5 bytes back to `loop_pc`: the shape of a polling loop, a 3-byte
+    /// load and the branch. A bus that can prove what the next iterations would do may
+    /// skip up to `max_iterations` of them (each the load and the taken branch), advancing
+    /// its clock as they would; it returns how many it skipped and the last byte loaded.
+    /// The load must be `LDA abs` for the CPU to apply that byte. The default skips none.
+    fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> (u32, u8) {
+        let _ = (loop_pc, branch_opcode, max_iterations);
+        (0, 0)
+    }
 }
 
 /// Base cycles of each opcode, before page-crossing and branch penalties.
@@ -119,6 +129,10 @@ pub struct Cpu {
     c: bool,
     jammed: bool,
     pending: u8,
+    /// Instructions [`Cpu::run`] may still execute after the current one.
+    budget: u32,
+    /// Instructions a bus skipped during the current one (see [`Bus::skip_polling`]).
+    skipped: u32,
 }
 
 impl Default for Cpu {
@@ -144,6 +158,8 @@ impl Cpu {
             c: false,
             jammed: false,
             pending: 0,
+            budget: 0,
+            skipped: 0,
         }
     }
 
@@ -216,6 +232,7 @@ impl Cpu {
         if self.pending != 0 {
             self.interrupt(bus);
         }
+        self.budget = 0;
         let opcode = self.fetch(bus);
         bus.tick(u32::from(CYCLES[opcode as usize]));
         self.execute(bus, opcode);
@@ -226,14 +243,16 @@ impl Cpu {
     /// instructions executed. Same effect as repeated [`Cpu::step`], in one call.
     pub fn run<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
         let mut done = 0;
+        // Only the caller can raise an interrupt, so it is looked at once per run.
+        if self.pending != 0 && !self.jammed {
+            self.interrupt(bus);
+        }
         while done < max && !self.jammed {
-            if self.pending != 0 {
-                self.interrupt(bus);
-            }
+            self.budget = max - done - 1;
             let opcode = self.fetch(bus);
             bus.tick(u32::from(CYCLES[opcode as usize]));
             self.execute(bus, opcode);
-            done += 1;
+            done += 1 + core::mem::take(&mut self.skipped);
             if bus.stop_requested() {
                 break;
             }
@@ -468,7 +487,7 @@ impl Cpu {
     }
 
     #[inline(always)]
-    fn branch<B: Bus>(&mut self, bus: &mut B, taken: bool) {
+    fn branch<B: Bus>(&mut self, bus: &mut B, opcode: u8, taken: bool) {
         let offset = self.fetch(bus) as i8;
         if taken {
             let target = self.pc.wrapping_add(offset as u16);
@@ -478,6 +497,21 @@ impl Cpu {
                 1
             });
             self.pc = target;
+            if offset == -5 && self.budget >= 2 {
+                self.skip_polling(bus, opcode);
+            }
+        }
+    }
+
+    /// Lets the bus fast-forward a `LDA abs; Bxx` polling loop (see [`Bus::skip_polling`]).
+    #[cold]
+    fn skip_polling<B: Bus>(&mut self, bus: &mut B, opcode: u8) {
+        let (iterations, last) = bus.skip_polling(self.pc, opcode, self.budget / 2);
+        if iterations > 0 {
+            self.a = last;
+            self.set_nz(last);
+            self.skipped = 2 * iterations;
+            self.budget -= 2 * iterations;
         }
     }
 
@@ -890,14 +924,14 @@ impl Cpu {
                 let hi = bus.read(0xffff);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
-            0x10 => self.branch(bus, !self.n),
-            0x30 => self.branch(bus, self.n),
-            0x50 => self.branch(bus, !self.v),
-            0x70 => self.branch(bus, self.v),
-            0x90 => self.branch(bus, !self.c),
-            0xb0 => self.branch(bus, self.c),
-            0xd0 => self.branch(bus, !self.z),
-            0xf0 => self.branch(bus, self.z),
+            0x10 => self.branch(bus, 0x10, !self.n),
+            0x30 => self.branch(bus, 0x30, self.n),
+            0x50 => self.branch(bus, 0x50, !self.v),
+            0x70 => self.branch(bus, 0x70, self.v),
+            0x90 => self.branch(bus, 0x90, !self.c),
+            0xb0 => self.branch(bus, 0xb0, self.c),
+            0xd0 => self.branch(bus, 0xd0, !self.z),
+            0xf0 => self.branch(bus, 0xf0, self.z),
 
             // --- flags ---
             0x18 => self.c = false,

@@ -489,6 +489,14 @@ impl Riot {
         )
     }
 
+    /// What an INTIM read at `cycles` would return while the timer is still counting
+    /// down, when such a read has no side effect; `None` once it has expired.
+    #[inline]
+    pub fn peek_intim(&self, cycles: u32) -> Option<u8> {
+        let (count, _) = self.elapsed(cycles);
+        (count >= 0).then_some(count as u8)
+    }
+
     /// INTIM, latching "read after interrupt" on the first read past the underflow.
     fn intim(&mut self, cycles: u32) -> u8 {
         let (count, delta) = self.elapsed(cycles);

@@ -1,11 +1,10 @@
-//! `std-host bench emu`: emulated frames per second, ALE's workload: random actions held
-//! for 1..=10 frames, frame skip 1, no sticky actions, a reset whenever a game ends.
-//! Prints the median of several runs (`fixtures/ale/bench.py` measures ale-py the same
-//! way).
+//! `std-host bench emu`: emulated frames per second, the workload `fixtures/ale/bench.py`
+//! gives ale-py: actions of the game's minimal set, each held for 1..=16 frames, frame
+//! skip 1, no sticky actions, a reset whenever a game ends. Prints the median of several
+//! runs; the frames counted are the episode frames `act` emulated.
 
 use crate::rom;
 use clap::Args;
-use dqn_core::ale::action::Action;
 use dqn_core::ale::env::Config;
 use dqn_core::console::load_game;
 use rand_core::{RngCore, SeedableRng};
@@ -36,15 +35,15 @@ pub fn run(args: EmuBenchArgs) -> Result<(), String> {
     };
     let mut env = load_game(&rom.bytes, &rom.stem(), config)
         .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let minimal = env.minimal_action_set();
     let mut rng = XorShiftRng::seed_from_u64(0x2600);
     let mut fps = Vec::new();
     for _ in 0..args.runs {
         let start = Instant::now();
         let mut frames = 0u64;
         while frames < args.frames {
-            let action =
-                Action::from_id((rng.next_u32() % 18) as u8).expect("ids below 18 are actions");
-            let hold = 1 + u64::from(rng.next_u32() % 10);
+            let action = minimal[rng.next_u32() as usize % minimal.len()];
+            let hold = 1 + u64::from(rng.next_u32() % 16);
             for _ in 0..hold.min(args.frames - frames) {
                 env.act(action);
                 frames += 1;

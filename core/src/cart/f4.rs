@@ -38,7 +38,7 @@ impl<'rom> F4<'rom> {
     }
 
     /// A read: hotspot check, then the byte in the current bank.
-    #[inline]
+    #[inline(always)]
     pub fn read(&mut self, addr: u16) -> u8 {
         self.access(addr);
         self.peek(addr)

@@ -16,7 +16,7 @@ impl<'rom> Rom4K<'rom> {
     }
 
     /// The byte at `addr` (A11..A0).
-    #[inline]
+    #[inline(always)]
     pub fn read(&self, addr: u16) -> u8 {
         self.rom[usize::from(addr & 0x0fff)]
     }

@@ -264,8 +264,41 @@ impl<'rom> Cart<'rom> {
         }
     }
 
+    /// Whether a read of `addr` (A12 = 1) is free of side effects, so [`Cart::peek`] tells
+    /// what it returns: no hotspot there and no Superchip RAM window.
+    pub fn is_plain_rom(&self, addr: u16) -> bool {
+        let a = addr & 0x0fff;
+        let no_ram = a >= 0x100;
+        match self {
+            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => true,
+            Cart::F8(_) => !(0xff8..=0xff9).contains(&a),
+            Cart::F8SC(..) => no_ram && !(0xff8..=0xff9).contains(&a),
+            Cart::F6(_) => !(0xff6..=0xff9).contains(&a),
+            Cart::F6SC(..) => no_ram && !(0xff6..=0xff9).contains(&a),
+            Cart::F4(_) => !(0xff4..=0xffb).contains(&a),
+            Cart::F4SC(..) => no_ram && !(0xff4..=0xffb).contains(&a),
+            Cart::E0(_) => a < 0xfe0,
+        }
+    }
+
+    /// The byte a read of `addr` would return, without triggering hotspots (look-ahead).
+    pub fn peek(&self, addr: u16) -> u8 {
+        match self {
+            Cart::Rom2K(c) => c.read(addr),
+            Cart::Rom4K(c) => c.read(addr),
+            Cart::F8(c) => c.peek(addr),
+            Cart::F8SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
+            Cart::F6(c) => c.peek(addr),
+            Cart::F6SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
+            Cart::F4(c) => c.peek(addr),
+            Cart::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
+            Cart::E0(c) => c.peek(addr),
+            Cart::FE(c) => c.read(addr),
+        }
+    }
+
     /// A read at the full address `addr` (A12 = 1).
-    #[inline]
+    #[inline(always)]
     pub fn read(&mut self, addr: u16) -> u8 {
         match self {
             Cart::Rom2K(c) => c.read(addr),

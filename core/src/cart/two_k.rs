@@ -17,7 +17,7 @@ impl<'rom> Rom2K<'rom> {
     }
 
     /// The byte at `addr` (A10..A0).
-    #[inline]
+    #[inline(always)]
     pub fn read(&self, addr: u16) -> u8 {
         self.rom[usize::from(addr & 0x07ff)]
     }

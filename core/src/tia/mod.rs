@@ -467,13 +467,18 @@ impl Tia {
     // ---- drawing --------------------------------------------------------------------
 
     /// Brings the picture up to colour clock `clock`.
-    fn update_frame(&mut self, mut clock: i32) {
+    #[inline]
+    fn update_frame(&mut self, clock: i32) {
         if clock < self.clock_start_display
             || self.clock_at_last_update >= self.clock_stop_display
             || self.clock_at_last_update >= clock
         {
             return;
         }
+        self.draw_until(clock);
+    }
+
+    fn draw_until(&mut self, mut clock: i32) {
         if clock > self.clock_stop_display {
             clock = self.clock_stop_display;
         }
@@ -554,20 +559,14 @@ impl Tia {
         match self.enabled {
             0 => px.fill(bk),
             PF_BIT => {
-                let pf = self.pf;
-                let mask = &self.pf_mask[hpos..hpos + px.len()];
                 // With only the playfield on, ALE colours it by half in score mode even
                 // when playfield priority is set.
-                if self.priority_score & SCORE_BIT != 0 {
-                    for (i, (p, m)) in px.iter_mut().zip(mask).enumerate() {
-                        let fg = if hpos + i < 80 { p0_color } else { p1_color };
-                        *p = if pf & m != 0 { fg } else { bk };
-                    }
+                let (left, right) = if self.priority_score & SCORE_BIT != 0 {
+                    (p0_color, p1_color)
                 } else {
-                    for (p, m) in px.iter_mut().zip(mask) {
-                        *p = if pf & m != 0 { pf_color } else { bk };
-                    }
-                }
+                    (pf_color, pf_color)
+                };
+                paint_playfield(px, &self.pf_mask[hpos..], self.pf, hpos, [left, right], bk);
             }
             objects => {
                 // Playfield and background first. Other colours and every collision need
@@ -577,15 +576,9 @@ impl Tia {
                 let pf = self.pf;
                 let pf_mask = self.pf_mask;
                 if objects & PF_BIT != 0 {
-                    let pf_left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
-                    let pf_right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
-                    for (i, (p, m)) in px.iter_mut().zip(&pf_mask[hpos..]).enumerate() {
-                        *p = match (pf & m != 0, hpos + i < 80) {
-                            (false, _) => bk,
-                            (true, true) => pf_left,
-                            (true, false) => pf_right,
-                        };
-                    }
+                    let left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
+                    let right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
+                    paint_playfield(px, &pf_mask[hpos..], pf, hpos, [left, right], bk);
                 } else {
                     px.fill(bk);
                 }
@@ -1033,6 +1026,24 @@ impl Tia {
     fn refresh_ball(&mut self) {
         let on = if self.vdelbl { self.denabl } else { self.enabl };
         self.set_enabled(BL_BIT, on);
+    }
+}
+
+/// Fills `px` (starting at visible column `hpos`) with the playfield colour of each half
+/// where the playfield shows and `bk` elsewhere; `mask` is the playfield mask from `hpos`.
+#[inline]
+fn paint_playfield(px: &mut [u8], mask: &[u32], pf: u32, hpos: usize, colors: [u8; 2], bk: u8) {
+    let split = 80usize.saturating_sub(hpos).min(px.len());
+    let (left, right) = px.split_at_mut(split);
+    let (mask_left, mask_right) = mask.split_at(split);
+    for (half, (px, mask)) in [(left, mask_left), (right, mask_right)]
+        .into_iter()
+        .enumerate()
+    {
+        let fg = colors[half];
+        for (p, m) in px.iter_mut().zip(mask) {
+            *p = if pf & m != 0 { fg } else { bk };
+        }
     }
 }
 
