@@ -292,7 +292,8 @@ pub fn linear_forward(
     }
 }
 
-/// Backward of [`linear_forward`]: accumulates `dw`, `db`; writes `dinp` when given.
+/// Backward of [`linear_forward`]: writes `dw`, `db` (overwritten, or added to with
+/// `accumulate`) and `dinp` when given.
 #[allow(clippy::too_many_arguments)]
 pub fn linear_backward(
     dinp: Option<&mut [f32]>, // [n, i]
@@ -305,10 +306,11 @@ pub fn linear_backward(
     i: usize,
     o: usize,
     ld_out: usize,
+    accumulate: bool,
     kern: Kernel,
     gs: &mut GemmScratch,
 ) {
-    // dW[o, i] += Σ_b dout[b, o] · inp[b, i]
+    // dW[o, i] (+)= Σ_b dout[b, o] · inp[b, i]
     kern.gemm(
         o,
         i,
@@ -318,7 +320,7 @@ pub fn linear_backward(
         dw,
         i,
         1,
-        true,
+        accumulate,
         gs,
     );
     for (j, d) in db[..o].iter_mut().enumerate() {
@@ -326,7 +328,7 @@ pub fn linear_backward(
         for b in 0..n {
             s += dout[b * ld_out + j];
         }
-        *d += s;
+        *d = if accumulate { *d + s } else { s };
     }
     if let Some(dinp) = dinp {
         // dinp[b, i] = Σ_o dout[b, o] · W[o, i]

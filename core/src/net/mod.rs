@@ -509,9 +509,9 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         if td.target != TargetMode::Online && target.n_actions != a {
             return Err(NetError::ActionCountMismatch);
         }
-        self.grads.fill(0.0);
         let n = range.len();
         if n == 0 {
+            self.grads.fill(0.0);
             return Ok(0.0);
         }
         let l = A::LAYOUT;
@@ -705,10 +705,14 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
                 l.hidden,
                 a,
                 MAX_ACTIONS,
+                false,
                 kern,
                 &mut self.gemm,
             );
             relu_backward(dhid, hid);
+            // Only the used output rows are written; the rest of the layer stays zero.
+            self.grads[out.w + a * l.hidden..out.b].fill(0.0);
+            self.grads[out.b + a..out.b + out.b_len].fill(0.0);
         }
         let last = l.act[l.n_convs - 1];
         {
@@ -735,10 +739,13 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
                 l.flat,
                 l.hidden,
                 l.hidden,
+                false,
                 kern,
                 &mut self.gemm,
             );
         }
+        // The conv gradients accumulate over the samples.
+        self.grads[..l.slots[l.n_convs].w].fill(0.0);
         for b in 0..n {
             // The gradient w.r.t. conv i's output (post-ReLU) lives at `cur`.
             let mut cur = l.dflat + b * l.flat;
