@@ -18,6 +18,7 @@
 #![cfg_attr(not(test), no_std)]
 #![deny(unsafe_code)]
 
+pub mod agent;
 pub mod ale;
 pub mod cart;
 pub mod console;
@@ -25,6 +26,8 @@ pub mod cpu;
 pub mod event;
 pub mod md5;
 pub mod net;
+pub mod preprocess;
+pub mod replay;
 pub mod riot;
 pub mod rng;
 pub mod tia;

@@ -1,0 +1,155 @@
+//! The Q-function the agent acts with and learns: a trait, so a host can split each
+//! minibatch over threads, and its single-thread implementation on a [`Trainer`].
+
+use core::ops::Range;
+
+use crate::net::{Arch, Batch, NetError, Params, TdConfig, Trainer, Workspace};
+
+/// What one minibatch update reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UpdateStats {
+    /// The TD loss, averaged over the minibatch.
+    pub td_loss: f32,
+    /// Mean of `Q(s, a)` over the minibatch (CleanRL's `losses/q_values`).
+    pub mean_q: f32,
+}
+
+/// A Q-network the agent can act with and train.
+pub trait QLearner {
+    /// Outputs of the network (the game's minimal action count).
+    fn n_actions(&self) -> usize;
+    /// The greedy action for one state `[4, 84, 84]` and its Q-value.
+    fn greedy(&mut self, state: &[u8]) -> Result<(usize, f32), NetError>;
+    /// `max_a Q(s, a)` of each of `states` (`[n, 4, 84, 84]`, `n <= MAX_BATCH`).
+    fn max_q(&mut self, states: &[u8], out: &mut [f32]) -> Result<(), NetError>;
+    /// One gradient step on a minibatch.
+    fn update(&mut self, batch: &Batch<'_>) -> Result<UpdateStats, NetError>;
+    /// Copies the online network into the target network.
+    fn sync_target(&mut self);
+}
+
+/// How the summed gradient moves the parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum UpdateRule {
+    /// The trainer's own optimizer ([`Trainer::apply`]).
+    Net,
+    /// Lasagne's `rmsprop`, which `deep_q_rl`'s NIPS settings use: `v = rho v + (1 - rho)
+    /// g²`, `p -= lr g / sqrt(v + eps)` (epsilon inside the root, no first moment). Kept
+    /// in the trainer's second-moment buffer.
+    RmsPropInsideRoot { lr: f32, rho: f32, eps: f32 },
+}
+
+impl UpdateRule {
+    /// Adds `others`' gradients to the trainer's workspace gradient in the order given,
+    /// then takes one step.
+    pub fn apply<A: Arch, const P: usize, const S: usize>(
+        &self,
+        trainer: &mut Trainer<A, P, S>,
+        others: &[&Workspace<A, P, S>],
+    ) {
+        match *self {
+            UpdateRule::Net => trainer.apply(others),
+            UpdateRule::RmsPropInsideRoot { lr, rho, eps } => {
+                let g = &mut trainer.workspace.grads;
+                for o in others {
+                    for (x, y) in g.iter_mut().zip(o.grads.iter()) {
+                        *x += *y;
+                    }
+                }
+                trainer.steps = trainer.steps.saturating_add(1);
+                let one_minus = 1.0 - rho;
+                let p = &mut trainer.online.flat;
+                for ((p, v), &g) in p.iter_mut().zip(trainer.v.iter_mut()).zip(g.iter()) {
+                    *v = rho * *v + one_minus * (g * g);
+                    *p -= lr * g / libm::sqrtf(*v + eps);
+                }
+            }
+        }
+    }
+}
+
+/// Sum of `Q(s, a)` over samples `range` after a [`Workspace::td_gradient`] on them (its
+/// last forward pass is the online network on the states).
+pub fn slice_q_sum<A: Arch, const P: usize, const S: usize>(
+    ws: &Workspace<A, P, S>,
+    batch: &Batch<'_>,
+    range: Range<usize>,
+    n_actions: usize,
+) -> f32 {
+    let mut sum = 0.0;
+    for (b, i) in range.enumerate() {
+        let q = ws.last_q(b, n_actions);
+        if let Some(&v) = batch.actions.get(i).and_then(|&a| q.get(usize::from(a))) {
+            sum += v;
+        }
+    }
+    sum
+}
+
+/// Greedy action and value with one workspace.
+pub fn greedy_with<A: Arch, const P: usize, const S: usize>(
+    ws: &mut Workspace<A, P, S>,
+    params: &Params<A, P>,
+    state: &[u8],
+) -> Result<(usize, f32), NetError> {
+    let a = ws.act(params, state)?;
+    let q = ws.last_q(0, params.n_actions());
+    Ok((a, q.get(a).copied().unwrap_or(0.0)))
+}
+
+/// `max_a Q` of a batch of states with one workspace.
+pub fn max_q_with<A: Arch, const P: usize, const S: usize>(
+    ws: &mut Workspace<A, P, S>,
+    params: &Params<A, P>,
+    states: &[u8],
+    out: &mut [f32],
+) -> Result<(), NetError> {
+    let a = params.n_actions();
+    let mut q = [0.0f32; crate::net::MAX_BATCH * crate::net::MAX_ACTIONS];
+    let n = ws.q_values(params, states, &mut q)?;
+    for (b, o) in out.iter_mut().enumerate().take(n) {
+        let row = &q[b * a..(b + 1) * a];
+        *o = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    }
+    Ok(())
+}
+
+/// The single-thread learner: a trainer and an update rule.
+pub struct NetLearner<'t, A: Arch, const P: usize, const S: usize> {
+    pub trainer: &'t mut Trainer<A, P, S>,
+    pub rule: UpdateRule,
+}
+
+impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, S> {
+    fn n_actions(&self) -> usize {
+        self.trainer.online.n_actions()
+    }
+
+    fn greedy(&mut self, state: &[u8]) -> Result<(usize, f32), NetError> {
+        let (online, _, _, ws) = self.trainer.parts();
+        greedy_with(ws, online, state)
+    }
+
+    fn max_q(&mut self, states: &[u8], out: &mut [f32]) -> Result<(), NetError> {
+        let (online, _, _, ws) = self.trainer.parts();
+        max_q_with(ws, online, states, out)
+    }
+
+    fn update(&mut self, batch: &Batch<'_>) -> Result<UpdateStats, NetError> {
+        let n_actions = self.trainer.online.n_actions();
+        let n = batch.validate(n_actions)?;
+        let (online, target, td, ws) = self.trainer.parts();
+        let td: TdConfig = *td;
+        let td_loss = ws.td_gradient(online, target, batch, 0..n, &td)?;
+        let q = slice_q_sum(ws, batch, 0..n, n_actions);
+        self.rule.apply(self.trainer, &[]);
+        Ok(UpdateStats {
+            td_loss,
+            mean_q: if n > 0 { q / n as f32 } else { 0.0 },
+        })
+    }
+
+    fn sync_target(&mut self) {
+        self.trainer.sync_target();
+    }
+}

@@ -1,0 +1,80 @@
+//! Unit tests of the agent's pieces that need no ROM (the ROM-driven suites are in
+//! `tests/train_resume.rs`).
+
+use super::*;
+
+#[test]
+fn epsilon_anneals_linearly_then_holds() {
+    let s = EpsilonSchedule {
+        start: 1.0,
+        end: 0.1,
+        decay_steps: 1_000_000,
+    };
+    assert_eq!(s.at(0), 1.0);
+    assert!((s.at(500_000) - 0.55).abs() < 1e-12);
+    assert!((s.at(999_999) - 0.1).abs() < 1e-5);
+    assert_eq!(s.at(1_000_000), 0.1);
+    assert_eq!(s.at(50_000_000), 0.1);
+    let none = EpsilonSchedule {
+        start: 1.0,
+        end: 0.05,
+        decay_steps: 0,
+    };
+    assert_eq!(none.at(0), 0.05);
+}
+
+#[test]
+fn derived_seeds_differ_by_stream_and_index() {
+    let a = seeds::derive(1, seeds::TRAIN_ENV, 0);
+    assert_eq!(a, seeds::derive(1, seeds::TRAIN_ENV, 0));
+    assert_ne!(a, seeds::derive(1, seeds::TRAIN_ENV, 1));
+    assert_ne!(a, seeds::derive(1, seeds::EVAL, 0));
+    assert_ne!(a, seeds::derive(2, seeds::TRAIN_ENV, 0));
+}
+
+#[test]
+fn uniform_is_in_unit_interval() {
+    let mut rng = XorShiftRng::seed_from_u64(9);
+    let mut sum = 0.0;
+    for _ in 0..10_000 {
+        let u = uniform(&mut rng);
+        assert!((0.0..1.0).contains(&u));
+        sum += u;
+    }
+    assert!((sum / 10_000.0 - 0.5).abs() < 0.02);
+}
+
+#[test]
+fn config_validation_names_the_problem() {
+    let good = AgentConfig {
+        phi: PhiMode::Nature2015,
+        frame_skip: 4,
+        noop_max: 30,
+        terminal_on_life_loss: true,
+        clip_rewards: true,
+        epsilon: EpsilonSchedule {
+            start: 1.0,
+            end: 0.1,
+            decay_steps: 100,
+        },
+        learning_starts: 50,
+        train_every: 4,
+        target_update_every: 100,
+        batch_size: 32,
+    };
+    assert_eq!(good.validate(100), Ok(()));
+    assert!(matches!(
+        good.validate(50),
+        Err(AgentError::BadConfig(m)) if m.contains("learning_starts")
+    ));
+    let bad = AgentConfig {
+        batch_size: 33,
+        ..good
+    };
+    assert!(matches!(bad.validate(100), Err(AgentError::BadConfig(_))));
+    let bad = AgentConfig {
+        train_every: 0,
+        ..good
+    };
+    assert!(matches!(bad.validate(100), Err(AgentError::BadConfig(_))));
+}
