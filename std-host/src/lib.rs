@@ -5,7 +5,11 @@
 pub mod bench;
 pub mod bench_emu;
 pub mod builtin;
+pub mod checkpoint;
+pub mod eval;
 pub mod files;
 pub mod infer;
+pub mod learner;
 pub mod record;
 pub mod rom;
+pub mod train;

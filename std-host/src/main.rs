@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use std_host::{bench, bench_emu, infer, record};
+use std_host::{bench, bench_emu, eval, infer, record, train};
 
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
@@ -19,6 +19,11 @@ enum Command {
     Record(record::RecordArgs),
     /// Q-values of raw u8 states [N, 4, 84, 84] under PyTorch safetensors weights.
     Infer(infer::InferArgs),
+    /// Deep Q-learning (Algorithm 1): trains on a ROM, with presets, metrics, evaluation
+    /// and checkpoints in a run directory.
+    Train(Box<train::TrainArgs>),
+    /// Plays epsilon-greedy games with a trained network: mean, std and best score.
+    Eval(eval::EvalArgs),
     /// Benchmarks (medians of several runs).
     Bench {
         #[command(subcommand)]
@@ -45,6 +50,8 @@ fn main() -> ExitCode {
         }
         Some(Command::Record(args)) => record::run(args),
         Some(Command::Infer(args)) => infer::run(args),
+        Some(Command::Train(args)) => train::run(*args),
+        Some(Command::Eval(args)) => eval::run(args),
         Some(Command::Bench {
             what: BenchCommand::Net(args),
         }) => bench::run(args),

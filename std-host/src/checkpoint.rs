@@ -1,0 +1,545 @@
+//! Checkpoints: one directory per checkpoint under `RUN/checkpoints/`, made complete in
+//! a temporary directory and renamed into place, so a crash at any moment leaves the
+//! last good checkpoint where it was.
+//!
+//! ```text
+//! checkpoints/step-000250000/
+//!   network.safetensors    the online network (PyTorch names and layouts)
+//!   target.safetensors     the target network
+//!   optimizer.safetensors  the optimizer moments, `m.<tensor>` and `v.<tensor>`
+//!   replay.bin             with --checkpoint-replay: the stored frames, then metadata
+//!   state.json             written last: format, game, ROM MD5, architecture, action
+//!                          count, counters, the agent's RNG key, the run config, and
+//!                          the size and digest of every file above
+//! checkpoints/latest       name of the newest resumable checkpoint
+//! ```
+//!
+//! Loading checks everything before anything is used: every file present with the size
+//! and digest `state.json` gives (a truncated or corrupted file is named), the
+//! architecture, the action count and the game.
+
+use std::fs::{self, File};
+use std::io::{BufReader, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+
+use dqn_core::agent::{AgentState, Counters};
+use dqn_core::net::safetensors::{self, F32Tensor, SafeTensors};
+use dqn_core::net::{Arch, Params, Trainer, tensor_specs};
+use dqn_core::preprocess::FRAME_LEN;
+use dqn_core::replay::{META_LEN, ReplayMemory};
+use serde::{Deserialize, Serialize};
+
+use crate::files::write_atomically;
+
+/// Version of the checkpoint layout.
+pub const FORMAT: u32 = 1;
+/// Name of the pointer file to the newest resumable checkpoint.
+pub const LATEST: &str = "latest";
+
+/// A file of a checkpoint, as `state.json` records it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct FileEntry {
+    pub name: String,
+    pub bytes: u64,
+    /// [`digest`] as 16 hex digits.
+    pub digest: String,
+}
+
+/// The replay memory's counters.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ReplayInfo {
+    pub capacity: usize,
+    pub cursor: usize,
+    pub len: usize,
+}
+
+/// `state.json`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Manifest {
+    pub format: u32,
+    /// `nips2013` or `nature2015`.
+    pub arch: String,
+    pub n_actions: usize,
+    /// ALE ROM name of the game.
+    pub game: String,
+    pub rom_md5: String,
+    /// Agent steps (`global_step`).
+    pub steps: u64,
+    pub emulator_frames: u64,
+    pub episodes: u64,
+    pub updates: u64,
+    /// The agent's generator state (32 hex digits).
+    pub rng_key: String,
+    pub optimizer_steps: u32,
+    /// Taken at an episode boundary: a run can continue from it bit for bit.
+    pub resumable: bool,
+    pub replay: Option<ReplayInfo>,
+    pub files: Vec<FileEntry>,
+    /// The run's configuration.
+    pub config: serde_json::Value,
+}
+
+impl Manifest {
+    pub fn agent_state(&self) -> Result<AgentState, String> {
+        let key = hex_decode(&self.rng_key)
+            .filter(|k| k.len() == 16)
+            .ok_or("state.json: rng_key is not 32 hex digits")?;
+        let mut rng_key = [0u8; 16];
+        rng_key.copy_from_slice(&key);
+        Ok(AgentState {
+            counters: Counters {
+                steps: self.steps,
+                frames: self.emulator_frames,
+                episodes: self.episodes,
+                updates: self.updates,
+            },
+            rng_key,
+        })
+    }
+}
+
+/// A 64-bit digest (FNV-1a over little-endian 8-byte words, then the tail bytes):
+/// catches truncation and corruption, not tampering.
+#[derive(Clone, Copy)]
+pub struct Digest(u64);
+
+impl Default for Digest {
+    fn default() -> Self {
+        Digest(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Digest {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+
+    /// Feed `bytes`; chunks must be fed in multiples of 8 bytes except the last.
+    pub fn update(&mut self, bytes: &[u8]) {
+        let mut words = bytes.chunks_exact(8);
+        for w in &mut words {
+            let v = u64::from_le_bytes([w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7]]);
+            self.0 = (self.0 ^ v).wrapping_mul(Self::PRIME);
+        }
+        for &b in words.remainder() {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(Self::PRIME);
+        }
+    }
+
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// [`Digest`] of a whole buffer.
+pub fn digest(bytes: &[u8]) -> String {
+    let mut d = Digest::default();
+    d.update(bytes);
+    d.hex()
+}
+
+fn hex_encode(b: &[u8]) -> String {
+    b.iter().map(|x| format!("{x:02x}")).collect()
+}
+
+fn hex_decode(s: &str) -> Option<Vec<u8>> {
+    if s.len() % 2 != 0 {
+        return None;
+    }
+    (0..s.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(s.get(i..i + 2)?, 16).ok())
+        .collect()
+}
+
+/// The safetensors bytes of a network.
+pub fn network_bytes<A: Arch, const P: usize>(params: &Params<A, P>) -> Vec<u8> {
+    let mut out = vec![0u8; params.safetensors_len()];
+    let n = params
+        .save_safetensors(&mut out)
+        .expect("the buffer has safetensors_len bytes");
+    out.truncate(n);
+    out
+}
+
+fn moment_bytes<A: Arch, const P: usize, const S: usize>(t: &Trainer<A, P, S>) -> Vec<u8> {
+    let specs = tensor_specs::<A>(t.online.n_actions());
+    let names: Vec<(String, String)> = specs
+        .iter()
+        .map(|s| (format!("m.{}", s.name), format!("v.{}", s.name)))
+        .collect();
+    let mut tensors = Vec::new();
+    for (s, (m, v)) in specs.iter().zip(&names) {
+        for (name, flat) in [(m, &t.m), (v, &t.v)] {
+            tensors.push(F32Tensor {
+                name,
+                shape: s.shape,
+                rank: s.rank,
+                data: s.of(&flat[..]),
+            });
+        }
+    }
+    let mut out = vec![0u8; safetensors::encoded_len(&tensors)];
+    let n = safetensors::write_f32(&mut out, &tensors).expect("sized by encoded_len");
+    out.truncate(n);
+    out
+}
+
+/// Everything a checkpoint records besides the network.
+pub struct SaveRequest<'a> {
+    pub arch: &'static str,
+    pub game: &'a str,
+    pub rom_md5: &'a str,
+    pub state: AgentState,
+    pub resumable: bool,
+    pub config: serde_json::Value,
+}
+
+/// Writes a checkpoint named `name` into `checkpoints` (created if needed), with the
+/// replay memory when `replay` is given. When it is resumable, `latest` is pointed at
+/// it and older resumable checkpoints beyond the newest `keep` are removed.
+pub fn save<A: Arch, const P: usize, const S: usize>(
+    checkpoints: &Path,
+    name: &str,
+    trainer: &Trainer<A, P, S>,
+    replay: Option<&ReplayMemory<'_>>,
+    req: &SaveRequest<'_>,
+    keep: usize,
+) -> Result<PathBuf, String> {
+    let ctx = |e: std::io::Error, p: &Path| format!("writing checkpoint {}: {e}", p.display());
+    fs::create_dir_all(checkpoints).map_err(|e| ctx(e, checkpoints))?;
+    let tmp = checkpoints.join(format!(".{name}.tmp-{}", std::process::id()));
+    if tmp.exists() {
+        fs::remove_dir_all(&tmp).map_err(|e| ctx(e, &tmp))?;
+    }
+    fs::create_dir(&tmp).map_err(|e| ctx(e, &tmp))?;
+    let result = (|| {
+        let mut files = Vec::new();
+        let mut put = |file: &str, bytes: &[u8]| -> Result<(), String> {
+            let p = tmp.join(file);
+            let mut f = File::create(&p).map_err(|e| ctx(e, &p))?;
+            f.write_all(bytes)
+                .and_then(|()| f.sync_all())
+                .map_err(|e| ctx(e, &p))?;
+            files.push(FileEntry {
+                name: file.to_string(),
+                bytes: bytes.len() as u64,
+                digest: digest(bytes),
+            });
+            Ok(())
+        };
+        put("network.safetensors", &network_bytes(&trainer.online))?;
+        put("target.safetensors", &network_bytes(&trainer.target))?;
+        put("optimizer.safetensors", &moment_bytes(trainer))?;
+        let replay_info = match replay {
+            None => None,
+            Some(r) => {
+                let p = tmp.join("replay.bin");
+                let (frames, meta) = r.storage();
+                let f = File::create(&p).map_err(|e| ctx(e, &p))?;
+                let mut w = BufWriter::with_capacity(1 << 22, f);
+                let mut d = Digest::default();
+                for chunk in frames.chunks(1 << 22).chain(meta.chunks(1 << 22)) {
+                    d.update(chunk);
+                    w.write_all(chunk).map_err(|e| ctx(e, &p))?;
+                }
+                let f = w.into_inner().map_err(|e| ctx(e.into_error(), &p))?;
+                f.sync_all().map_err(|e| ctx(e, &p))?;
+                files.push(FileEntry {
+                    name: "replay.bin".into(),
+                    bytes: (frames.len() + meta.len()) as u64,
+                    digest: d.hex(),
+                });
+                Some(ReplayInfo {
+                    capacity: r.capacity(),
+                    cursor: r.cursor(),
+                    len: r.len(),
+                })
+            }
+        };
+        let c = req.state.counters;
+        let manifest = Manifest {
+            format: FORMAT,
+            arch: req.arch.to_string(),
+            n_actions: trainer.online.n_actions(),
+            game: req.game.to_string(),
+            rom_md5: req.rom_md5.to_string(),
+            steps: c.steps,
+            emulator_frames: c.frames,
+            episodes: c.episodes,
+            updates: c.updates,
+            rng_key: hex_encode(&req.state.rng_key),
+            optimizer_steps: trainer.steps,
+            resumable: req.resumable,
+            replay: replay_info,
+            files,
+            config: req.config.clone(),
+        };
+        let json = serde_json::to_vec_pretty(&manifest).map_err(|e| e.to_string())?;
+        let p = tmp.join("state.json");
+        let mut f = File::create(&p).map_err(|e| ctx(e, &p))?;
+        f.write_all(&json)
+            .and_then(|()| f.sync_all())
+            .map_err(|e| ctx(e, &p))?;
+        Ok::<(), String>(())
+    })();
+    if let Err(e) = result {
+        let _ = fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    let dst = checkpoints.join(name);
+    if dst.exists() {
+        // Same name (the same step): replace it only once the new one is complete.
+        let old = checkpoints.join(format!(".{name}.old-{}", std::process::id()));
+        fs::rename(&dst, &old).map_err(|e| ctx(e, &dst))?;
+        fs::rename(&tmp, &dst).map_err(|e| ctx(e, &dst))?;
+        let _ = fs::remove_dir_all(&old);
+    } else {
+        fs::rename(&tmp, &dst).map_err(|e| ctx(e, &dst))?;
+    }
+    if let Ok(d) = File::open(checkpoints) {
+        let _ = d.sync_all();
+    }
+    if req.resumable {
+        let latest = checkpoints.join(LATEST);
+        write_atomically(&latest, name.as_bytes()).map_err(|e| ctx(e, &latest))?;
+        prune(checkpoints, name, keep);
+    }
+    Ok(dst)
+}
+
+/// Removes resumable `step-*` checkpoints older than the newest `keep` (never `current`).
+fn prune(checkpoints: &Path, current: &str, keep: usize) {
+    let Ok(entries) = fs::read_dir(checkpoints) else {
+        return;
+    };
+    let mut steps: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("step-"))
+        .collect();
+    steps.sort();
+    let n = steps.len();
+    for name in steps.into_iter().take(n.saturating_sub(keep.max(1))) {
+        if name != current {
+            let _ = fs::remove_dir_all(checkpoints.join(name));
+        }
+    }
+}
+
+/// The newest resumable checkpoint of a run directory, if any.
+pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
+    let p = run_dir.join("checkpoints").join(LATEST);
+    match fs::read_to_string(&p) {
+        Ok(name) => {
+            let name = name.trim();
+            if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
+                return Err(format!("{}: not a checkpoint name: {name:?}", p.display()));
+            }
+            Ok(Some(run_dir.join("checkpoints").join(name)))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", p.display())),
+    }
+}
+
+/// Reads and checks `state.json` and the sizes and digests of the files it lists
+/// (except `replay.bin`, checked while it is loaded).
+pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
+    let p = dir.join("state.json");
+    let text = fs::read(&p).map_err(|e| format!("checkpoint {}: {e}", p.display()))?;
+    let m: Manifest = serde_json::from_slice(&text)
+        .map_err(|e| format!("checkpoint {}: corrupt state.json: {e}", p.display()))?;
+    if m.format != FORMAT {
+        return Err(format!(
+            "checkpoint {}: format {} is not the supported {FORMAT}",
+            p.display(),
+            m.format
+        ));
+    }
+    for f in &m.files {
+        if f.name.contains(['/', '\\']) || f.name.starts_with('.') {
+            return Err(format!(
+                "checkpoint {}: bad file name {:?}",
+                p.display(),
+                f.name
+            ));
+        }
+        let fp = dir.join(&f.name);
+        let len = fs::metadata(&fp)
+            .map_err(|e| format!("checkpoint {}: {e}", fp.display()))?
+            .len();
+        if len != f.bytes {
+            return Err(format!(
+                "checkpoint file {} is truncated or damaged: {len} bytes, {} expected",
+                fp.display(),
+                f.bytes
+            ));
+        }
+    }
+    Ok(m)
+}
+
+/// The bytes of a checkpoint file, checked against its entry in the manifest.
+pub fn read_checked(dir: &Path, m: &Manifest, name: &str) -> Result<Vec<u8>, String> {
+    let entry = m
+        .files
+        .iter()
+        .find(|f| f.name == name)
+        .ok_or_else(|| format!("checkpoint {}: state.json lists no {name}", dir.display()))?;
+    let p = dir.join(name);
+    let bytes = fs::read(&p).map_err(|e| format!("checkpoint file {}: {e}", p.display()))?;
+    if bytes.len() as u64 != entry.bytes {
+        return Err(format!(
+            "checkpoint file {} is truncated: {} bytes, {} expected",
+            p.display(),
+            bytes.len(),
+            entry.bytes
+        ));
+    }
+    if digest(&bytes) != entry.digest {
+        return Err(format!(
+            "checkpoint file {} is corrupt: its digest does not match state.json",
+            p.display()
+        ));
+    }
+    Ok(bytes)
+}
+
+/// Loads a safetensors network, naming the file in errors.
+pub fn load_network<A: Arch, const P: usize>(
+    bytes: &[u8],
+    path: &Path,
+    params: &mut Params<A, P>,
+) -> Result<(), String> {
+    params
+        .load_safetensors(bytes)
+        .map_err(|e| format!("{}: {e} (not a {} network?)", path.display(), A::NAME))
+}
+
+/// Restores the trainer's networks and optimizer moments from a checked checkpoint.
+pub fn load_trainer<A: Arch, const P: usize, const S: usize>(
+    dir: &Path,
+    m: &Manifest,
+    trainer: &mut Trainer<A, P, S>,
+) -> Result<(), String> {
+    if m.arch != A::NAME {
+        return Err(format!(
+            "checkpoint {} holds a {} network, not {}",
+            dir.display(),
+            m.arch,
+            A::NAME
+        ));
+    }
+    for (file, which) in [("network.safetensors", 0), ("target.safetensors", 1)] {
+        let bytes = read_checked(dir, m, file)?;
+        let params = if which == 0 {
+            &mut trainer.online
+        } else {
+            &mut trainer.target
+        };
+        load_network(&bytes, &dir.join(file), params)?;
+        if params.n_actions() != m.n_actions {
+            return Err(format!(
+                "checkpoint file {} has {} actions, state.json says {}",
+                dir.join(file).display(),
+                params.n_actions(),
+                m.n_actions
+            ));
+        }
+    }
+    let file = "optimizer.safetensors";
+    let p = dir.join(file);
+    let bytes = read_checked(dir, m, file)?;
+    let st = SafeTensors::parse(&bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+    trainer.m.fill(0.0);
+    trainer.v.fill(0.0);
+    for s in &tensor_specs::<A>(m.n_actions) {
+        for (prefix, flat) in [("m.", &mut trainer.m), ("v.", &mut trainer.v)] {
+            let name = format!("{prefix}{}", s.name);
+            let t = st
+                .find(&name)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+                .ok_or_else(|| format!("{}: tensor `{name}` is missing", p.display()))?;
+            if t.shape() != s.dims() {
+                return Err(format!(
+                    "{}: tensor `{name}` has the wrong shape",
+                    p.display()
+                ));
+            }
+            t.read_f32(s.of_mut(&mut flat[..]))
+                .map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+    }
+    trainer.steps = m.optimizer_steps;
+    Ok(())
+}
+
+/// Fills a restored replay memory from `replay.bin`, checking its digest.
+pub fn load_replay(dir: &Path, m: &Manifest, replay: &mut ReplayMemory<'_>) -> Result<(), String> {
+    let p = dir.join("replay.bin");
+    let entry = m
+        .files
+        .iter()
+        .find(|f| f.name == "replay.bin")
+        .ok_or_else(|| {
+            format!(
+                "checkpoint {}: state.json lists no replay.bin",
+                dir.display()
+            )
+        })?;
+    let (frames, meta) = replay.storage_mut();
+    let want = (frames.len() + meta.len()) as u64;
+    if want != entry.bytes || frames.len() != meta.len() / META_LEN * FRAME_LEN {
+        return Err(format!(
+            "checkpoint file {}: {} bytes do not describe the replay counters",
+            p.display(),
+            entry.bytes
+        ));
+    }
+    let f = File::open(&p).map_err(|e| format!("checkpoint file {}: {e}", p.display()))?;
+    let mut r = BufReader::with_capacity(1 << 22, f);
+    let mut d = Digest::default();
+    for region in [frames, meta] {
+        for chunk in region.chunks_mut(1 << 22) {
+            r.read_exact(chunk)
+                .map_err(|e| format!("checkpoint file {} is truncated: {e}", p.display()))?;
+            d.update(chunk);
+        }
+    }
+    if d.hex() != entry.digest {
+        return Err(format!(
+            "checkpoint file {} is corrupt: its digest does not match state.json",
+            p.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Where a `--checkpoint` argument points: a checkpoint directory, a file in one, or a
+/// run directory (its latest checkpoint). Returns the directory when there is one, and
+/// the network file.
+pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf), String> {
+    if arg.is_dir() {
+        if arg.join("state.json").is_file() {
+            return Ok((Some(arg.to_path_buf()), arg.join("network.safetensors")));
+        }
+        if let Some(dir) = latest(arg)? {
+            return Ok((Some(dir.clone()), dir.join("network.safetensors")));
+        }
+        if arg.join("final").join("state.json").is_file() {
+            let dir = arg.join("final");
+            return Ok((Some(dir.clone()), dir.join("network.safetensors")));
+        }
+        return Err(format!(
+            "{} is neither a checkpoint nor a run directory with checkpoints",
+            arg.display()
+        ));
+    }
+    if !arg.is_file() {
+        return Err(format!("checkpoint {} does not exist", arg.display()));
+    }
+    let dir = arg
+        .parent()
+        .filter(|d| d.join("state.json").is_file())
+        .map(Path::to_path_buf);
+    Ok((dir, arg.to_path_buf()))
+}

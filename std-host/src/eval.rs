@@ -1,0 +1,234 @@
+//! `std-host eval`: plays epsilon-greedy games with a trained network and reports the
+//! mean, standard deviation and best score (the paper's Table 1).
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use dqn_core::agent::{self, EnvFactory, NetLearner, UpdateRule};
+use dqn_core::md5::md5;
+use dqn_core::net::safetensors::SafeTensors;
+use dqn_core::net::{Arch, Nature2015, Nips2013, Trainer};
+
+use crate::checkpoint;
+use crate::infer::on_big_stack;
+use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
+
+#[derive(Args, Debug, Clone)]
+pub struct EvalArgs {
+    /// A checkpoint: its directory, its network.safetensors, a run directory (its latest
+    /// checkpoint), or any PyTorch safetensors state_dict of either network.
+    #[arg(long)]
+    pub checkpoint: PathBuf,
+    /// ROM file or game name [the one the checkpoint was trained on].
+    #[arg(long)]
+    pub rom: Option<String>,
+    /// Play this many agent steps (the unfinished last game is not counted).
+    #[arg(long, conflicts_with = "episodes", value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Play this many whole games [30].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub episodes: Option<u64>,
+    /// Epsilon of the epsilon-greedy policy.
+    #[arg(long, default_value_t = 0.05, value_parser = parse_unit)]
+    pub epsilon: f64,
+    /// Seed of the evaluation (exploration, no-op starts, sticky actions).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Network architecture, for a bare safetensors file [from the file's shapes].
+    #[arg(long, value_enum)]
+    pub arch: Option<NetArch>,
+    /// Preprocessing [the checkpoint's, else the architecture's].
+    #[arg(long, value_enum)]
+    pub phi: Option<PhiArg>,
+    /// Frames per agent step [the checkpoint's, else the preset's].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub frame_skip: Option<u32>,
+    /// No-op starts 1..=N [the checkpoint's, else the preset's].
+    #[arg(long)]
+    pub noop_max: Option<u32>,
+    /// Sticky-action probability [the checkpoint's, else 0].
+    #[arg(long, value_parser = parse_unit_f32)]
+    pub sticky_actions: Option<f32>,
+    /// Print one JSON object instead of a sentence.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_unit(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not in [0, 1]"))
+    }
+}
+
+fn parse_unit_f32(s: &str) -> Result<f32, String> {
+    parse_unit(s).map(|v| v as f32)
+}
+
+/// The architecture of a safetensors network, from `conv1.weight`'s output channels.
+fn infer_arch(bytes: &[u8], path: &Path) -> Result<NetArch, String> {
+    let st = SafeTensors::parse(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let t = st
+        .tensor("conv1.weight")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    match t.shape().first() {
+        Some(16) => Ok(NetArch::Nips2013),
+        Some(32) => Ok(NetArch::Nature2015),
+        _ => Err(format!(
+            "{}: conv1.weight has shape {:?}, neither network's",
+            path.display(),
+            t.shape()
+        )),
+    }
+}
+
+/// The result of an evaluation.
+#[derive(Clone, Debug)]
+pub struct EvalReport {
+    pub game: String,
+    pub stats: agent::EvalStats,
+    pub epsilon: f64,
+}
+
+pub fn run(args: EvalArgs) -> Result<(), String> {
+    let r = evaluate(&args)?;
+    let s = &r.stats;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({"game": r.game, "episodes": s.episodes, "mean": s.mean,
+                "std": s.std, "best": s.best, "epsilon": r.epsilon, "agent_steps": s.steps,
+                "emulator_frames": s.frames, "partial_episode": s.partial})
+        );
+    } else if s.partial {
+        println!(
+            "{}: no game finished in {} agent steps; the unfinished one scored {} (epsilon {})",
+            r.game, s.steps, s.mean, r.epsilon
+        );
+    } else {
+        println!(
+            "{}: {} games, mean {:.2}, std {:.2}, best {} (epsilon {}, {} agent steps, {} emulator frames)",
+            r.game, s.episodes, s.mean, s.std, s.best, r.epsilon, s.steps, s.frames
+        );
+    }
+    Ok(())
+}
+
+/// Loads the checkpoint, checks it against the ROM and plays.
+pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
+    let (dir, net_path) = checkpoint::resolve(&args.checkpoint)?;
+    let manifest = match &dir {
+        Some(d) => Some(checkpoint::read_manifest(d)?),
+        None => None,
+    };
+    let run_config: Option<RunConfig> = manifest
+        .as_ref()
+        .and_then(|m| serde_json::from_value(m.config.clone()).ok());
+    let rom_spec = match (&args.rom, &manifest) {
+        (Some(r), _) => r.clone(),
+        (None, Some(m)) => run_config
+            .as_ref()
+            .map(|c| c.rom_path.clone())
+            .filter(|p| Path::new(p).is_file())
+            .unwrap_or_else(|| m.game.clone()),
+        (None, None) => return Err("--rom is required with a bare safetensors file".into()),
+    };
+    let rom = crate::rom::load(&rom_spec)?;
+    let net_bytes = match (&dir, &manifest) {
+        (Some(d), Some(m)) if net_path.file_name() == Some("network.safetensors".as_ref()) => {
+            checkpoint::read_checked(d, m, "network.safetensors")?
+        }
+        _ => std::fs::read(&net_path)
+            .map_err(|e| format!("cannot read {}: {e}", net_path.display()))?,
+    };
+    let arch = match (args.arch, &manifest) {
+        (Some(a), _) => a,
+        (None, Some(m)) if m.arch == Nature2015::NAME => NetArch::Nature2015,
+        (None, Some(m)) if m.arch == Nips2013::NAME => NetArch::Nips2013,
+        _ => infer_arch(&net_bytes, &net_path)?,
+    };
+    let probe = EnvFactory::new(&rom.bytes, &rom.stem(), agent::env_config(0.0, 0))
+        .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
+    let game = probe.game();
+    if let (Some(m), Some(d)) = (&manifest, &dir) {
+        let md5 = hex(&md5(&rom.bytes));
+        check_manifest(
+            m,
+            d,
+            arch.name(),
+            game.name(),
+            game.spec().minimal_actions.len(),
+            "",
+        )?;
+        if m.rom_md5 != md5 {
+            eprintln!(
+                "note: ROM {} differs from the one the checkpoint was trained with (MD5)",
+                rom.path.display()
+            );
+        }
+    }
+    let preset = match arch {
+        NetArch::Nips2013 => Preset::Nips2013,
+        NetArch::Nature2015 => Preset::Nature2015,
+    };
+    let base = run_config.unwrap_or_else(|| RunConfig::preset(preset, game));
+    let phi = args.phi.unwrap_or(base.phi);
+    let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
+    let noop_max = args.noop_max.unwrap_or(base.noop_max);
+    let sticky = args.sticky_actions.unwrap_or(base.sticky_actions);
+    let factory = EnvFactory::new(
+        &rom.bytes,
+        &rom.stem(),
+        agent::env_config(sticky, base.max_episode_frames),
+    )
+    .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
+    let config = agent::EvalConfig {
+        phi: phi.mode(),
+        frame_skip,
+        noop_max,
+        epsilon: args.epsilon,
+        steps: args.steps,
+        episodes: args.episodes.unwrap_or(30),
+    };
+    let stats = on_big_stack(|| match arch {
+        NetArch::Nips2013 => play::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
+            &net_bytes, &net_path, &factory, &config, args.seed,
+        ),
+        NetArch::Nature2015 => play::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
+            &net_bytes, &net_path, &factory, &config, args.seed,
+        ),
+    })?;
+    Ok(EvalReport {
+        game: game.name().to_string(),
+        stats,
+        epsilon: args.epsilon,
+    })
+}
+
+fn play<A: Arch, const P: usize, const S: usize>(
+    bytes: &[u8],
+    path: &Path,
+    factory: &EnvFactory<'_>,
+    config: &agent::EvalConfig,
+    seed: u64,
+) -> Result<agent::EvalStats, String> {
+    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
+    checkpoint::load_network(bytes, path, &mut trainer.online)?;
+    let game = factory.game();
+    let want = game.spec().minimal_actions.len();
+    if trainer.online.n_actions() != want {
+        return Err(format!(
+            "{}: the network has {} actions, but {} has {want}",
+            path.display(),
+            trainer.online.n_actions(),
+            game.name()
+        ));
+    }
+    let mut learner = NetLearner {
+        trainer: &mut trainer,
+        rule: UpdateRule::Net,
+    };
+    agent::evaluate(factory, config, &mut learner, seed).map_err(|e| e.to_string())
+}

@@ -1,0 +1,324 @@
+//! `std-host train` on a tiny configuration (Pong, a few hundred agent steps, a 1,000
+//! transition replay, episodes truncated at 400 frames so that checkpoints, taken at
+//! episode boundaries, come often):
+//!
+//! - an interrupted and resumed run ends byte-identical to an uninterrupted one: once
+//!   after a clean stop, once after the training process is killed (SIGKILL) at a random
+//!   moment, possibly inside a checkpoint write;
+//! - the same seed and settings give the same result (and whether the thread count
+//!   changes it is reported);
+//! - damaged, truncated and mismatched checkpoints are refused with a message naming the
+//!   problem, and a run directory that holds a run is never overwritten.
+//!
+//! Needs the ROMs (`ATARI_ROM_DIR`; missing data fails under `CI=true`).
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use dqn_tests::data_path;
+use std_host::eval::{EvalArgs, evaluate};
+use std_host::train::{NetArch, Preset, TrainArgs, train};
+
+fn roms() -> Option<PathBuf> {
+    data_path(
+        "train_resume ROMs",
+        "ATARI_ROM_DIR",
+        ".venv/lib/python3.11/site-packages/ale_py/roms",
+    )
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dqn-train-resume-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    d
+}
+
+/// The tiny configuration.
+fn tiny(roms: &Path, run_dir: &Path, steps: u64, threads: u64) -> TrainArgs {
+    TrainArgs {
+        rom: Some(roms.join("pong.bin").display().to_string()),
+        preset: Some(Preset::Nature2015),
+        arch: Some(NetArch::Nips2013),
+        steps: Some(steps),
+        seed: Some(7),
+        run_dir: Some(run_dir.to_path_buf()),
+        replay_size: Some(1000),
+        learning_starts: Some(200),
+        train_every: Some(4),
+        target_update_every: Some(100),
+        batch_size: Some(8),
+        epsilon_decay_steps: Some(500),
+        max_episode_frames: Some(400),
+        epoch_steps: Some(300),
+        eval_steps: Some(100),
+        q_states: Some(8),
+        checkpoint_every: Some(100),
+        checkpoint_replay: true,
+        sticky_actions: Some(0.25),
+        threads: Some(threads),
+        no_progress: true,
+        ..TrainArgs::default()
+    }
+}
+
+/// Every file of a run's final state, by name.
+fn final_files(run: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(run.join("final"))
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn assert_same(a: &Path, b: &Path, what: &str) {
+    let (fa, fb) = (final_files(a), final_files(b));
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&fa), names(&fb), "{what}: different files");
+    for ((name, x), (_, y)) in fa.iter().zip(&fb) {
+        assert!(x == y, "{what}: final/{name} differs");
+    }
+}
+
+fn eval_lines(run: &Path) -> Vec<String> {
+    fs::read_to_string(run.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.contains("eval/mean_score"))
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn resumed_runs_end_identical_to_uninterrupted_ones() {
+    let Some(roms) = roms() else { return };
+    let whole = scratch("whole");
+    let t = Instant::now();
+    let s = train(tiny(&roms, &whole, 600, 1)).unwrap();
+    println!(
+        "uninterrupted: {} steps, {} updates in {:?}",
+        s.steps,
+        s.updates,
+        t.elapsed()
+    );
+    assert_eq!(s.steps, 600);
+    assert!(s.updates >= 90, "{} updates", s.updates);
+    assert!(s.episodes >= 4, "{} episodes", s.episodes);
+
+    // Stopped at 350 steps, then resumed to 600.
+    let split = scratch("split");
+    train(tiny(&roms, &split, 350, 1)).unwrap();
+    let resume = TrainArgs {
+        resume: Some(split.clone()),
+        steps: Some(600),
+        no_progress: true,
+        ..TrainArgs::default()
+    };
+    let r = train(resume).unwrap();
+    assert_eq!(r.steps, 600);
+    assert_same(&whole, &split, "stopped and resumed");
+    // The evaluations after the resume point match too.
+    let (we, se) = (eval_lines(&whole), eval_lines(&split));
+    assert_eq!(we.last(), se.last());
+
+    // A run that changes its settings on resume is refused.
+    let bad = TrainArgs {
+        resume: Some(split.clone()),
+        lr: Some(0.1),
+        ..TrainArgs::default()
+    };
+    let e = train(bad).err().unwrap();
+    assert!(e.contains("--lr"), "{e}");
+    let _ = fs::remove_dir_all(&split);
+    let _ = fs::remove_dir_all(&whole);
+}
+
+#[test]
+fn a_killed_run_resumes_bit_exactly() {
+    let Some(roms) = roms() else { return };
+    if let Ok(dir) = std::env::var("DQN_TRAIN_CHILD") {
+        // The child: train until killed.
+        train(tiny(&roms, Path::new(&dir), 600, 1)).unwrap();
+        return;
+    }
+    let whole = scratch("kill-whole");
+    train(tiny(&roms, &whole, 600, 1)).unwrap();
+
+    let killed = scratch("killed");
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args(["--exact", "a_killed_run_resumes_bit_exactly", "--nocapture"])
+        .env("DQN_TRAIN_CHILD", &killed)
+        .spawn()
+        .unwrap();
+    // Kill it once a second checkpoint exists (so the kill may land inside a write).
+    let deadline = Instant::now() + Duration::from_secs(600);
+    loop {
+        let n = fs::read_dir(killed.join("checkpoints"))
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| e.file_name().to_string_lossy().starts_with("step-"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if n >= 2 || Instant::now() > deadline {
+            break;
+        }
+        if let Ok(Some(status)) = child.try_wait() {
+            panic!("the child ended before it was killed: {status}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(137));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    println!("child killed ({status})");
+    assert!(
+        !killed.join("final").exists(),
+        "the child finished before the kill"
+    );
+
+    let resume = TrainArgs {
+        resume: Some(killed.clone()),
+        no_progress: true,
+        ..TrainArgs::default()
+    };
+    train(resume).unwrap();
+    assert_same(&whole, &killed, "killed and resumed");
+    let _ = fs::remove_dir_all(&killed);
+    let _ = fs::remove_dir_all(&whole);
+}
+
+#[test]
+fn same_seed_same_result_and_thread_counts() {
+    let Some(roms) = roms() else { return };
+    let a = scratch("t2a");
+    let b = scratch("t2b");
+    let c = scratch("t1");
+    train(tiny(&roms, &a, 400, 2)).unwrap();
+    train(tiny(&roms, &b, 400, 2)).unwrap();
+    train(tiny(&roms, &c, 400, 1)).unwrap();
+    assert_same(&a, &b, "two runs with 2 threads");
+    let net = |d: &Path| fs::read(d.join("final/network.safetensors")).unwrap();
+    println!(
+        "1 thread vs 2 threads: final networks {}",
+        if net(&a) == net(&c) {
+            "identical"
+        } else {
+            "differ (different summation order)"
+        }
+    );
+    for d in [a, b, c] {
+        let _ = fs::remove_dir_all(d);
+    }
+}
+
+/// Flips one byte in the middle of a file.
+fn corrupt(p: &Path) {
+    let mut b = fs::read(p).unwrap();
+    let i = b.len() / 2;
+    b[i] ^= 0x55;
+    fs::write(p, b).unwrap();
+}
+
+#[test]
+fn bad_checkpoints_and_run_dirs_are_refused() {
+    let Some(roms) = roms() else { return };
+    let run = scratch("bad");
+    let mut args = tiny(&roms, &run, 250, 1);
+    args.checkpoint_replay = false;
+    train(args.clone()).unwrap();
+
+    // A run directory holding a run is never reused.
+    let e = train(args.clone()).err().unwrap();
+    assert!(e.contains("already holds a run"), "{e}");
+
+    let eval = |ckpt: &Path, rom: &str| EvalArgs {
+        checkpoint: ckpt.to_path_buf(),
+        rom: Some(roms.join(rom).display().to_string()),
+        steps: Some(50),
+        episodes: None,
+        epsilon: 0.05,
+        seed: 0,
+        arch: None,
+        phi: None,
+        frame_skip: None,
+        noop_max: None,
+        sticky_actions: None,
+        json: false,
+    };
+    let fin = run.join("final");
+    evaluate(&eval(&fin, "pong.bin")).unwrap();
+    evaluate(&eval(&run, "pong.bin")).unwrap();
+
+    // Another game (Breakout has 4 actions, Pong 6): refused, naming both.
+    let e = evaluate(&eval(&fin, "breakout.bin")).err().unwrap();
+    assert!(e.contains("pong") && e.contains("breakout"), "{e}");
+    // Another architecture.
+    let mut other = eval(&fin, "pong.bin");
+    other.arch = Some(NetArch::Nature2015);
+    let e = evaluate(&other).err().unwrap();
+    assert!(e.contains("nips2013") && e.contains("nature2015"), "{e}");
+    // A bare safetensors file with the wrong action count.
+    let bare = scratch("bare");
+    fs::create_dir_all(&bare).unwrap();
+    fs::copy(
+        fin.join("network.safetensors"),
+        bare.join("net.safetensors"),
+    )
+    .unwrap();
+    let e = evaluate(&eval(&bare.join("net.safetensors"), "breakout.bin"))
+        .err()
+        .unwrap();
+    assert!(e.contains("6 actions") && e.contains("breakout"), "{e}");
+    evaluate(&eval(&bare.join("net.safetensors"), "pong.bin")).unwrap();
+
+    // Corrupted and truncated files, named.
+    let ckpt = std_host::checkpoint::latest(&run).unwrap().unwrap();
+    let net = ckpt.join("network.safetensors");
+    corrupt(&net);
+    let e = evaluate(&eval(&ckpt, "pong.bin")).err().unwrap();
+    assert!(
+        e.contains("network.safetensors") && e.contains("corrupt"),
+        "{e}"
+    );
+    let resume = TrainArgs {
+        resume: Some(run.clone()),
+        no_progress: true,
+        ..TrainArgs::default()
+    };
+    let e = train(resume.clone()).err().unwrap();
+    assert!(
+        e.contains("network.safetensors") && e.contains("corrupt"),
+        "{e}"
+    );
+    let b = fs::read(&net).unwrap();
+    fs::write(&net, &b[..b.len() - 100]).unwrap();
+    let e = train(resume.clone()).err().unwrap();
+    assert!(
+        e.contains("network.safetensors") && e.contains("truncated"),
+        "{e}"
+    );
+    fs::write(ckpt.join("state.json"), b"{\"format\": 1, \"arch\": ").unwrap();
+    let e = train(resume).err().unwrap();
+    assert!(e.contains("state.json") && e.contains("corrupt"), "{e}");
+    // Garbage as a bare network.
+    fs::write(
+        bare.join("junk.safetensors"),
+        b"not a safetensors file at all",
+    )
+    .unwrap();
+    let e = evaluate(&eval(&bare.join("junk.safetensors"), "pong.bin"))
+        .err()
+        .unwrap();
+    assert!(e.contains("junk.safetensors"), "{e}");
+    let _ = fs::remove_dir_all(&run);
+    let _ = fs::remove_dir_all(&bare);
+}
