@@ -131,8 +131,6 @@ pub struct Cpu {
     pending: u8,
     /// Instructions [`Cpu::run`] may still execute after the current one.
     budget: u32,
-    /// Instructions a bus skipped during the current one (see [`Bus::skip_polling`]).
-    skipped: u32,
 }
 
 impl Default for Cpu {
@@ -159,7 +157,6 @@ impl Cpu {
             jammed: false,
             pending: 0,
             budget: 0,
-            skipped: 0,
         }
     }
 
@@ -232,7 +229,6 @@ impl Cpu {
         if self.pending != 0 {
             self.interrupt(bus);
         }
-        self.budget = 0;
         let opcode = self.fetch(bus);
         bus.tick(u32::from(CYCLES[opcode as usize]));
         self.execute(bus, opcode);
@@ -242,21 +238,24 @@ impl Cpu {
     /// end [`Bus::stop_requested`] is true, or when the CPU jams. Returns the number of
     /// instructions executed. Same effect as repeated [`Cpu::step`], in one call.
     pub fn run<B: Bus>(&mut self, bus: &mut B, max: u32) -> u32 {
-        let mut done = 0;
         // Only the caller can raise an interrupt, so it is looked at once per run.
         if self.pending != 0 && !self.jammed {
             self.interrupt(bus);
         }
-        while done < max && !self.jammed {
-            self.budget = max - done - 1;
+        // `budget` counts the instructions left after the current one; a skipped polling
+        // loop takes its instructions from it.
+        self.budget = max;
+        while self.budget > 0 && !self.jammed {
+            self.budget -= 1;
             let opcode = self.fetch(bus);
             bus.tick(u32::from(CYCLES[opcode as usize]));
             self.execute(bus, opcode);
-            done += 1 + core::mem::take(&mut self.skipped);
             if bus.stop_requested() {
                 break;
             }
         }
+        let done = max - self.budget;
+        self.budget = 0;
         done
     }
 
@@ -510,7 +509,6 @@ impl Cpu {
         if iterations > 0 {
             self.a = last;
             self.set_nz(last);
-            self.skipped = 2 * iterations;
             self.budget -= 2 * iterations;
         }
     }

@@ -52,12 +52,17 @@ static NO_PIXELS: [u8; 320] = [0; 320];
 #[derive(Clone, Copy, Debug)]
 struct Mask {
     row: &'static [u8; 320],
+    /// `row`'s nonzero entries as a bitmap.
+    cover: &'static CoverBits,
     base: usize,
 }
+
+static NO_COVER: CoverBits = [0; 5];
 
 impl Mask {
     const EMPTY: Mask = Mask {
         row: &NO_PIXELS,
+        cover: &NO_COVER,
         base: 0,
     };
 
@@ -67,22 +72,32 @@ impl Mask {
     }
 
     fn player(pos: i16, suppress_first: bool, nusiz: u8) -> Mask {
+        let (a, e, n) = (
+            (pos & 3) as usize,
+            suppress_first as usize,
+            (nusiz & 7) as usize,
+        );
         Mask {
-            row: &PLAYER_MASK[(pos & 3) as usize][suppress_first as usize][(nusiz & 7) as usize],
+            row: &PLAYER_MASK[a][e][n],
+            cover: &PLAYER_COVER[a][e][n],
             base: 160 - (pos & 0xfc) as usize,
         }
     }
 
     fn missile(pos: i16, nusiz: u8, size: u8) -> Mask {
+        let (a, n, s) = ((pos & 3) as usize, (nusiz & 7) as usize, size as usize);
         Mask {
-            row: &MISSILE_MASK[(pos & 3) as usize][(nusiz & 7) as usize][size as usize],
+            row: &MISSILE_MASK[a][n][s],
+            cover: &MISSILE_COVER[a][n][s],
             base: 160 - (pos & 0xfc) as usize,
         }
     }
 
     fn ball(pos: i16, ctrlpf: u8) -> Mask {
+        let (a, s) = ((pos & 3) as usize, ((ctrlpf & 0x30) >> 4) as usize);
         Mask {
-            row: &BALL_MASK[(pos & 3) as usize][((ctrlpf & 0x30) >> 4) as usize],
+            row: &BALL_MASK[a][s],
+            cover: &BALL_COVER[a][s],
             base: 160 - (pos & 0xfc) as usize,
         }
     }
@@ -615,6 +630,7 @@ impl Tia {
                     collision |= COLLISION[on as usize];
                     colors[PRIORITY[(x >= 80) as usize][(on | prio) as usize] as usize]
                 };
+                // The union of what the enabled movers may cover in this span.
                 let movers = [
                     (P0_BIT, p0),
                     (P1_BIT, p1),
@@ -622,23 +638,20 @@ impl Tia {
                     (M1_BIT, m1),
                     (BL_BIT, bl),
                 ];
+                let mut cover = [0u64; 3];
                 for (bit, mask) in movers {
-                    if objects & bit == 0 {
-                        continue;
+                    if objects & bit != 0 {
+                        let w = cover_window(mask.cover, mask.base + hpos, px.len());
+                        for (c, w) in cover.iter_mut().zip(w) {
+                            *c |= w;
+                        }
                     }
-                    let covered = &mask.row[mask.base + hpos..][..px.len()];
-                    let mut i = 0;
-                    while i < covered.len() {
-                        if let Some(chunk) = covered[i..].first_chunk::<8>() {
-                            if u64::from_ne_bytes(*chunk) == 0 {
-                                i += 8;
-                                continue;
-                            }
-                        }
-                        if covered[i] != 0 {
-                            px[i] = pixel(hpos + i);
-                        }
-                        i += 1;
+                }
+                for (k, mut word) in cover.into_iter().enumerate() {
+                    while word != 0 {
+                        let i = 64 * k + word.trailing_zeros() as usize;
+                        px[i] = pixel(hpos + i);
+                        word &= word - 1;
                     }
                 }
                 self.collision |= collision;
@@ -658,7 +671,10 @@ impl Tia {
         ports: &Ports,
         events: &Events,
     ) -> u8 {
-        self.update_frame(cycles.wrapping_mul(3) as i32);
+        // Only the collision latches depend on the picture drawn so far.
+        if addr & 0x08 == 0 {
+            self.update_frame(cycles.wrapping_mul(3) as i32);
+        }
         let noise = data_bus & 0x3f;
         let c = self.collision;
         let bits = |hi: u16, lo: u16| -> u8 {
@@ -730,7 +746,12 @@ impl Tia {
             let x = (clock - self.clock_when_frame_started) % H_CLOCKS;
             delay = PF_DELAY[((x / 3) & 3) as usize];
         }
-        self.update_frame(clock + delay);
+        // ALE brings the picture up to date before every write. Writes that change
+        // nothing the picture or the collisions depend on can leave that to the next
+        // access: the same pixels get drawn from the same state either way.
+        if !leaves_picture_alone(addr) {
+            self.update_frame(clock + delay);
+        }
 
         if (clock - self.clock_when_frame_started) / H_CLOCKS > self.max_lines {
             effect.end_frame = true;
@@ -1045,6 +1066,12 @@ fn paint_playfield(px: &mut [u8], mask: &[u32], pf: u32, hpos: usize, colors: [u
             *p = if pf & m != 0 { fg } else { bk };
         }
     }
+}
+
+/// Registers whose write changes no drawing state: WSYNC, RSYNC, audio, HMxx, HMCLR.
+#[inline]
+fn leaves_picture_alone(addr: usize) -> bool {
+    matches!(addr, 0x02 | 0x03 | 0x15..=0x1a | 0x20..=0x24 | 0x2b)
 }
 
 /// Offset of a player's centre, where RESMPx leaves the missile.

@@ -17,6 +17,96 @@ pub static MISSILE_MASK: [[[[u8; 320]; 4]; 8]; 4] = missile_table();
 /// `[align][suppress first copy][nusiz number][x]`: the GRP bit each column shows.
 pub static PLAYER_MASK: [[[[u8; 320]; 8]; 2]; 4] = player_table();
 
+/// The nonzero entries of a 320-entry mask as a bitmap (bit `x % 64` of word `x / 64`),
+/// so the pixels an object may cover in a span can be found a word at a time.
+pub type CoverBits = [u64; 5];
+
+const fn cover_bits(row: &[u8; 320]) -> CoverBits {
+    let mut bits = [0u64; 5];
+    let mut x = 0;
+    while x < 320 {
+        if row[x] != 0 {
+            bits[x / 64] |= 1 << (x % 64);
+        }
+        x += 1;
+    }
+    bits
+}
+
+/// [`BALL_MASK`] as bitmaps.
+pub static BALL_COVER: [[CoverBits; 4]; 4] = {
+    let mut t = [[[0u64; 5]; 4]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut s = 0;
+        while s < 4 {
+            t[a][s] = cover_bits(&BALL_MASK[a][s]);
+            s += 1;
+        }
+        a += 1;
+    }
+    t
+};
+
+/// [`MISSILE_MASK`] as bitmaps.
+pub static MISSILE_COVER: [[[CoverBits; 4]; 8]; 4] = {
+    let mut t = [[[[0u64; 5]; 4]; 8]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut n = 0;
+        while n < 8 {
+            let mut s = 0;
+            while s < 4 {
+                t[a][n][s] = cover_bits(&MISSILE_MASK[a][n][s]);
+                s += 1;
+            }
+            n += 1;
+        }
+        a += 1;
+    }
+    t
+};
+
+/// [`PLAYER_MASK`] as bitmaps.
+pub static PLAYER_COVER: [[[CoverBits; 8]; 2]; 4] = {
+    let mut t = [[[[0u64; 5]; 8]; 2]; 4];
+    let mut a = 0;
+    while a < 4 {
+        let mut e = 0;
+        while e < 2 {
+            let mut n = 0;
+            while n < 8 {
+                t[a][e][n] = cover_bits(&PLAYER_MASK[a][e][n]);
+                n += 1;
+            }
+            e += 1;
+        }
+        a += 1;
+    }
+    t
+};
+
+/// Bits `start..start + len` (`len` <= 160) of a cover bitmap, from bit 0 of the result.
+#[inline]
+pub fn cover_window(bits: &CoverBits, start: usize, len: usize) -> [u64; 3] {
+    let (word, shift) = (start / 64, start % 64);
+    let at = |i: usize| bits.get(i).copied().unwrap_or(0);
+    let mut out = [0u64; 3];
+    for (k, o) in out.iter_mut().enumerate() {
+        let lo = at(word + k);
+        *o = if shift == 0 {
+            lo
+        } else {
+            (lo >> shift) | (at(word + k + 1) << (64 - shift))
+        };
+        let keep = len.saturating_sub(64 * k).min(64);
+        if keep < 64 {
+            *o &= (1u64 << keep) - 1;
+        }
+    }
+    out
+}
+
 /// Collision latch bits (CXxx layout, see `Tia::read`) for a set of object bits.
 pub static COLLISION: [u16; 64] = collision_table();
 
@@ -434,6 +524,25 @@ mod tests {
                 }
                 assert_eq!(delay % 4, 0);
                 assert_eq!(shown % 8, 0);
+            }
+        }
+    }
+
+    #[test]
+    fn cover_windows_match_the_masks() {
+        let row = &PLAYER_MASK[2][0][3];
+        let bits = cover_bits(row);
+        for start in [0usize, 1, 63, 64, 100, 159, 160, 200, 319] {
+            for len in [0usize, 1, 5, 64, 65, 100, 160] {
+                let w = cover_window(&bits, start, len);
+                for i in 0..160 {
+                    let want = i < len && start + i < 320 && row[start + i] != 0;
+                    assert_eq!(
+                        w[i / 64] >> (i % 64) & 1 == 1,
+                        want,
+                        "start {start} len {len} i {i}"
+                    );
+                }
             }
         }
     }
