@@ -167,20 +167,19 @@ impl fmt::Display for RomError {
     }
 }
 
-/// A cartridge: one variant per bankswitching scheme.
+/// A cartridge: its board, plus a copy of the 4 KiB that plain reads (no hotspot, no
+/// Superchip RAM) see now, so the common read is one lookup. The copy follows the board
+/// after every access that may switch banks.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Cart<'rom> {
-    Rom2K(Rom2K<'rom>),
-    Rom4K(Rom4K<'rom>),
-    /// F8 (also "F8 swapped": the reset bank is part of [`F8`]).
-    F8(F8<'rom>),
-    F8SC(F8<'rom>, SuperChip),
-    F6(F6<'rom>),
-    F6SC(F6<'rom>, SuperChip),
-    F4(F4<'rom>),
-    F4SC(F4<'rom>, SuperChip),
-    E0(E0<'rom>),
-    FE(FE<'rom>),
+pub struct Cart<'rom> {
+    board: Board<'rom>,
+    rom: &'rom [u8],
+    window: [u8; 4096],
+    /// ROM offset the window was copied from (`usize::MAX`: not yet).
+    window_base: usize,
+    /// A11..A0 in `fast_from..fast_from + fast_len` read from the window.
+    fast_from: u16,
+    fast_len: u16,
 }
 
 impl<'rom> Cart<'rom> {
@@ -204,159 +203,283 @@ impl<'rom> Cart<'rom> {
 
     /// The cartridge for `rom` with a given scheme (no detection).
     pub fn with_scheme(rom: &'rom [u8], scheme: Scheme) -> Result<Self, RomError> {
+        let board = Board::with_scheme(rom, scheme)?;
+        let mut cart = Cart {
+            board,
+            rom,
+            window: [0; 4096],
+            window_base: usize::MAX,
+            fast_from: 0,
+            fast_len: 0,
+        };
+        cart.follow_board();
+        Ok(cart)
+    }
+
+    /// Points the window at what the board shows now.
+    fn follow_board(&mut self) {
+        let (from, until) = match &self.board {
+            Board::Rom2K(_) | Board::Rom4K(_) => (0, 0x1000),
+            Board::F8(_) => (0, 0x0ff8),
+            Board::F8SC(..) => (0x100, 0x0ff8),
+            Board::F6(_) => (0, 0x0ff6),
+            Board::F6SC(..) => (0x100, 0x0ff6),
+            Board::F4(_) => (0, 0x0ff4),
+            Board::F4SC(..) => (0x100, 0x0ff4),
+            // Segments of 1 KiB (E0) or banks chosen by A13 (FE): always the board.
+            Board::E0(_) | Board::FE(_) => (0, 0),
+        };
+        self.fast_from = from;
+        self.fast_len = until - from;
+        let base = self.board.bank() << 12;
+        if until > 0 && base != self.window_base {
+            // A 2K image shows twice; banked images show their current 4 KiB bank.
+            let size = if matches!(self.board, Board::Rom2K(_)) {
+                0x800
+            } else {
+                0x1000
+            };
+            let Some(bank) = self.rom.get(base..base + size) else {
+                self.fast_len = 0;
+                return;
+            };
+            for chunk in self.window.chunks_exact_mut(size) {
+                chunk.copy_from_slice(bank);
+            }
+            self.window_base = base;
+        }
+    }
+
+    /// The scheme of this cartridge.
+    pub fn scheme(&self) -> Scheme {
+        self.board.scheme()
+    }
+
+    /// `System::reset`: Superchip RAM from 128 draws of `rng`, then the reset bank.
+    pub fn reset(&mut self, rng: &mut Mt19937) {
+        self.board.reset(rng);
+        self.follow_board();
+    }
+
+    /// Whether a read of `addr` (A12 = 1) is free of side effects, so [`Cart::peek`] tells
+    /// what it returns: no hotspot there and no Superchip RAM window.
+    pub fn is_plain_rom(&self, addr: u16) -> bool {
+        self.board.is_plain_rom(addr)
+    }
+
+    /// The byte a read of `addr` would return, without triggering hotspots (look-ahead).
+    pub fn peek(&self, addr: u16) -> u8 {
+        self.board.peek(addr)
+    }
+
+    /// A read at the full address `addr` (A12 = 1).
+    #[inline(always)]
+    pub fn read(&mut self, addr: u16) -> u8 {
+        let a = addr & 0x0fff;
+        if a.wrapping_sub(self.fast_from) < self.fast_len {
+            return self.window[usize::from(a)];
+        }
+        self.read_board(addr)
+    }
+
+    #[inline(never)]
+    fn read_board(&mut self, addr: u16) -> u8 {
+        let byte = self.board.read(addr);
+        self.follow_board();
+        byte
+    }
+
+    /// A write at the full address `addr` (A12 = 1): hotspots and Superchip RAM.
+    #[inline]
+    pub fn write(&mut self, addr: u16, value: u8) {
+        self.board.write(addr, value);
+        self.follow_board();
+    }
+
+    /// The 4 KiB bank in the window (E0: the slice in segment 0; FE: the bank an
+    /// $Fxxx address reads, always 0).
+    pub fn bank(&self) -> usize {
+        self.board.bank()
+    }
+
+    /// The Superchip RAM, if the cartridge has one.
+    pub fn ram(&self) -> Option<&[u8; 128]> {
+        self.board.ram()
+    }
+}
+
+/// The board of a cartridge: one variant per bankswitching scheme.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Board<'rom> {
+    Rom2K(Rom2K<'rom>),
+    Rom4K(Rom4K<'rom>),
+    /// F8 (also "F8 swapped": the reset bank is part of [`F8`]).
+    F8(F8<'rom>),
+    F8SC(F8<'rom>, SuperChip),
+    F6(F6<'rom>),
+    F6SC(F6<'rom>, SuperChip),
+    F4(F4<'rom>),
+    F4SC(F4<'rom>, SuperChip),
+    E0(E0<'rom>),
+    FE(FE<'rom>),
+}
+
+impl<'rom> Board<'rom> {
+    /// The board for `rom` with a given scheme (no detection).
+    fn with_scheme(rom: &'rom [u8], scheme: Scheme) -> Result<Self, RomError> {
         if rom.is_empty() {
             return Err(RomError::Empty);
         }
         let cart = match scheme {
-            Scheme::Rom2K => Rom2K::new(rom).map(Cart::Rom2K),
-            Scheme::Rom4K => Rom4K::new(rom).map(Cart::Rom4K),
-            Scheme::F8 => F8::new(rom, false).map(Cart::F8),
-            Scheme::F8Swapped => F8::new(rom, true).map(Cart::F8),
-            Scheme::F8SC => F8::new(rom, false).map(|c| Cart::F8SC(c, SuperChip::new())),
-            Scheme::F6 => F6::new(rom).map(Cart::F6),
-            Scheme::F6SC => F6::new(rom).map(|c| Cart::F6SC(c, SuperChip::new())),
-            Scheme::F4 => F4::new(rom, true).map(Cart::F4),
-            Scheme::F4SC => F4::new(rom, false).map(|c| Cart::F4SC(c, SuperChip::new())),
-            Scheme::E0 => E0::new(rom).map(Cart::E0),
-            Scheme::FE => FE::new(rom).map(Cart::FE),
+            Scheme::Rom2K => Rom2K::new(rom).map(Board::Rom2K),
+            Scheme::Rom4K => Rom4K::new(rom).map(Board::Rom4K),
+            Scheme::F8 => F8::new(rom, false).map(Board::F8),
+            Scheme::F8Swapped => F8::new(rom, true).map(Board::F8),
+            Scheme::F8SC => F8::new(rom, false).map(|c| Board::F8SC(c, SuperChip::new())),
+            Scheme::F6 => F6::new(rom).map(Board::F6),
+            Scheme::F6SC => F6::new(rom).map(|c| Board::F6SC(c, SuperChip::new())),
+            Scheme::F4 => F4::new(rom, true).map(Board::F4),
+            Scheme::F4SC => F4::new(rom, false).map(|c| Board::F4SC(c, SuperChip::new())),
+            Scheme::E0 => E0::new(rom).map(Board::E0),
+            Scheme::FE => FE::new(rom).map(Board::FE),
             other => return Err(RomError::Unsupported(other)),
         };
         cart.ok_or(RomError::TooShort(scheme, rom.len()))
     }
 
     /// The scheme of this cartridge.
-    pub fn scheme(&self) -> Scheme {
+    fn scheme(&self) -> Scheme {
         match self {
-            Cart::Rom2K(_) => Scheme::Rom2K,
-            Cart::Rom4K(_) => Scheme::Rom4K,
-            Cart::F8(c) if c.is_swapped() => Scheme::F8Swapped,
-            Cart::F8(_) => Scheme::F8,
-            Cart::F8SC(..) => Scheme::F8SC,
-            Cart::F6(_) => Scheme::F6,
-            Cart::F6SC(..) => Scheme::F6SC,
-            Cart::F4(_) => Scheme::F4,
-            Cart::F4SC(..) => Scheme::F4SC,
-            Cart::E0(_) => Scheme::E0,
-            Cart::FE(_) => Scheme::FE,
+            Board::Rom2K(_) => Scheme::Rom2K,
+            Board::Rom4K(_) => Scheme::Rom4K,
+            Board::F8(c) if c.is_swapped() => Scheme::F8Swapped,
+            Board::F8(_) => Scheme::F8,
+            Board::F8SC(..) => Scheme::F8SC,
+            Board::F6(_) => Scheme::F6,
+            Board::F6SC(..) => Scheme::F6SC,
+            Board::F4(_) => Scheme::F4,
+            Board::F4SC(..) => Scheme::F4SC,
+            Board::E0(_) => Scheme::E0,
+            Board::FE(_) => Scheme::FE,
         }
     }
 
     /// `System::reset`: Superchip RAM from 128 draws of `rng`, then the reset bank.
-    pub fn reset(&mut self, rng: &mut Mt19937) {
+    fn reset(&mut self, rng: &mut Mt19937) {
         match self {
-            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => {}
-            Cart::F8(c) => c.reset(),
-            Cart::F8SC(c, ram) => {
+            Board::Rom2K(_) | Board::Rom4K(_) | Board::FE(_) => {}
+            Board::F8(c) => c.reset(),
+            Board::F8SC(c, ram) => {
                 ram.reset(rng);
                 c.reset();
             }
-            Cart::F6(c) => c.reset(),
-            Cart::F6SC(c, ram) => {
+            Board::F6(c) => c.reset(),
+            Board::F6SC(c, ram) => {
                 ram.reset(rng);
                 c.reset();
             }
-            Cart::F4(c) => c.reset(),
-            Cart::F4SC(c, ram) => {
+            Board::F4(c) => c.reset(),
+            Board::F4SC(c, ram) => {
                 ram.reset(rng);
                 c.reset();
             }
-            Cart::E0(c) => c.reset(),
+            Board::E0(c) => c.reset(),
         }
     }
 
-    /// Whether a read of `addr` (A12 = 1) is free of side effects, so [`Cart::peek`] tells
+    /// Whether a read of `addr` (A12 = 1) is free of side effects, so [`Board::peek`] tells
     /// what it returns: no hotspot there and no Superchip RAM window.
-    pub fn is_plain_rom(&self, addr: u16) -> bool {
+    fn is_plain_rom(&self, addr: u16) -> bool {
         let a = addr & 0x0fff;
         let no_ram = a >= 0x100;
         match self {
-            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => true,
-            Cart::F8(_) => !(0xff8..=0xff9).contains(&a),
-            Cart::F8SC(..) => no_ram && !(0xff8..=0xff9).contains(&a),
-            Cart::F6(_) => !(0xff6..=0xff9).contains(&a),
-            Cart::F6SC(..) => no_ram && !(0xff6..=0xff9).contains(&a),
-            Cart::F4(_) => !(0xff4..=0xffb).contains(&a),
-            Cart::F4SC(..) => no_ram && !(0xff4..=0xffb).contains(&a),
-            Cart::E0(_) => a < 0xfe0,
+            Board::Rom2K(_) | Board::Rom4K(_) | Board::FE(_) => true,
+            Board::F8(_) => !(0xff8..=0xff9).contains(&a),
+            Board::F8SC(..) => no_ram && !(0xff8..=0xff9).contains(&a),
+            Board::F6(_) => !(0xff6..=0xff9).contains(&a),
+            Board::F6SC(..) => no_ram && !(0xff6..=0xff9).contains(&a),
+            Board::F4(_) => !(0xff4..=0xffb).contains(&a),
+            Board::F4SC(..) => no_ram && !(0xff4..=0xffb).contains(&a),
+            Board::E0(_) => a < 0xfe0,
         }
     }
 
     /// The byte a read of `addr` would return, without triggering hotspots (look-ahead).
-    pub fn peek(&self, addr: u16) -> u8 {
+    fn peek(&self, addr: u16) -> u8 {
         match self {
-            Cart::Rom2K(c) => c.read(addr),
-            Cart::Rom4K(c) => c.read(addr),
-            Cart::F8(c) => c.peek(addr),
-            Cart::F8SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
-            Cart::F6(c) => c.peek(addr),
-            Cart::F6SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
-            Cart::F4(c) => c.peek(addr),
-            Cart::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
-            Cart::E0(c) => c.peek(addr),
-            Cart::FE(c) => c.read(addr),
+            Board::Rom2K(c) => c.read(addr),
+            Board::Rom4K(c) => c.read(addr),
+            Board::F8(c) => c.peek(addr),
+            Board::F8SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
+            Board::F6(c) => c.peek(addr),
+            Board::F6SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
+            Board::F4(c) => c.peek(addr),
+            Board::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
+            Board::E0(c) => c.peek(addr),
+            Board::FE(c) => c.read(addr),
         }
     }
 
     /// A read at the full address `addr` (A12 = 1).
     #[inline(always)]
-    pub fn read(&mut self, addr: u16) -> u8 {
+    fn read(&mut self, addr: u16) -> u8 {
         match self {
-            Cart::Rom2K(c) => c.read(addr),
-            Cart::Rom4K(c) => c.read(addr),
-            Cart::F8(c) => c.read(addr),
-            Cart::F8SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
-            Cart::F6(c) => c.read(addr),
-            Cart::F6SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
-            Cart::F4(c) => c.read(addr),
-            Cart::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
-            Cart::E0(c) => c.read(addr),
-            Cart::FE(c) => c.read(addr),
+            Board::Rom2K(c) => c.read(addr),
+            Board::Rom4K(c) => c.read(addr),
+            Board::F8(c) => c.read(addr),
+            Board::F8SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
+            Board::F6(c) => c.read(addr),
+            Board::F6SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
+            Board::F4(c) => c.read(addr),
+            Board::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
+            Board::E0(c) => c.read(addr),
+            Board::FE(c) => c.read(addr),
         }
     }
 
     /// A write at the full address `addr` (A12 = 1): hotspots and Superchip RAM.
     #[inline]
-    pub fn write(&mut self, addr: u16, value: u8) {
+    fn write(&mut self, addr: u16, value: u8) {
         match self {
-            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => {}
-            Cart::F8(c) => c.write(addr),
-            Cart::F8SC(c, ram) => {
+            Board::Rom2K(_) | Board::Rom4K(_) | Board::FE(_) => {}
+            Board::F8(c) => c.write(addr),
+            Board::F8SC(c, ram) => {
                 if !ram.write(addr, value) {
                     c.write(addr);
                 }
             }
-            Cart::F6(c) => c.write(addr),
-            Cart::F6SC(c, ram) => {
+            Board::F6(c) => c.write(addr),
+            Board::F6SC(c, ram) => {
                 if !ram.write(addr, value) {
                     c.write(addr);
                 }
             }
-            Cart::F4(c) => c.write(addr),
-            Cart::F4SC(c, ram) => {
+            Board::F4(c) => c.write(addr),
+            Board::F4SC(c, ram) => {
                 if !ram.write(addr, value) {
                     c.write(addr);
                 }
             }
-            Cart::E0(c) => c.write(addr),
+            Board::E0(c) => c.write(addr),
         }
     }
 
     /// The 4 KiB bank in the window (E0: the slice in segment 0; FE: the bank an
     /// $Fxxx address reads, always 0).
-    pub fn bank(&self) -> usize {
+    fn bank(&self) -> usize {
         match self {
-            Cart::Rom2K(_) | Cart::Rom4K(_) | Cart::FE(_) => 0,
-            Cart::F8(c) | Cart::F8SC(c, _) => c.bank(),
-            Cart::F6(c) | Cart::F6SC(c, _) => c.bank(),
-            Cart::F4(c) | Cart::F4SC(c, _) => c.bank(),
-            Cart::E0(c) => usize::from(c.slices()[0]),
+            Board::Rom2K(_) | Board::Rom4K(_) | Board::FE(_) => 0,
+            Board::F8(c) | Board::F8SC(c, _) => c.bank(),
+            Board::F6(c) | Board::F6SC(c, _) => c.bank(),
+            Board::F4(c) | Board::F4SC(c, _) => c.bank(),
+            Board::E0(c) => usize::from(c.slices()[0]),
         }
     }
 
     /// The Superchip RAM, if the cartridge has one.
-    pub fn ram(&self) -> Option<&[u8; 128]> {
+    fn ram(&self) -> Option<&[u8; 128]> {
         match self {
-            Cart::F8SC(_, ram) | Cart::F6SC(_, ram) | Cart::F4SC(_, ram) => Some(ram.ram()),
+            Board::F8SC(_, ram) | Board::F6SC(_, ram) | Board::F4SC(_, ram) => Some(ram.ram()),
             _ => None,
         }
     }
