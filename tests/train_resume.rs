@@ -240,6 +240,18 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let e = train(args.clone()).err().unwrap();
     assert!(e.contains("already holds a run"), "{e}");
 
+    // Without the replay memory in the checkpoint, a resume starts with an empty one.
+    let r = train(TrainArgs {
+        resume: Some(run.clone()),
+        steps: Some(300),
+        no_progress: true,
+        ..TrainArgs::default()
+    })
+    .unwrap();
+    assert_eq!(r.steps, 300);
+    let metrics = fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    assert!(metrics.contains("\"replay_restored\":false"), "{metrics}");
+
     let eval = |ckpt: &Path, rom: &str| EvalArgs {
         checkpoint: ckpt.to_path_buf(),
         rom: Some(roms.join(rom).display().to_string()),
