@@ -365,7 +365,7 @@ fn parse_decay(s: &str) -> Result<f32, String> {
 #[derive(Args, Debug, Clone, Default)]
 pub struct TrainArgs {
     /// ROM file, or a game name (pong, breakout, ...) looked up in $ATARI_ROM_DIR, then in
-    /// an installed ale-py's ROMs.
+    /// an installed ale-py's ROMs [catch, the game built into std-host].
     #[arg(long)]
     pub rom: Option<String>,
     /// Hyperparameter preset; every value can be overridden by its flag.
@@ -568,10 +568,13 @@ impl TrainArgs {
     }
 }
 
-/// The ROM `std-host train` uses without `--rom`: the built-in game once the host has
-/// one (bytes and file stem); `None` makes `--rom` required.
+/// The ROM `std-host train` uses without `--rom`: the built-in game, Catch (bytes and
+/// file stem); `None` would make `--rom` required.
 pub fn default_rom() -> Option<(Vec<u8>, String)> {
-    None
+    Some((
+        crate::builtin::ROM.to_vec(),
+        crate::builtin::NAME.to_string(),
+    ))
 }
 
 /// A ROM in memory with where it came from.

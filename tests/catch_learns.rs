@@ -1,0 +1,99 @@
+//! DQN learns Catch, the game built into `std-host` (`fixtures/roms/catch.asm`), in a
+//! few minutes on two cores.
+//!
+//! `std-host train`'s code runs the paper's agent (nips2013 preset: its network,
+//! preprocessing, RMSProp and one update per step) for 10,000 agent steps with a small
+//! replay memory and epsilon annealed over the first 5,000; the seed and the thread count
+//! are fixed, so the run is deterministic on a given machine. `std-host eval`'s code then
+//! plays the trained network greedily (epsilon 0) and a uniformly random policy
+//! (epsilon 1) on the same games, and the greedy score must be far above the random one.
+//! Uniformly random play catches about one ball before its third miss; the trained agent
+//! catches dozens.
+//!
+//! Needs no ROM directory. Takes about three minutes in release mode on two cores.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use std_host::eval::{EvalArgs, evaluate};
+use std_host::train::{Preset, TrainArgs, train};
+
+const STEPS: u64 = 10_000;
+const THREADS: u64 = 2;
+const SEED: u64 = 1;
+/// Games of each evaluation.
+const EVAL_GAMES: u64 = 10;
+
+fn run_dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dqn-catch-learns-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Plays the run's final network with the given epsilon; (mean, best, games).
+fn play(run: &Path, epsilon: f64) -> (f64, i64, u64) {
+    let report = evaluate(&EvalArgs {
+        checkpoint: run.to_path_buf(),
+        rom: None,
+        steps: None,
+        episodes: Some(EVAL_GAMES),
+        epsilon,
+        seed: 1234,
+        arch: None,
+        phi: None,
+        frame_skip: None,
+        noop_max: None,
+        sticky_actions: None,
+        json: false,
+    })
+    .unwrap_or_else(|e| panic!("eval (epsilon {epsilon}): {e}"));
+    assert_eq!(report.game, "catch");
+    let s = report.stats;
+    assert!(!s.partial, "an evaluation game did not finish");
+    (s.mean, s.best, s.episodes)
+}
+
+#[test]
+fn dqn_learns_catch() {
+    let run = run_dir();
+    let t = Instant::now();
+    let summary = train(TrainArgs {
+        rom: None, // the built-in game
+        preset: Some(Preset::Nips2013),
+        steps: Some(STEPS),
+        seed: Some(SEED),
+        run_dir: Some(run.clone()),
+        replay_size: Some(STEPS),
+        learning_starts: Some(1_000),
+        epsilon_decay_steps: Some(5_000),
+        // One evaluation inside the run, at its end, kept short: the test plays its own.
+        epoch_steps: Some(STEPS),
+        eval_steps: Some(500),
+        q_states: Some(100),
+        checkpoint_every: Some(STEPS),
+        threads: Some(THREADS),
+        no_progress: true,
+        ..TrainArgs::default()
+    })
+    .unwrap_or_else(|e| panic!("train: {e}"));
+    let train_time = t.elapsed();
+    assert_eq!(summary.steps, STEPS);
+
+    let t = Instant::now();
+    let (greedy, greedy_best, games) = play(&run, 0.0);
+    let (random, random_best, _) = play(&run, 1.0);
+    println!(
+        "catch: {STEPS} agent steps, {} updates, {} episodes in {train_time:.0?} ({THREADS} threads); \
+         over {games} games, greedy mean {greedy:.2} (best {greedy_best}), random mean {random:.2} \
+         (best {random_best}); evaluation {:.0?}",
+        summary.updates,
+        summary.episodes,
+        t.elapsed()
+    );
+    let _ = std::fs::remove_dir_all(&run);
+
+    assert!(
+        greedy >= 10.0 * random.max(1.0) && greedy >= random + 15.0,
+        "DQN did not learn Catch: greedy mean {greedy:.2}, random policy {random:.2}"
+    );
+}
