@@ -244,8 +244,8 @@ impl Cpu {
         }
         // `budget` counts the instructions left after the current one; a skipped polling
         // loop takes its instructions from it.
-        self.budget = max;
-        while self.budget > 0 && !self.jammed {
+        self.budget = if self.jammed { 0 } else { max };
+        while self.budget > 0 {
             self.budget -= 1;
             let opcode = self.fetch(bus);
             bus.tick(u32::from(CYCLES[opcode as usize]));
@@ -1093,7 +1093,11 @@ impl Cpu {
             }
 
             // --- JAM: $02 $12 $22 $32 $42 $52 $62 $72 $92 $B2 $D2 $F2 ---
-            _ => self.jammed = true,
+            _ => {
+                // Ends `run` too: nothing executes until reset.
+                self.jammed = true;
+                self.budget = 0;
+            }
         }
     }
 }

@@ -753,12 +753,13 @@ impl Tia {
             self.update_frame(clock + delay);
         }
 
-        if (clock - self.clock_when_frame_started) / H_CLOCKS > self.max_lines {
+        let since_frame_start = clock - self.clock_when_frame_started;
+        let line = since_frame_start / H_CLOCKS;
+        if line > self.max_lines {
             effect.end_frame = true;
             self.partial_frame = false;
         }
-
-        let hpos = (clock - self.clock_when_frame_started) % H_CLOCKS;
+        let hpos = since_frame_start - line * H_CLOCKS;
         match addr {
             0x00 => {
                 // VSYNC: the frame ends when it is cleared at least a line after being set.
