@@ -81,7 +81,7 @@ impl core::fmt::Display for LoadError {
             LoadError::Rom(e) => write!(f, "{e}"),
             LoadError::UnknownGame => f.write_str(
                 "unknown game: the ROM's MD5 and file name match none of beam_rider, breakout, \
-                 enduro, pong, qbert, seaquest, space_invaders",
+                 enduro, pong, qbert, seaquest, space_invaders, catch",
             ),
             LoadError::Env(e) => write!(f, "{e}"),
         }
