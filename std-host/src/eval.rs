@@ -116,8 +116,65 @@ pub fn run(args: EvalArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// A checkpoint loaded and checked against its ROM, with the settings to play it with:
+/// what `eval` and `play` share.
+pub struct Loaded {
+    pub rom: crate::rom::Rom,
+    pub net_bytes: Vec<u8>,
+    pub net_path: PathBuf,
+    pub arch: NetArch,
+    pub game: dqn_core::ale::Game,
+    pub phi: PhiArg,
+    pub frame_skip: u32,
+    pub noop_max: u32,
+    pub sticky: f32,
+    pub max_episode_frames: u32,
+}
+
+impl Loaded {
+    /// The environment factory of the evaluation settings.
+    pub fn factory(&self) -> Result<EnvFactory<'_>, String> {
+        EnvFactory::new(
+            &self.rom.bytes,
+            &self.rom.stem(),
+            agent::env_config(self.sticky, self.max_episode_frames),
+        )
+        .map_err(|e| format!("ROM {}: {e}", self.rom.path.display()))
+    }
+}
+
 /// Loads the checkpoint, checks it against the ROM and plays.
 pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
+    let l = load(args)?;
+    let factory = l.factory()?;
+    let config = agent::EvalConfig {
+        phi: l.phi.mode(),
+        frame_skip: l.frame_skip,
+        noop_max: l.noop_max,
+        epsilon: args.epsilon,
+        steps: args.steps,
+        episodes: args.episodes.unwrap_or(30),
+    };
+    let (bytes, path) = (&l.net_bytes, &l.net_path);
+    let stats = on_big_stack(|| match l.arch {
+        NetArch::Nips2013 => play::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
+            bytes, path, &factory, &config, args.seed,
+        ),
+        NetArch::Nature2015 => play::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
+            bytes, path, &factory, &config, args.seed,
+        ),
+    })?;
+    Ok(EvalReport {
+        game: l.game.name().to_string(),
+        stats,
+        epsilon: args.epsilon,
+    })
+}
+
+/// Resolves and checks the checkpoint of `args` (its network, architecture, game and
+/// ROM) and the settings to play with (the arguments, else the checkpoint's run
+/// configuration, else the architecture's preset).
+pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let (dir, net_path) = checkpoint::resolve(&args.checkpoint)?;
     let manifest = match &dir {
         Some(d) => Some(checkpoint::read_manifest(d)?),
@@ -178,45 +235,28 @@ pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
     let noop_max = args.noop_max.unwrap_or(base.noop_max);
     let sticky = args.sticky_actions.unwrap_or(base.sticky_actions);
-    let factory = EnvFactory::new(
-        &rom.bytes,
-        &rom.stem(),
-        agent::env_config(sticky, base.max_episode_frames),
-    )
-    .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
-    let config = agent::EvalConfig {
-        phi: phi.mode(),
+    Ok(Loaded {
+        rom,
+        net_bytes,
+        net_path,
+        arch,
+        game,
+        phi,
         frame_skip,
         noop_max,
-        epsilon: args.epsilon,
-        steps: args.steps,
-        episodes: args.episodes.unwrap_or(30),
-    };
-    let stats = on_big_stack(|| match arch {
-        NetArch::Nips2013 => play::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
-            &net_bytes, &net_path, &factory, &config, args.seed,
-        ),
-        NetArch::Nature2015 => play::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
-            &net_bytes, &net_path, &factory, &config, args.seed,
-        ),
-    })?;
-    Ok(EvalReport {
-        game: game.name().to_string(),
-        stats,
-        epsilon: args.epsilon,
+        sticky,
+        max_episode_frames: base.max_episode_frames,
     })
 }
 
-fn play<A: Arch, const P: usize, const S: usize>(
+/// A network for `game` from safetensors bytes (its action count checked).
+pub fn load_net<A: Arch, const P: usize, const S: usize>(
     bytes: &[u8],
     path: &Path,
-    factory: &EnvFactory<'_>,
-    config: &agent::EvalConfig,
-    seed: u64,
-) -> Result<agent::EvalStats, String> {
+    game: dqn_core::ale::Game,
+) -> Result<Box<Trainer<A, P, S>>, String> {
     let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
     checkpoint::load_network(bytes, path, &mut trainer.online)?;
-    let game = factory.game();
     let want = game.spec().minimal_actions.len();
     if trainer.online.n_actions() != want {
         return Err(format!(
@@ -226,6 +266,17 @@ fn play<A: Arch, const P: usize, const S: usize>(
             game.name()
         ));
     }
+    Ok(trainer)
+}
+
+fn play<A: Arch, const P: usize, const S: usize>(
+    bytes: &[u8],
+    path: &Path,
+    factory: &EnvFactory<'_>,
+    config: &agent::EvalConfig,
+    seed: u64,
+) -> Result<agent::EvalStats, String> {
+    let mut trainer = load_net::<A, P, S>(bytes, path, factory.game())?;
     let mut learner = NetLearner {
         trainer: &mut trainer,
         rule: UpdateRule::Net,

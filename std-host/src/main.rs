@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use std_host::{bench, bench_emu, eval, infer, record, train};
+use std_host::{bench, bench_emu, eval, infer, play, plot, record, train};
 
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
@@ -24,6 +24,12 @@ enum Command {
     Train(Box<train::TrainArgs>),
     /// Plays epsilon-greedy games with a trained network: mean, std and best score.
     Eval(eval::EvalArgs),
+    /// An animated GIF of one game of a trained network, with its score and, with
+    /// --values, its predicted value over time (the paper's Figure 3).
+    Play(play::PlayArgs),
+    /// PNG plots of runs' average reward per episode and average max Q against agent
+    /// steps (the paper's Figure 2), one line per run directory.
+    Plot(plot::PlotArgs),
     /// Benchmarks (medians of several runs).
     Bench {
         #[command(subcommand)]
@@ -52,6 +58,8 @@ fn main() -> ExitCode {
         Some(Command::Infer(args)) => infer::run(args),
         Some(Command::Train(args)) => train::run(*args),
         Some(Command::Eval(args)) => eval::run(args),
+        Some(Command::Play(args)) => play::run(args),
+        Some(Command::Plot(args)) => plot::run(args),
         Some(Command::Bench {
             what: BenchCommand::Net(args),
         }) => bench::run(args),
