@@ -46,29 +46,24 @@ const BUFFER_SIZE: usize = WIDTH * BUFFER_LINES;
 const MAX_LINES_NTSC: i32 = 290;
 const MAX_LINES_PAL: i32 = 342;
 
-static NO_PIXELS: [u8; 320] = [0; 320];
-
 /// Which part of a 320-entry mask table an object draws from.
 #[derive(Clone, Copy, Debug)]
 struct Mask {
-    row: &'static [u8; 320],
-    /// `row`'s nonzero entries as a bitmap.
-    cover: &'static CoverBits,
+    row: &'static MaskRow,
     base: usize,
 }
 
-static NO_COVER: CoverBits = [0; 5];
+static NO_PIXELS: MaskRow = MaskRow::EMPTY;
 
 impl Mask {
     const EMPTY: Mask = Mask {
         row: &NO_PIXELS,
-        cover: &NO_COVER,
         base: 0,
     };
 
     #[inline(always)]
     fn at(&self, hpos: usize) -> u8 {
-        self.row[self.base + hpos]
+        self.row.px[self.base + hpos]
     }
 
     fn player(pos: i16, suppress_first: bool, nusiz: u8) -> Mask {
@@ -79,7 +74,6 @@ impl Mask {
         );
         Mask {
             row: &PLAYER_MASK[a][e][n],
-            cover: &PLAYER_COVER[a][e][n],
             base: 160 - (pos & 0xfc) as usize,
         }
     }
@@ -88,7 +82,6 @@ impl Mask {
         let (a, n, s) = ((pos & 3) as usize, (nusiz & 7) as usize, size as usize);
         Mask {
             row: &MISSILE_MASK[a][n][s],
-            cover: &MISSILE_COVER[a][n][s],
             base: 160 - (pos & 0xfc) as usize,
         }
     }
@@ -97,7 +90,6 @@ impl Mask {
         let (a, s) = ((pos & 3) as usize, ((ctrlpf & 0x30) >> 4) as usize);
         Mask {
             row: &BALL_MASK[a][s],
-            cover: &BALL_COVER[a][s],
             base: 160 - (pos & 0xfc) as usize,
         }
     }
@@ -641,7 +633,7 @@ impl Tia {
                 let mut cover = [0u64; 3];
                 for (bit, mask) in movers {
                     if objects & bit != 0 {
-                        let w = cover_window(mask.cover, mask.base + hpos, px.len());
+                        let w = cover_window(&mask.row.cover, mask.base + hpos, px.len());
                         for (c, w) in cover.iter_mut().zip(w) {
                             *c |= w;
                         }

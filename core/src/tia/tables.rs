@@ -9,17 +9,36 @@
 pub static PLAYFIELD: [[u32; 160]; 2] = playfield_table();
 
 /// `[align][size][x]`: 1 where the ball covers.
-pub static BALL_MASK: [[[u8; 320]; 4]; 4] = ball_table();
+pub static BALL_MASK: [[MaskRow; 4]; 4] = ball_table();
 
 /// `[align][nusiz number][size][x]`: 1 where a missile copy covers.
-pub static MISSILE_MASK: [[[[u8; 320]; 4]; 8]; 4] = missile_table();
+pub static MISSILE_MASK: [[[MaskRow; 4]; 8]; 4] = missile_table();
 
 /// `[align][suppress first copy][nusiz number][x]`: the GRP bit each column shows.
-pub static PLAYER_MASK: [[[[u8; 320]; 8]; 2]; 4] = player_table();
+pub static PLAYER_MASK: [[[MaskRow; 8]; 2]; 4] = player_table();
 
 /// The nonzero entries of a 320-entry mask as a bitmap (bit `x % 64` of word `x / 64`),
 /// so the pixels an object may cover in a span can be found a word at a time.
 pub type CoverBits = [u64; 5];
+
+/// One object mask: what each entry shows, and the same as a cover bitmap.
+#[derive(Debug)]
+pub struct MaskRow {
+    pub px: [u8; 320],
+    pub cover: CoverBits,
+}
+
+impl MaskRow {
+    pub const EMPTY: MaskRow = MaskRow {
+        px: [0; 320],
+        cover: [0; 5],
+    };
+
+    const fn new(px: [u8; 320]) -> MaskRow {
+        let cover = cover_bits(&px);
+        MaskRow { px, cover }
+    }
+}
 
 const fn cover_bits(row: &[u8; 320]) -> CoverBits {
     let mut bits = [0u64; 5];
@@ -32,59 +51,6 @@ const fn cover_bits(row: &[u8; 320]) -> CoverBits {
     }
     bits
 }
-
-/// [`BALL_MASK`] as bitmaps.
-pub static BALL_COVER: [[CoverBits; 4]; 4] = {
-    let mut t = [[[0u64; 5]; 4]; 4];
-    let mut a = 0;
-    while a < 4 {
-        let mut s = 0;
-        while s < 4 {
-            t[a][s] = cover_bits(&BALL_MASK[a][s]);
-            s += 1;
-        }
-        a += 1;
-    }
-    t
-};
-
-/// [`MISSILE_MASK`] as bitmaps.
-pub static MISSILE_COVER: [[[CoverBits; 4]; 8]; 4] = {
-    let mut t = [[[[0u64; 5]; 4]; 8]; 4];
-    let mut a = 0;
-    while a < 4 {
-        let mut n = 0;
-        while n < 8 {
-            let mut s = 0;
-            while s < 4 {
-                t[a][n][s] = cover_bits(&MISSILE_MASK[a][n][s]);
-                s += 1;
-            }
-            n += 1;
-        }
-        a += 1;
-    }
-    t
-};
-
-/// [`PLAYER_MASK`] as bitmaps.
-pub static PLAYER_COVER: [[[CoverBits; 8]; 2]; 4] = {
-    let mut t = [[[[0u64; 5]; 8]; 2]; 4];
-    let mut a = 0;
-    while a < 4 {
-        let mut e = 0;
-        while e < 2 {
-            let mut n = 0;
-            while n < 8 {
-                t[a][e][n] = cover_bits(&PLAYER_MASK[a][e][n]);
-                n += 1;
-            }
-            e += 1;
-        }
-        a += 1;
-    }
-    t
-};
 
 /// Bits `start..start + len` (`len` <= 160) of a cover bitmap, from bit 0 of the result.
 #[inline]
@@ -261,14 +227,14 @@ const fn playfield_table() -> [[u32; 160]; 2] {
 }
 
 /// Rotates an alignment-0 mask right by `align` into the table for that alignment.
-const fn align_row(row0: &[u8; 320], align: usize) -> [u8; 320] {
+const fn align_row(row0: &[u8; 320], align: usize) -> MaskRow {
     let mut out = [0u8; 320];
     let mut x = 0;
     while x < 320 {
         out[x] = row0[(x + 320 - align) % 320];
         x += 1;
     }
-    out
+    MaskRow::new(out)
 }
 
 /// Fills 160 columns of a mask from copies at `offsets` of `width` pixels (value 1), and
@@ -305,8 +271,8 @@ const fn copy_offsets(number: usize) -> &'static [usize] {
     }
 }
 
-const fn ball_table() -> [[[u8; 320]; 4]; 4] {
-    let mut t = [[[0u8; 320]; 4]; 4];
+const fn ball_table() -> [[MaskRow; 4]; 4] {
+    let mut t = [const { [MaskRow::EMPTY; 4] }; 4];
     let mut size = 0;
     while size < 4 {
         let row0 = copies_row(&[0], 1 << size);
@@ -320,8 +286,8 @@ const fn ball_table() -> [[[u8; 320]; 4]; 4] {
     t
 }
 
-const fn missile_table() -> [[[[u8; 320]; 4]; 8]; 4] {
-    let mut t = [[[[0u8; 320]; 4]; 8]; 4];
+const fn missile_table() -> [[[MaskRow; 4]; 8]; 4] {
+    let mut t = [const { [const { [MaskRow::EMPTY; 4] }; 8] }; 4];
     let mut number = 0;
     while number < 8 {
         let mut size = 0;
@@ -339,8 +305,8 @@ const fn missile_table() -> [[[[u8; 320]; 4]; 8]; 4] {
     t
 }
 
-const fn player_table() -> [[[[u8; 320]; 8]; 2]; 4] {
-    let mut t = [[[[0u8; 320]; 8]; 2]; 4];
+const fn player_table() -> [[[MaskRow; 8]; 2]; 4] {
+    let mut t = [const { [const { [MaskRow::EMPTY; 8] }; 2] }; 4];
     let mut suppress = 0;
     while suppress < 2 {
         let mut number = 0;
@@ -530,8 +496,8 @@ mod tests {
 
     #[test]
     fn cover_windows_match_the_masks() {
-        let row = &PLAYER_MASK[2][0][3];
-        let bits = cover_bits(row);
+        let row = &PLAYER_MASK[2][0][3].px;
+        let bits = PLAYER_MASK[2][0][3].cover;
         for start in [0usize, 1, 63, 64, 100, 159, 160, 200, 319] {
             for len in [0usize, 1, 5, 64, 65, 100, 160] {
                 let w = cover_window(&bits, start, len);
@@ -549,7 +515,7 @@ mod tests {
 
     #[test]
     fn double_width_player_is_one_pixel_late() {
-        let row = &PLAYER_MASK[0][0][5];
+        let row = &PLAYER_MASK[0][0][5].px;
         assert_eq!(row[0], 0);
         assert_eq!(row[1], 0x80);
         assert_eq!(row[2], 0x80);
