@@ -74,6 +74,15 @@ pub fn plot(args: &PlotArgs) -> Result<PathBuf, String> {
     Ok(out)
 }
 
+/// `RUN_DIR/plots.png` of one run (what `train` redraws after every evaluation).
+pub fn plot_run(run_dir: &Path) -> Result<PathBuf, String> {
+    plot(&PlotArgs {
+        run_dirs: vec![run_dir.to_path_buf()],
+        out: None,
+        window: 20,
+    })
+}
+
 /// The series of `RUN_DIR/metrics.jsonl`. Lines that are not JSON objects (a line cut
 /// by a crash) are skipped; a file with no metric of the plots is an error.
 pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
@@ -301,6 +310,21 @@ fn panel(
         colour: BLACK,
     });
     let (lx, ly) = chart.backend_coord(&(x0, y1));
+    if !legend.is_empty() {
+        let tw = legend
+            .iter()
+            .map(|(n, _)| font::text_width(n, 2))
+            .max()
+            .unwrap_or(0) as i32;
+        area.draw(&Rectangle::new(
+            [
+                (lx + 4 - ox, ly + 4 - oy),
+                (lx + 42 + tw - ox, ly + 10 + 16 * legend.len() as i32 - oy),
+            ],
+            WHITE.filled(),
+        ))
+        .map_err(err)?;
+    }
     for (i, (name, c)) in legend.iter().enumerate() {
         let y = ly + 10 + 16 * i as i32;
         area.draw(&Rectangle::new(

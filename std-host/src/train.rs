@@ -1093,6 +1093,9 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                            "eval/partial_episode": e.partial, "eval/avg_max_q": q,
                            "epoch": epoch}),
                 );
+                if let Err(e) = crate::plot::plot_run(&ctx.run_dir) {
+                    eprintln!("note: plots not drawn: {e}");
+                }
                 let total = times.total().max(1) as f64;
                 let (rss, hwm) = resident_memory().unwrap_or((0, 0));
                 metrics.write(

@@ -113,6 +113,36 @@ fn play_writes_a_gif_of_the_game_at_its_frame_rate() {
 }
 
 #[test]
+fn play_shows_the_game_eval_plays_first() {
+    let dir = temp_dir("same-game");
+    let ck = tiny_checkpoint(&dir);
+    let mut a = play_args(&ck, &dir.join("game.gif"));
+    a.max_steps = 5000;
+    a.values = false;
+    a.seed = 3;
+    let s = play(&a).unwrap();
+    assert!(s.game_over);
+    let e = std_host::eval::evaluate(&std_host::eval::EvalArgs {
+        checkpoint: ck,
+        rom: None,
+        steps: None,
+        episodes: Some(1),
+        epsilon: 0.05,
+        seed: 3,
+        arch: None,
+        phi: None,
+        frame_skip: None,
+        noop_max: None,
+        sticky_actions: None,
+        json: false,
+    })
+    .unwrap();
+    assert_eq!(e.stats.steps, s.steps);
+    assert_eq!(e.stats.best, s.score);
+    let _ = fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn play_names_a_missing_or_corrupt_checkpoint() {
     let dir = temp_dir("bad-ck");
     let out = dir.join("x.gif");
