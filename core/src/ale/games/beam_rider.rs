@@ -6,8 +6,8 @@
 //! it wraps to 0xFF; 0x8C reads 1 once a death animation is over.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Ram, decimal_3, md5_from_hex,
-    read_ram,
+    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_3,
+    md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
 
@@ -88,16 +88,12 @@ impl GameRules for BeamRider {
         self.terminal = read_ram(ram, 0x85) == 0xFF;
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        if self.terminal { 0 } else { self.lives }
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: self.lives,
+        }
     }
 }
 

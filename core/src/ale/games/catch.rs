@@ -13,7 +13,7 @@
 //! stay 0). The parity suite relies on that.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Ram, decimal_byte,
+    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_byte,
     md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
@@ -82,16 +82,12 @@ impl GameRules for Catch {
         self.lives = i32::from(read_ram(ram, SPARE_MISSES)) + 1;
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        if self.terminal { 0 } else { self.lives }
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: self.lives,
+        }
     }
 }
 

@@ -7,8 +7,8 @@
 //! The episode ends when 0xAF reads 0xFF.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Ram, decimal_2, md5_from_hex,
-    read_ram,
+    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_2,
+    md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
 
@@ -88,16 +88,12 @@ impl GameRules for Enduro {
         self.terminal = read_ram(ram, 0xAF) == 0xFF;
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        0
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: 0,
+        }
     }
 }
 

@@ -150,18 +150,36 @@ pub(crate) const fn md5_from_hex(hex: &str) -> [u8; 16] {
 pub(crate) const DEFAULT_Y_START: u32 = 34;
 pub(crate) const DEFAULT_HEIGHT: u32 = 210;
 
+/// What a game's rules made of the last stepped frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Outcome {
+    pub reward: i32,
+    pub terminal: bool,
+    /// Lives shown by the game (0 for games ALE reports no lives for).
+    pub lives: i32,
+}
+
 /// The per-frame rules every game implements (ALE's `RomSettings` virtuals).
 pub trait GameRules {
     /// Back to the start of an episode (`RomSettings::reset`).
     fn reset(&mut self);
     /// Reads the RAM after one emulated frame (`RomSettings::step`).
     fn step(&mut self, ram: &Ram);
+    /// The reward, end and lives the last step found.
+    fn outcome(&self) -> Outcome;
     /// The reward of the last stepped frame (`getReward`).
-    fn reward(&self) -> i32;
+    fn reward(&self) -> i32 {
+        self.outcome().reward
+    }
     /// Whether the game has ended (`isTerminal`).
-    fn is_terminal(&self) -> bool;
-    /// Lives left (`lives`); 0 for games ALE reports no lives for.
-    fn lives(&self) -> i32;
+    fn is_terminal(&self) -> bool {
+        self.outcome().terminal
+    }
+    /// Lives left (`lives`): none once the game has ended.
+    fn lives(&self) -> i32 {
+        let o = self.outcome();
+        if o.terminal { 0 } else { o.lives }
+    }
 }
 
 /// One of the seven supported ALE games, in ALE's table order (`games/Roms.cpp`), or
@@ -323,14 +341,8 @@ impl GameRules for Rules {
     fn step(&mut self, ram: &Ram) {
         each_rules!(self, r => r.step(ram))
     }
-    fn reward(&self) -> i32 {
-        each_rules!(self, r => r.reward())
-    }
-    fn is_terminal(&self) -> bool {
-        each_rules!(self, r => r.is_terminal())
-    }
-    fn lives(&self) -> i32 {
-        each_rules!(self, r => r.lives())
+    fn outcome(&self) -> Outcome {
+        each_rules!(self, r => r.outcome())
     }
 }
 

@@ -8,7 +8,7 @@
 //! either side reaches 21. The current mode is in 0x96.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Ram,
+    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram,
     md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
@@ -82,16 +82,12 @@ impl GameRules for Pong {
         self.terminal = computer == WINNING_POINTS || player == WINNING_POINTS;
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        0
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: 0,
+        }
     }
 }
 

@@ -9,7 +9,8 @@
 //! terminal frame are ignored, so the agent is not charged for the score reset.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, GameRules, GameSpec, Ram, decimal_3, md5_from_hex, read_ram,
+    Controller, DEFAULT_HEIGHT, GameRules, GameSpec, Outcome, Ram, decimal_3, md5_from_hex,
+    read_ram,
 };
 use crate::ale::action::Action;
 
@@ -97,16 +98,12 @@ impl GameRules for Qbert {
         }
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        if self.terminal { 0 } else { self.lives }
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: self.lives,
+        }
     }
 }
 

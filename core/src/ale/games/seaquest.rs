@@ -5,8 +5,8 @@
 //! soon as 0xA3 is non-zero.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Ram, decimal_3, md5_from_hex,
-    read_ram,
+    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_3,
+    md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
 
@@ -70,16 +70,12 @@ impl GameRules for Seaquest {
         self.lives = i32::from(read_ram(ram, 0xBB)) + 1;
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        if self.terminal { 0 } else { self.lives }
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: self.lives,
+        }
     }
 }
 

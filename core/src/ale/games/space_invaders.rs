@@ -6,8 +6,8 @@
 //! read as such a wrap, so rewards are never negative.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Ram, decimal_2,
-    md5_from_hex, read_ram,
+    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram,
+    decimal_2, md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
 
@@ -88,16 +88,12 @@ impl GameRules for SpaceInvaders {
         self.terminal = read_ram(ram, 0x98) & 0x80 != 0 || self.lives == 0;
     }
 
-    fn reward(&self) -> i32 {
-        self.reward
-    }
-
-    fn is_terminal(&self) -> bool {
-        self.terminal
-    }
-
-    fn lives(&self) -> i32 {
-        if self.terminal { 0 } else { self.lives }
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward,
+            terminal: self.terminal,
+            lives: self.lives,
+        }
     }
 }
 
