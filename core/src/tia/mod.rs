@@ -733,25 +733,24 @@ impl Tia {
         let addr = (addr & 0x3f) as usize;
         let clock = cycles.wrapping_mul(3) as i32;
         let mut effect = WriteEffect::default();
-        let mut delay = i32::from(WRITE_DELAY[addr]);
-        if delay == -1 {
-            let x = (clock - self.clock_when_frame_started) % H_CLOCKS;
-            delay = PF_DELAY[((x / 3) & 3) as usize];
-        }
+        let since_frame_start = clock - self.clock_when_frame_started;
+        let line = since_frame_start / H_CLOCKS;
+        let hpos = since_frame_start - line * H_CLOCKS;
+        let past_last_line = line > self.max_lines;
         // ALE brings the picture up to date before every write. Writes that change
         // nothing the picture or the collisions depend on can leave that to the next
         // access: the same pixels get drawn from the same state either way.
-        if !leaves_picture_alone(addr) {
+        if past_last_line || self.changes_picture(addr, value) {
+            let delay = match WRITE_DELAY[addr] {
+                -1 => PF_DELAY[((hpos / 3) & 3) as usize],
+                d => i32::from(d),
+            };
             self.update_frame(clock + delay);
         }
-
-        let since_frame_start = clock - self.clock_when_frame_started;
-        let line = since_frame_start / H_CLOCKS;
-        if line > self.max_lines {
+        if past_last_line {
             effect.end_frame = true;
             self.partial_frame = false;
         }
-        let hpos = since_frame_start - line * H_CLOCKS;
         match addr {
             0x00 => {
                 // VSYNC: the frame ends when it is cleared at least a line after being set.
@@ -797,15 +796,7 @@ impl Tia {
                 self.p1_mask = Mask::player(self.posp1, false, value);
                 self.m1_mask = Mask::missile(self.posm1, value, (value & 0x30) >> 4);
             }
-            0x06..=0x09 => {
-                let mut color = value & 0xfe;
-                if self.display.pal && self.lines_last_frame & 1 != 0 {
-                    color |= 1;
-                }
-                // COLUP0, COLUP1, COLUPF, COLUBK
-                let slot = [2, 3, 1, 0][addr - 0x06];
-                self.color[slot] = color;
-            }
+            0x06..=0x09 => self.color[COLOR_SLOT[addr - 0x06]] = self.color_value(value),
             0x0a => {
                 self.ctrlpf = value;
                 self.priority_score = (value & 0x06) << 5;
@@ -1029,10 +1020,8 @@ impl Tia {
 
     /// Recomputes the shown GRP0/GRP1 from the delay and reflect state.
     fn refresh_players(&mut self) {
-        let g0 = if self.vdelp0 { self.dgrp0 } else { self.grp0 };
-        self.current_grp0 = if self.refp0 { g0.reverse_bits() } else { g0 };
-        let g1 = if self.vdelp1 { self.dgrp1 } else { self.grp1 };
-        self.current_grp1 = if self.refp1 { g1.reverse_bits() } else { g1 };
+        self.current_grp0 = shown_graphics(self.grp0, self.dgrp0, self.vdelp0, self.refp0);
+        self.current_grp1 = shown_graphics(self.grp1, self.dgrp1, self.vdelp1, self.refp1);
         self.set_enabled(P0_BIT, self.current_grp0 != 0);
         self.set_enabled(P1_BIT, self.current_grp1 != 0);
     }
@@ -1040,6 +1029,50 @@ impl Tia {
     fn refresh_ball(&mut self) {
         let on = if self.vdelbl { self.denabl } else { self.enabl };
         self.set_enabled(BL_BIT, on);
+    }
+
+    /// What a colour register holds after `value` is written to it.
+    fn color_value(&self, value: u8) -> u8 {
+        let odd_pal_frame = self.display.pal && self.lines_last_frame & 1 != 0;
+        value & 0xfe | u8::from(odd_pal_frame)
+    }
+
+    /// Whether writing `value` to register `addr` changes anything the drawing reads
+    /// (the colours, playfield, shown graphics, enabled objects, masks and positions,
+    /// VBLANK's blanking bit) or ends the frame. Most of the writes of a typical kernel
+    /// store what the register already holds.
+    fn changes_picture(&self, addr: usize, value: u8) -> bool {
+        let ball_on = self.enabled & BL_BIT != 0;
+        match addr {
+            // WSYNC, RSYNC, audio, HMxx, HMCLR.
+            0x02 | 0x03 | 0x15..=0x1a | 0x20..=0x24 | 0x2b => false,
+            0x01 => (value ^ self.vblank) & 0x02 != 0,
+            0x06..=0x09 => self.color[COLOR_SLOT[addr - 0x06]] != self.color_value(value),
+            0x0d => self.pf & 0x0f != u32::from(value >> 4),
+            0x0e => (self.pf >> 4) & 0xff != u32::from(value),
+            0x0f => self.pf >> 12 != u32::from(value),
+            0x1b => {
+                shown_graphics(value, self.dgrp0, self.vdelp0, self.refp0) != self.current_grp0
+                    || shown_graphics(self.grp1, self.grp1, self.vdelp1, self.refp1)
+                        != self.current_grp1
+            }
+            0x1c => {
+                shown_graphics(self.grp0, self.grp0, self.vdelp0, self.refp0) != self.current_grp0
+                    || shown_graphics(value, self.dgrp1, self.vdelp1, self.refp1)
+                        != self.current_grp1
+                    || self.enabl != ball_on
+            }
+            0x1d => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
+            0x1e => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
+            0x1f => {
+                (if self.vdelbl {
+                    self.denabl
+                } else {
+                    value & 0x02 != 0
+                }) != ball_on
+            }
+            _ => true,
+        }
     }
 }
 
@@ -1061,10 +1094,13 @@ fn paint_playfield(px: &mut [u8], mask: &[u32], pf: u32, hpos: usize, colors: [u
     }
 }
 
-/// Registers whose write changes no drawing state: WSYNC, RSYNC, audio, HMxx, HMCLR.
-#[inline]
-fn leaves_picture_alone(addr: usize) -> bool {
-    matches!(addr, 0x02 | 0x03 | 0x15..=0x1a | 0x20..=0x24 | 0x2b)
+/// The slot in `Tia::color` of COLUP0, COLUP1, COLUPF, COLUBK.
+const COLOR_SLOT: [usize; 4] = [2, 3, 1, 0];
+
+/// The graphics a player shows: the vertically delayed copy if VDELPx, mirrored if REFPx.
+fn shown_graphics(grp: u8, delayed: u8, vdel: bool, reflect: bool) -> u8 {
+    let g = if vdel { delayed } else { grp };
+    if reflect { g.reverse_bits() } else { g }
 }
 
 /// Offset of a player's centre, where RESMPx leaves the missile.
