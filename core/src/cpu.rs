@@ -114,7 +114,7 @@ fn bcd_encode_signed(index: i16) -> u8 {
 }
 
 /// The 6507 register file and execution state.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Cpu {
     pub a: u8,
     pub x: u8,
@@ -244,18 +244,22 @@ impl Cpu {
         }
         // `budget` counts the instructions left after the current one; a skipped polling
         // loop takes its instructions from it.
-        self.budget = if self.jammed { 0 } else { max };
-        while self.budget > 0 {
-            self.budget -= 1;
-            let opcode = self.fetch(bus);
+        // The loop runs on a local copy, whose address never escapes, so the registers
+        // stay in machine registers across the calls into the bus.
+        let mut cpu = *self;
+        cpu.budget = if cpu.jammed { 0 } else { max };
+        while cpu.budget > 0 {
+            cpu.budget -= 1;
+            let opcode = cpu.fetch(bus);
             bus.tick(u32::from(CYCLES[opcode as usize]));
-            self.execute(bus, opcode);
+            cpu.execute(bus, opcode);
             if bus.stop_requested() {
                 break;
             }
         }
-        let done = max - self.budget;
-        self.budget = 0;
+        let done = max - cpu.budget;
+        cpu.budget = 0;
+        *self = cpu;
         done
     }
 
@@ -369,6 +373,7 @@ impl Cpu {
         self.z = v == 0;
     }
 
+    #[inline(always)]
     fn adc(&mut self, operand: u8) {
         let old_a = self.a;
         let carry = u16::from(self.c);
@@ -388,6 +393,7 @@ impl Cpu {
         }
     }
 
+    #[inline(always)]
     fn sbc(&mut self, operand: u8) {
         let old_a = self.a;
         if !self.d {
@@ -414,6 +420,7 @@ impl Cpu {
         self.d = saved_d;
     }
 
+    #[inline(always)]
     fn compare(&mut self, reg: u8, operand: u8) {
         let diff = u16::from(reg).wrapping_sub(u16::from(operand));
         self.n = diff & 0x80 != 0;
@@ -453,6 +460,7 @@ impl Cpu {
         r
     }
 
+    #[inline(always)]
     fn arr(&mut self, operand: u8) {
         let value = self.a & operand;
         let rotated = (value >> 1) | (u8::from(self.c) << 7);
@@ -497,20 +505,21 @@ impl Cpu {
             });
             self.pc = target;
             if offset == -5 && self.budget >= 2 {
-                self.skip_polling(bus, opcode);
+                let (iterations, last) = Self::skip_polling(bus, self.pc, opcode, self.budget);
+                if iterations > 0 {
+                    self.a = last;
+                    self.set_nz(last);
+                    self.budget -= 2 * iterations;
+                }
             }
         }
     }
 
     /// Lets the bus fast-forward a `LDA abs; Bxx` polling loop (see [`Bus::skip_polling`]).
+    /// Returns the iterations skipped and the value the last one loaded.
     #[cold]
-    fn skip_polling<B: Bus>(&mut self, bus: &mut B, opcode: u8) {
-        let (iterations, last) = bus.skip_polling(self.pc, opcode, self.budget / 2);
-        if iterations > 0 {
-            self.a = last;
-            self.set_nz(last);
-            self.budget -= 2 * iterations;
-        }
+    fn skip_polling<B: Bus>(bus: &mut B, pc: u16, opcode: u8, budget: u32) -> (u32, u8) {
+        bus.skip_polling(pc, opcode, budget / 2)
     }
 
     #[inline(always)]
