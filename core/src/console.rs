@@ -153,7 +153,7 @@ impl cpu::Bus for System<'_> {
         value
     }
 
-    #[inline]
+    #[inline(always)]
     fn write(&mut self, addr: u16, value: u8) {
         if addr & 0x1000 != 0 {
             self.cart.write(addr, value);

@@ -114,24 +114,48 @@ fn bcd_encode_signed(index: i16) -> u8 {
 }
 
 /// The 6507 register file and execution state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Cpu {
     pub a: u8,
     pub x: u8,
     pub y: u8,
     pub sp: u8,
     pub pc: u16,
-    n: bool,
+    /// N and Z, kept lazily: Z is set when the low byte is 0, N when bit 7 or bit 8 is
+    /// set (bit 8 lets N and Z both be set, after PLP or BIT).
+    nz: u16,
     v: bool,
     d: bool,
     i: bool,
-    z: bool,
     c: bool,
     jammed: bool,
     pending: u8,
     /// Instructions [`Cpu::run`] may still execute after the current one.
     budget: u32,
 }
+
+/// Equal when the registers, the status and the execution state are (whatever the lazy
+/// N/Z encoding).
+impl PartialEq for Cpu {
+    fn eq(&self, other: &Self) -> bool {
+        let key = |c: &Cpu| {
+            (
+                c.a,
+                c.x,
+                c.y,
+                c.sp,
+                c.pc,
+                c.status(),
+                c.jammed,
+                c.pending,
+                c.budget,
+            )
+        };
+        key(self) == key(other)
+    }
+}
+
+impl Eq for Cpu {}
 
 impl Default for Cpu {
     fn default() -> Self {
@@ -148,11 +172,10 @@ impl Cpu {
             y: 0,
             sp: 0xff,
             pc: 0,
-            n: false,
+            nz: 1,
             v: false,
             d: false,
             i: false,
-            z: false,
             c: false,
             jammed: false,
             pending: 0,
@@ -177,7 +200,7 @@ impl Cpu {
     /// The status register as the core reports it (bits 4 and 5 always set).
     pub fn status(&self) -> u8 {
         let mut p = FLAG_U | FLAG_B;
-        if self.n {
+        if self.n() {
             p |= FLAG_N;
         }
         if self.v {
@@ -189,7 +212,7 @@ impl Cpu {
         if self.i {
             p |= FLAG_I;
         }
-        if self.z {
+        if self.z() {
             p |= FLAG_Z;
         }
         if self.c {
@@ -200,11 +223,10 @@ impl Cpu {
 
     /// Loads the status register (bit 4 and 5 are not stored).
     pub fn set_status(&mut self, p: u8) {
-        self.n = p & FLAG_N != 0;
+        self.set_n_z(p & FLAG_N != 0, p & FLAG_Z != 0);
         self.v = p & FLAG_V != 0;
         self.d = p & FLAG_D != 0;
         self.i = p & FLAG_I != 0;
-        self.z = p & FLAG_Z != 0;
         self.c = p & FLAG_C != 0;
     }
 
@@ -367,10 +389,25 @@ impl Cpu {
 
     // ---- operations ---------------------------------------------------------------
 
+    /// N and Z from a result byte.
     #[inline(always)]
     fn set_nz(&mut self, v: u8) {
-        self.n = v & 0x80 != 0;
-        self.z = v == 0;
+        self.nz = u16::from(v);
+    }
+
+    #[inline(always)]
+    fn set_n_z(&mut self, n: bool, z: bool) {
+        self.nz = (u16::from(n) << 8) | u16::from(!z);
+    }
+
+    #[inline(always)]
+    fn n(&self) -> bool {
+        self.nz & 0x180 != 0
+    }
+
+    #[inline(always)]
+    fn z(&self) -> bool {
+        self.nz & 0xff == 0
     }
 
     #[inline(always)]
@@ -423,8 +460,7 @@ impl Cpu {
     #[inline(always)]
     fn compare(&mut self, reg: u8, operand: u8) {
         let diff = u16::from(reg).wrapping_sub(u16::from(operand));
-        self.n = diff & 0x80 != 0;
-        self.z = diff & 0xff == 0;
+        self.set_nz(diff as u8);
         self.c = diff & 0x100 == 0;
     }
 
@@ -471,8 +507,7 @@ impl Cpu {
             self.set_nz(rotated);
         } else {
             self.a = rotated;
-            self.n = self.c;
-            self.z = rotated == 0;
+            self.set_n_z(self.c, rotated == 0);
             self.v = (value ^ rotated) & 0x40 != 0;
             if (value & 0x0f) + (value & 0x01) > 0x05 {
                 self.a = (self.a & 0xf0) | (self.a.wrapping_add(0x06) & 0x0f);
@@ -832,8 +867,7 @@ impl Cpu {
                 } else {
                     read!(abs)
                 };
-                self.z = self.a & v == 0;
-                self.n = v & 0x80 != 0;
+                self.set_n_z(v & 0x80 != 0, self.a & v == 0);
                 self.v = v & 0x40 != 0;
             }
 
@@ -931,14 +965,14 @@ impl Cpu {
                 let hi = bus.read(0xffff);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
-            0x10 => self.branch(bus, 0x10, !self.n),
-            0x30 => self.branch(bus, 0x30, self.n),
+            0x10 => self.branch(bus, 0x10, !self.n()),
+            0x30 => self.branch(bus, 0x30, self.n()),
             0x50 => self.branch(bus, 0x50, !self.v),
             0x70 => self.branch(bus, 0x70, self.v),
             0x90 => self.branch(bus, 0x90, !self.c),
             0xb0 => self.branch(bus, 0xb0, self.c),
-            0xd0 => self.branch(bus, 0xd0, !self.z),
-            0xf0 => self.branch(bus, 0xf0, self.z),
+            0xd0 => self.branch(bus, 0xd0, !self.z()),
+            0xf0 => self.branch(bus, 0xf0, self.z()),
 
             // --- flags ---
             0x18 => self.c = false,
@@ -1042,7 +1076,7 @@ impl Cpu {
                 let v = read!(imm);
                 self.a &= v;
                 self.set_nz(self.a);
-                self.c = self.n;
+                self.c = self.n();
             }
             0x4b => {
                 let v = read!(imm);

@@ -441,10 +441,17 @@ impl Riot {
     }
 
     /// A read at `addr` (any address [`Riot::selects`]) at system cycle `cycles`.
+    /// RAM, the CPU's zero page and stack, is read inline; the I/O registers are not.
+    #[inline(always)]
     pub fn read(&mut self, addr: u16, cycles: u32, events: &Events) -> u8 {
         if addr & 0x0200 == 0 {
             return self.ram[usize::from(addr & 0x7f)];
         }
+        self.read_io(addr, cycles, events)
+    }
+
+    #[inline(never)]
+    fn read_io(&mut self, addr: u16, cycles: u32, events: &Events) -> u8 {
         match addr & 0x07 {
             0 => self.ports.swcha(events),
             1 => self.ddra,
@@ -456,11 +463,17 @@ impl Riot {
     }
 
     /// A write at `addr` (any address [`Riot::selects`]) at system cycle `cycles`.
+    #[inline(always)]
     pub fn write(&mut self, addr: u16, value: u8, cycles: u32) {
         if addr & 0x0200 == 0 {
             self.ram[usize::from(addr & 0x7f)] = value;
             return;
         }
+        self.write_io(addr, value, cycles);
+    }
+
+    #[inline(never)]
+    fn write_io(&mut self, addr: u16, value: u8, cycles: u32) {
         match addr & 0x07 {
             // SWCHA: joysticks and paddles ignore what the port drives.
             0 => {}

@@ -810,14 +810,14 @@ impl Tia {
                 let reflect = value & 0x08 != 0;
                 if reflect != self.refp0 {
                     self.refp0 = reflect;
-                    self.current_grp0 = self.current_grp0.reverse_bits();
+                    self.current_grp0 = REVERSED[usize::from(self.current_grp0)];
                 }
             }
             0x0c => {
                 let reflect = value & 0x08 != 0;
                 if reflect != self.refp1 {
                     self.refp1 = reflect;
-                    self.current_grp1 = self.current_grp1.reverse_bits();
+                    self.current_grp1 = REVERSED[usize::from(self.current_grp1)];
                 }
             }
             0x0d => self.set_pf((self.pf & 0x000f_fff0) | u32::from((value >> 4) & 0x0f)),
@@ -1051,15 +1051,14 @@ impl Tia {
             0x0d => self.pf & 0x0f != u32::from(value >> 4),
             0x0e => (self.pf >> 4) & 0xff != u32::from(value),
             0x0f => self.pf >> 12 != u32::from(value),
+            // GRP0 sets the shown GRP0 unless delayed, and the delayed GRP1 to GRP1.
             0x1b => {
-                shown_graphics(value, self.dgrp0, self.vdelp0, self.refp0) != self.current_grp0
-                    || shown_graphics(self.grp1, self.grp1, self.vdelp1, self.refp1)
-                        != self.current_grp1
+                (!self.vdelp0 && value != self.grp0) || (self.vdelp1 && self.dgrp1 != self.grp1)
             }
+            // GRP1 sets the shown GRP1 unless delayed, and the delayed GRP0 and ENABL.
             0x1c => {
-                shown_graphics(self.grp0, self.grp0, self.vdelp0, self.refp0) != self.current_grp0
-                    || shown_graphics(value, self.dgrp1, self.vdelp1, self.refp1)
-                        != self.current_grp1
+                (self.vdelp0 && self.dgrp0 != self.grp0)
+                    || (!self.vdelp1 && value != self.grp1)
                     || self.enabl != ball_on
             }
             0x1d => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
@@ -1100,7 +1099,7 @@ const COLOR_SLOT: [usize; 4] = [2, 3, 1, 0];
 /// The graphics a player shows: the vertically delayed copy if VDELPx, mirrored if REFPx.
 fn shown_graphics(grp: u8, delayed: u8, vdel: bool, reflect: bool) -> u8 {
     let g = if vdel { delayed } else { grp };
-    if reflect { g.reverse_bits() } else { g }
+    if reflect { REVERSED[usize::from(g)] } else { g }
 }
 
 /// Offset of a player's centre, where RESMPx leaves the missile.

@@ -457,6 +457,18 @@ const fn priority_table() -> [[u8; 256]; 2] {
     t
 }
 
+/// Each byte with its bits in reverse order (REFPx); a load is cheaper than the bit
+/// shuffle x86 needs for `u8::reverse_bits`.
+pub static REVERSED: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = (i as u8).reverse_bits();
+        i += 1;
+    }
+    t
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;
