@@ -146,6 +146,11 @@ pub struct Tia {
     lines_last_frame: i32,
     current_line: u32,
     max_lines: i32,
+    /// Colour clocks from the frame start from which a write ends the frame.
+    frame_limit_clocks: i32,
+    /// For registers whose write depends on nothing but the value (see [`REPEATABLE`]),
+    /// the value last written, or `NOT_WRITTEN`: writing it again changes nothing.
+    last_written: [u16; 64],
     vsync_finish_clock: i32,
     partial_frame: bool,
     frame_greyed: bool,
@@ -223,6 +228,8 @@ impl Tia {
             lines_last_frame: 0,
             current_line: 0,
             max_lines: MAX_LINES_NTSC,
+            frame_limit_clocks: (MAX_LINES_NTSC + 1) * H_CLOCKS,
+            last_written: [NOT_WRITTEN; 64],
             vsync_finish_clock: i32::MAX,
             partial_frame: false,
             frame_greyed: false,
@@ -338,6 +345,8 @@ impl Tia {
         } else {
             MAX_LINES_NTSC
         };
+        self.frame_limit_clocks = (self.max_lines + 1) * H_CLOCKS;
+        self.last_written = [NOT_WRITTEN; 64];
         self.frame_reset(cycles);
     }
 
@@ -723,6 +732,7 @@ impl Tia {
 
     /// Writes a TIA register at system clock `cycles`. `last_access_was_read` tells
     /// whether the CPU's previous bus access was a read (WSYNC only halts then).
+    #[inline(always)]
     pub fn write(
         &mut self,
         addr: u16,
@@ -732,6 +742,29 @@ impl Tia {
     ) -> WriteEffect {
         let addr = (addr & 0x3f) as usize;
         let clock = cycles.wrapping_mul(3) as i32;
+        // Kernels mostly store what a register already holds; such a write does nothing
+        // unless it is the one that ends the frame.
+        if self.last_written[addr] == u16::from(value)
+            && clock - self.clock_when_frame_started < self.frame_limit_clocks
+        {
+            return WriteEffect::default();
+        }
+        self.write_register(addr, value, clock, cycles, last_access_was_read)
+    }
+
+    #[inline(never)]
+    fn write_register(
+        &mut self,
+        addr: usize,
+        value: u8,
+        clock: i32,
+        cycles: u32,
+        last_access_was_read: bool,
+    ) -> WriteEffect {
+        if REPEATABLE[addr] && !(self.display.pal && (0x06..=0x09).contains(&addr)) {
+            // (A PAL colour also depends on the frame's parity.)
+            self.last_written[addr] = u16::from(value);
+        }
         let mut effect = WriteEffect::default();
         let since_frame_start = clock - self.clock_when_frame_started;
         let line = since_frame_start / H_CLOCKS;
@@ -963,6 +996,7 @@ impl Tia {
             }
             0x2a => self.hmove(clock),
             0x2b => {
+                self.last_written[0x20..=0x24].fill(NOT_WRITTEN);
                 self.hmp0 = 0;
                 self.hmp1 = 0;
                 self.hmm0 = 0;
@@ -1092,6 +1126,22 @@ fn paint_playfield(px: &mut [u8], mask: &[u32], pf: u32, hpos: usize, colors: [u
         }
     }
 }
+
+/// Registers whose state is set by their own writes alone, from the value alone:
+/// COLUxx, PF0-2, ENAM0/1, ENABL and HMxx (HMCLR forgets those). Writing one the value it
+/// last got changes nothing.
+const REPEATABLE: [bool; 64] = {
+    let mut t = [false; 64];
+    let mut a = 0;
+    while a < 64 {
+        t[a] = matches!(a, 0x06..=0x09 | 0x0d..=0x0f | 0x1d..=0x1f | 0x20..=0x24);
+        a += 1;
+    }
+    t
+};
+
+/// `Tia::last_written` for a register with no repeatable value.
+const NOT_WRITTEN: u16 = 0x100;
 
 /// The slot in `Tia::color` of COLUP0, COLUP1, COLUPF, COLUBK.
 const COLOR_SLOT: [usize; 4] = [2, 3, 1, 0];
