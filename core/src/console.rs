@@ -112,7 +112,6 @@ pub struct System<'rom> {
     pub events: Events,
     cycles: u32,
     data_bus: u8,
-    last_access_was_read: bool,
     stop: bool,
     /// The last 5-byte loop found not to be a timer poll, with the bank it was in.
     not_polling: (u16, usize),
@@ -122,6 +121,21 @@ impl System<'_> {
     /// The system clock in CPU cycles since the start of the frame.
     pub fn cycles(&self) -> u32 {
         self.cycles
+    }
+
+    /// A write; `after_read` tells whether the CPU's previous access was a read.
+    #[inline(always)]
+    fn write_with(&mut self, addr: u16, value: u8, after_read: bool) {
+        if addr & 0x1000 != 0 {
+            self.cart.write(addr, value);
+        } else if addr & 0x0080 != 0 {
+            self.riot.write(addr, value, self.cycles);
+        } else {
+            let effect = self.tia.write(addr, value, self.cycles, after_read);
+            self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
+            self.stop |= effect.end_frame;
+        }
+        self.data_bus = value;
     }
 
     /// Zeroes the system clock, letting the devices shift what they remember.
@@ -149,25 +163,16 @@ impl cpu::Bus for System<'_> {
             )
         };
         self.data_bus = value;
-        self.last_access_was_read = true;
         value
     }
 
     #[inline(always)]
     fn write(&mut self, addr: u16, value: u8) {
-        if addr & 0x1000 != 0 {
-            self.cart.write(addr, value);
-        } else if addr & 0x0080 != 0 {
-            self.riot.write(addr, value, self.cycles);
-        } else {
-            let effect = self
-                .tia
-                .write(addr, value, self.cycles, self.last_access_was_read);
-            self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
-            self.stop |= effect.end_frame;
-        }
-        self.data_bus = value;
-        self.last_access_was_read = false;
+        self.write_with(addr, value, true);
+    }
+
+    fn write_after_write(&mut self, addr: u16, value: u8) {
+        self.write_with(addr, value, false);
     }
 
     #[inline(always)]
@@ -258,7 +263,6 @@ impl<'rom> Console<'rom> {
                 events: Events::new(),
                 cycles: 0,
                 data_bus: 0,
-                last_access_was_read: true,
                 stop: false,
                 not_polling: (0, usize::MAX),
             },
@@ -280,7 +284,6 @@ impl<'rom> Console<'rom> {
         s.riot.reset(&mut self.rng, 0);
         s.tia.reset(0);
         s.cart.reset(&mut self.rng);
-        s.last_access_was_read = true;
         self.cpu.reset(s);
     }
 

@@ -34,8 +34,13 @@
 pub trait Bus {
     /// Reads a byte; devices may react (strobes, bank switches).
     fn read(&mut self, addr: u16) -> u8;
-    /// Writes a byte.
+    /// Writes a byte; the CPU's previous bus access was a read.
     fn write(&mut self, addr: u16, value: u8);
+    /// Writes a byte right after another write: the second and third pushes of JSR, BRK
+    /// and an interrupt, the only back-to-back writes (the TIA's WSYNC tells them apart).
+    fn write_after_write(&mut self, addr: u16, value: u8) {
+        self.write(addr, value);
+    }
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
     /// True when a device has asked the CPU to stop after the current instruction
@@ -297,9 +302,10 @@ impl Cpu {
         if let Some(vector) = vector {
             bus.tick(7);
             let ret = self.pc.wrapping_sub(1);
+            // (The 6507 has no interrupt lines; the first push is taken to follow a read.)
             self.push(bus, (ret >> 8) as u8);
-            self.push(bus, ret as u8);
-            self.push(bus, self.status() & !FLAG_B);
+            self.push_again(bus, ret as u8);
+            self.push_again(bus, self.status() & !FLAG_B);
             self.d = false;
             if vector == 0xfffe {
                 self.i = true;
@@ -330,6 +336,13 @@ impl Cpu {
     #[inline(always)]
     fn push<B: Bus>(&mut self, bus: &mut B, v: u8) {
         bus.write(0x0100 | u16::from(self.sp), v);
+        self.sp = self.sp.wrapping_sub(1);
+    }
+
+    /// A push right after a push.
+    #[inline(always)]
+    fn push_again<B: Bus>(&mut self, bus: &mut B, v: u8) {
+        bus.write_after_write(0x0100 | u16::from(self.sp), v);
         self.sp = self.sp.wrapping_sub(1);
     }
 
@@ -932,7 +945,7 @@ impl Cpu {
                 let lo = self.fetch(bus);
                 bus.read(0x0100 | u16::from(self.sp));
                 self.push(bus, (self.pc >> 8) as u8);
-                self.push(bus, self.pc as u8);
+                self.push_again(bus, self.pc as u8);
                 let hi = bus.read(self.pc);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
@@ -958,8 +971,8 @@ impl Cpu {
             0x00 => {
                 self.fetch(bus);
                 self.push(bus, (self.pc >> 8) as u8);
-                self.push(bus, self.pc as u8);
-                self.push(bus, self.status());
+                self.push_again(bus, self.pc as u8);
+                self.push_again(bus, self.status());
                 self.i = true;
                 let lo = bus.read(0xfffe);
                 let hi = bus.read(0xffff);
@@ -1385,6 +1398,48 @@ mod tests {
         cpu.pc = 0xf000;
         cpu.step(&mut *p);
         assert_eq!(p.seen, Some(4));
+    }
+
+    #[test]
+    fn only_the_pushes_after_the_first_follow_a_write() {
+        // The bus log: 'r' read, 'w' write after a read, 'W' write after a write.
+        struct Log {
+            mem: [u8; 0x10000],
+            log: Vec<char>,
+        }
+        impl Bus for Log {
+            fn read(&mut self, addr: u16) -> u8 {
+                self.log.push('r');
+                self.mem[addr as usize]
+            }
+            fn write(&mut self, addr: u16, value: u8) {
+                self.log.push('w');
+                self.mem[addr as usize] = value;
+            }
+            fn write_after_write(&mut self, addr: u16, value: u8) {
+                self.log.push('W');
+                self.mem[addr as usize] = value;
+            }
+            fn tick(&mut self, _: u32) {}
+        }
+        // JSR, PHA, INC zp (one write after its read), BRK.
+        let program = [0x20, 0x00, 0xf1, 0x00];
+        let mut bus = Box::new(Log {
+            mem: [0; 0x10000],
+            log: Vec::new(),
+        });
+        bus.mem[0xf000..0xf004].copy_from_slice(&program);
+        bus.mem[0xf100..0xf104].copy_from_slice(&[0x48, 0xe6, 0x80, 0x00]);
+        let mut cpu = Cpu::new();
+        cpu.pc = 0xf000;
+        let steps: Vec<String> = (0..4)
+            .map(|_| {
+                bus.log.clear();
+                cpu.step(&mut *bus);
+                bus.log.iter().collect()
+            })
+            .collect();
+        assert_eq!(steps, ["rrrwWr", "rw", "rrrw", "rrwWWrr"]);
     }
 
     #[test]
