@@ -129,9 +129,8 @@ pub struct Cpu {
     /// N and Z, kept lazily: Z is set when the low byte is 0, N when bit 7 or bit 8 is
     /// set (bit 8 lets N and Z both be set, after PLP or BIT).
     nz: u16,
-    v: bool,
-    d: bool,
-    i: bool,
+    /// V, D and I, as their status bits (one register's worth).
+    vdi: u8,
     c: bool,
     jammed: bool,
     pending: u8,
@@ -178,9 +177,7 @@ impl Cpu {
             sp: 0xff,
             pc: 0,
             nz: 1,
-            v: false,
-            d: false,
-            i: false,
+            vdi: 0,
             c: false,
             jammed: false,
             pending: 0,
@@ -208,13 +205,13 @@ impl Cpu {
         if self.n() {
             p |= FLAG_N;
         }
-        if self.v {
+        if self.flag(FLAG_V) {
             p |= FLAG_V;
         }
-        if self.d {
+        if self.flag(FLAG_D) {
             p |= FLAG_D;
         }
-        if self.i {
+        if self.flag(FLAG_I) {
             p |= FLAG_I;
         }
         if self.z() {
@@ -229,9 +226,9 @@ impl Cpu {
     /// Loads the status register (bit 4 and 5 are not stored).
     pub fn set_status(&mut self, p: u8) {
         self.set_n_z(p & FLAG_N != 0, p & FLAG_Z != 0);
-        self.v = p & FLAG_V != 0;
-        self.d = p & FLAG_D != 0;
-        self.i = p & FLAG_I != 0;
+        self.set_flag(FLAG_V, p & FLAG_V != 0);
+        self.set_flag(FLAG_D, p & FLAG_D != 0);
+        self.set_flag(FLAG_I, p & FLAG_I != 0);
         self.c = p & FLAG_C != 0;
     }
 
@@ -291,7 +288,7 @@ impl Cpu {
     }
 
     fn interrupt<B: Bus>(&mut self, bus: &mut B) {
-        let vector = if self.pending & IRQ_PENDING != 0 && !self.i {
+        let vector = if self.pending & IRQ_PENDING != 0 && !self.flag(FLAG_I) {
             Some(0xfffe)
         } else if self.pending & NMI_PENDING != 0 {
             Some(0xfffa)
@@ -306,9 +303,9 @@ impl Cpu {
             self.push(bus, (ret >> 8) as u8);
             self.push_again(bus, ret as u8);
             self.push_again(bus, self.status() & !FLAG_B);
-            self.d = false;
+            self.set_flag(FLAG_D, false);
             if vector == 0xfffe {
-                self.i = true;
+                self.set_flag(FLAG_I, true);
             }
             let lo = bus.read(vector);
             let hi = bus.read(vector + 1);
@@ -402,6 +399,16 @@ impl Cpu {
 
     // ---- operations ---------------------------------------------------------------
 
+    #[inline(always)]
+    fn flag(&self, bit: u8) -> bool {
+        self.vdi & bit != 0
+    }
+
+    #[inline(always)]
+    fn set_flag(&mut self, bit: u8, on: bool) {
+        self.vdi = if on { self.vdi | bit } else { self.vdi & !bit };
+    }
+
     /// N and Z from a result byte.
     #[inline(always)]
     fn set_nz(&mut self, v: u8) {
@@ -427,9 +434,9 @@ impl Cpu {
     fn adc(&mut self, operand: u8) {
         let old_a = self.a;
         let carry = u16::from(self.c);
-        if !self.d {
+        if !self.flag(FLAG_D) {
             let signed = i16::from(self.a as i8) + i16::from(operand as i8) + carry as i16;
-            self.v = !(-128..=127).contains(&signed);
+            self.set_flag(FLAG_V, !(-128..=127).contains(&signed));
             let sum = u16::from(self.a) + u16::from(operand) + carry;
             self.a = sum as u8;
             self.c = sum > 0xff;
@@ -439,14 +446,17 @@ impl Cpu {
             self.c = sum > 99;
             self.a = bcd_encode(sum as u8);
             self.set_nz(self.a);
-            self.v = (old_a ^ self.a) & 0x80 != 0 && (self.a ^ operand) & 0x80 != 0;
+            self.set_flag(
+                FLAG_V,
+                (old_a ^ self.a) & 0x80 != 0 && (self.a ^ operand) & 0x80 != 0,
+            );
         }
     }
 
     #[inline(always)]
     fn sbc(&mut self, operand: u8) {
         let old_a = self.a;
-        if !self.d {
+        if !self.flag(FLAG_D) {
             self.adc_binary_inverted(operand);
         } else {
             let borrow = i16::from(!self.c);
@@ -457,17 +467,20 @@ impl Cpu {
             self.a = bcd_encode_signed(diff);
             self.set_nz(self.a);
             self.c = i16::from(old_a) >= i16::from(operand) + borrow;
-            self.v = (old_a ^ self.a) & 0x80 != 0 && (self.a ^ operand) & 0x80 != 0;
+            self.set_flag(
+                FLAG_V,
+                (old_a ^ self.a) & 0x80 != 0 && (self.a ^ operand) & 0x80 != 0,
+            );
         }
     }
 
     /// Binary SBC: addition of the complement.
     #[inline(always)]
     fn adc_binary_inverted(&mut self, operand: u8) {
-        let saved_d = self.d;
-        self.d = false;
+        let saved_d = self.flag(FLAG_D);
+        self.set_flag(FLAG_D, false);
         self.adc(!operand);
-        self.d = saved_d;
+        self.set_flag(FLAG_D, saved_d);
     }
 
     #[inline(always)]
@@ -513,15 +526,15 @@ impl Cpu {
     fn arr(&mut self, operand: u8) {
         let value = self.a & operand;
         let rotated = (value >> 1) | (u8::from(self.c) << 7);
-        if !self.d {
+        if !self.flag(FLAG_D) {
             self.a = rotated;
             self.c = rotated & 0x40 != 0;
-            self.v = ((rotated >> 6) ^ (rotated >> 5)) & 1 != 0;
+            self.set_flag(FLAG_V, ((rotated >> 6) ^ (rotated >> 5)) & 1 != 0);
             self.set_nz(rotated);
         } else {
             self.a = rotated;
             self.set_n_z(self.c, rotated == 0);
-            self.v = (value ^ rotated) & 0x40 != 0;
+            self.set_flag(FLAG_V, (value ^ rotated) & 0x40 != 0);
             if (value & 0x0f) + (value & 0x01) > 0x05 {
                 self.a = (self.a & 0xf0) | (self.a.wrapping_add(0x06) & 0x0f);
             }
@@ -881,7 +894,7 @@ impl Cpu {
                     read!(abs)
                 };
                 self.set_n_z(v & 0x80 != 0, self.a & v == 0);
-                self.v = v & 0x40 != 0;
+                self.set_flag(FLAG_V, v & 0x40 != 0);
             }
 
             // --- increments and decrements ---
@@ -973,15 +986,15 @@ impl Cpu {
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_again(bus, self.pc as u8);
                 self.push_again(bus, self.status());
-                self.i = true;
+                self.set_flag(FLAG_I, true);
                 let lo = bus.read(0xfffe);
                 let hi = bus.read(0xffff);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
             0x10 => self.branch(bus, 0x10, !self.n()),
             0x30 => self.branch(bus, 0x30, self.n()),
-            0x50 => self.branch(bus, 0x50, !self.v),
-            0x70 => self.branch(bus, 0x70, self.v),
+            0x50 => self.branch(bus, 0x50, !self.flag(FLAG_V)),
+            0x70 => self.branch(bus, 0x70, self.flag(FLAG_V)),
             0x90 => self.branch(bus, 0x90, !self.c),
             0xb0 => self.branch(bus, 0xb0, self.c),
             0xd0 => self.branch(bus, 0xd0, !self.z()),
@@ -990,11 +1003,11 @@ impl Cpu {
             // --- flags ---
             0x18 => self.c = false,
             0x38 => self.c = true,
-            0x58 => self.i = false,
-            0x78 => self.i = true,
-            0xb8 => self.v = false,
-            0xd8 => self.d = false,
-            0xf8 => self.d = true,
+            0x58 => self.set_flag(FLAG_I, false),
+            0x78 => self.set_flag(FLAG_I, true),
+            0xb8 => self.set_flag(FLAG_V, false),
+            0xd8 => self.set_flag(FLAG_D, false),
+            0xf8 => self.set_flag(FLAG_D, true),
 
             // --- NOPs, documented and not; the operand is still read ---
             0xea | 0x1a | 0x3a | 0x5a | 0x7a | 0xda | 0xfa => {}
