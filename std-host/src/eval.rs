@@ -1,6 +1,7 @@
 //! `std-host eval`: plays epsilon-greedy games with a trained network and reports the
 //! mean, standard deviation and best score (the paper's Table 1).
 
+use crate::args::{parse_unit, parse_unit_f32};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -52,19 +53,6 @@ pub struct EvalArgs {
     /// Print one JSON object instead of a sentence.
     #[arg(long)]
     pub json: bool,
-}
-
-fn parse_unit(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
-    if (0.0..=1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is not in [0, 1]"))
-    }
-}
-
-fn parse_unit_f32(s: &str) -> Result<f32, String> {
-    parse_unit(s).map(|v| v as f32)
 }
 
 /// The architecture of a safetensors network, from `conv1.weight`'s output channels.

@@ -2,6 +2,7 @@
 //! the file handling they share. The binary (`main.rs`) only parses and dispatches; the
 //! golden suites in `dqn-tests` call the same code.
 
+pub mod args;
 pub mod bench;
 pub mod bench_emu;
 pub mod builtin;

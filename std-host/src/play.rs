@@ -9,6 +9,7 @@
 //! the recorded actions while the frames are encoded, so that the value strip can span
 //! the whole episode without holding every screen in memory.
 
+use crate::args::parse_unit;
 use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -67,15 +68,6 @@ pub struct PlayArgs {
     /// No-op starts 1..=N [the checkpoint's, else the preset's].
     #[arg(long)]
     pub noop_max: Option<u32>,
-}
-
-fn parse_unit(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
-    if (0.0..=1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is not in [0, 1]"))
-    }
 }
 
 /// What a GIF shows.

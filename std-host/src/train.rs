@@ -6,6 +6,7 @@
 //! steps and `emulator_frames`), `checkpoints/` (see [`crate::checkpoint`]) and `final/`
 //! (the state at the last step).
 
+use crate::args::{parse_unit, parse_unit_f32};
 use std::fs::{self, File, OpenOptions};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -327,19 +328,6 @@ impl RunConfig {
         }
         Ok(())
     }
-}
-
-fn parse_unit(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
-    if (0.0..=1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is not in [0, 1]"))
-    }
-}
-
-fn parse_unit_f32(s: &str) -> Result<f32, String> {
-    parse_unit(s).map(|v| v as f32)
 }
 
 fn parse_positive_f32(s: &str) -> Result<f32, String> {
