@@ -1,6 +1,14 @@
 //! Optimizers as single loops over the flat parameter, gradient and moment buffers.
 //! The arithmetic follows PyTorch's single-tensor (`foreach=False`) CPU implementations
 //! operation by operation, so results agree to the last few ulps.
+//!
+//! One deliberate difference: a moment that falls below `f32::MIN_POSITIVE` is stored as
+//! zero. A weight whose gradient is exactly zero step after step (behind a dead ReLU)
+//! has its moments decay geometrically into the subnormal range, where they stick (a
+//! subnormal times 0.999 rounds back to itself), and x86 computes every operation on a
+//! subnormal through a microcode assist ~100x slower: after a million Pong steps 6% of
+//! the moments were subnormal and the Adam step took 10 ms instead of under 1. PyTorch
+//! keeps them; the parameter update they would make is below `1e-38 * lr / eps`.
 
 use libm::{powf, sqrtf};
 
@@ -72,9 +80,9 @@ impl Optimizer {
                     n,
                     |i| {
                         let gi = g[i];
-                        v[i] = v[i] * alpha + one_minus * gi * gi;
+                        v[i] = flush(v[i] * alpha + one_minus * gi * gi);
                         let x = if centered {
-                            m[i] = lerp(m[i], gi, one_minus);
+                            m[i] = flush(lerp(m[i], gi, one_minus));
                             v[i] + -m[i] * m[i]
                         } else {
                             v[i]
@@ -90,8 +98,8 @@ impl Optimizer {
                     n,
                     |i| {
                         let gi = g[i];
-                        v[i] = decay * v[i] + one_minus * (gi * gi);
-                        m[i] = decay * m[i] + one_minus * gi;
+                        v[i] = flush(decay * v[i] + one_minus * (gi * gi));
+                        m[i] = flush(decay * m[i] + one_minus * gi);
                         (v[i] - m[i] * m[i] + eps, gi)
                     },
                     |i, root, gi| p[i] -= lr * gi / root,
@@ -116,8 +124,8 @@ impl Optimizer {
                     n,
                     |i| {
                         let gi = g[i];
-                        m[i] = lerp(m[i], gi, one_minus1);
-                        v[i] = v[i] * beta2 + one_minus2 * gi * gi;
+                        m[i] = flush(lerp(m[i], gi, one_minus1));
+                        v[i] = flush(v[i] * beta2 + one_minus2 * gi * gi);
                         (v[i], m[i])
                     },
                     |i, root, mi| {
@@ -152,6 +160,16 @@ fn lanes(
         let (x, k) = pre(i);
         post(i, sqrtf(x), k);
         i += 1;
+    }
+}
+
+/// A subnormal moment becomes zero (see the module doc).
+#[inline(always)]
+fn flush(x: f32) -> f32 {
+    if libm::fabsf(x) < f32::MIN_POSITIVE {
+        0.0
+    } else {
+        x
     }
 }
 

@@ -318,3 +318,45 @@ fn documented_sizes() {
         assert_eq!(size_of::<Nature2015Workspace>(), 12_150_988);
     }
 }
+
+#[test]
+fn moments_of_a_zero_gradient_never_become_subnormal() {
+    let rules = [
+        Optimizer::NIPS2013,
+        Optimizer::RmsProp {
+            lr: 2.5e-4,
+            alpha: 0.95,
+            eps: 0.01,
+            centered: true,
+        },
+        Optimizer::NATURE2015,
+        Optimizer::ADAM,
+    ];
+    for rule in rules {
+        // Lane 0 decays from just above the smallest normal; lane 1 from a normal
+        // value far above it; the 5th element takes the scalar tail.
+        let n = 5;
+        let mut p = std::vec![0.5f32; n];
+        let g = std::vec![0.0f32; n];
+        let mut m = std::vec![f32::MIN_POSITIVE * 1.01; n];
+        let mut v = m.clone();
+        m[1] = 1e-3;
+        v[1] = 1e-3;
+        for step in 1..=200_000 {
+            rule.step(&mut p, &g, &mut m, &mut v, step);
+            for x in m.iter().chain(&v) {
+                assert!(!x.is_subnormal(), "{rule:?} step {step}: moment {x:e}");
+            }
+        }
+        // Uncentered RMSProp has no first moment and leaves `m` alone.
+        let uses_m = !matches!(
+            rule,
+            Optimizer::RmsProp {
+                centered: false,
+                ..
+            }
+        );
+        assert!(v.iter().all(|&x| x == 0.0), "{rule:?}: {v:?}");
+        assert!(!uses_m || m.iter().all(|&x| x == 0.0), "{rule:?}: {m:?}");
+    }
+}
