@@ -64,10 +64,8 @@ impl Optimizer {
     /// One step over the whole flat buffers. `step` is the 1-based step count (Adam's bias
     /// correction). `m` and `v` are the first and second moments.
     pub fn step(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], step: u32) {
-        let n = p.len().min(g.len()).min(m.len()).min(v.len());
-        let (p, g, m, v) = (&mut p[..n], &g[..n], &mut m[..n], &mut v[..n]);
-        // Each rule is `moments(i) -> x`, then `p[i] = update(i, sqrt(x))`; square roots
-        // are taken four lanes at a time (correctly rounded either way).
+        // Each rule is `pre(g, m, v) -> (radicand, carry)`, updating the moments, then
+        // `post(p, sqrt(radicand), carry)`; square roots are correctly rounded either way.
         match *self {
             Optimizer::RmsProp {
                 lr,
@@ -77,32 +75,36 @@ impl Optimizer {
             } => {
                 let one_minus = 1.0 - alpha;
                 lanes(
-                    n,
-                    |i| {
-                        let gi = g[i];
-                        v[i] = flush(v[i] * alpha + one_minus * gi * gi);
+                    p,
+                    g,
+                    m,
+                    v,
+                    |gi, m, v| {
+                        *v = flush(*v * alpha + one_minus * gi * gi);
                         let x = if centered {
-                            m[i] = flush(lerp(m[i], gi, one_minus));
-                            v[i] + -m[i] * m[i]
+                            *m = flush(lerp(*m, gi, one_minus));
+                            *v + -*m * *m
                         } else {
-                            v[i]
+                            *v
                         };
                         (x, gi)
                     },
-                    |i, root, gi| p[i] += -lr * gi / (root + eps),
+                    |p, root, gi| *p += -lr * gi / (root + eps),
                 );
             }
             Optimizer::DeepMindRmsProp { lr, decay, eps } => {
                 let one_minus = 1.0 - decay;
                 lanes(
-                    n,
-                    |i| {
-                        let gi = g[i];
-                        v[i] = flush(decay * v[i] + one_minus * (gi * gi));
-                        m[i] = flush(decay * m[i] + one_minus * gi);
-                        (v[i] - m[i] * m[i] + eps, gi)
+                    p,
+                    g,
+                    m,
+                    v,
+                    |gi, m, v| {
+                        *v = flush(decay * *v + one_minus * (gi * gi));
+                        *m = flush(decay * *m + one_minus * gi);
+                        (*v - *m * *m + eps, gi)
                     },
-                    |i, root, gi| p[i] -= lr * gi / root,
+                    |p, root, gi| *p -= lr * gi / root,
                 );
             }
             Optimizer::Adam {
@@ -121,16 +123,18 @@ impl Optimizer {
                 let one_minus1 = 1.0 - beta1;
                 let one_minus2 = 1.0 - beta2;
                 lanes(
-                    n,
-                    |i| {
-                        let gi = g[i];
-                        m[i] = flush(lerp(m[i], gi, one_minus1));
-                        v[i] = flush(v[i] * beta2 + one_minus2 * gi * gi);
-                        (v[i], m[i])
+                    p,
+                    g,
+                    m,
+                    v,
+                    |gi, m, v| {
+                        *m = flush(lerp(*m, gi, one_minus1));
+                        *v = flush(*v * beta2 + one_minus2 * gi * gi);
+                        (*v, *m)
                     },
-                    |i, root, mi| {
+                    |p, root, mi| {
                         let denom = root / bc2_sqrt + eps;
-                        p[i] += -step_size * mi / denom;
+                        *p += -step_size * mi / denom;
                     },
                 );
             }
@@ -138,28 +142,54 @@ impl Optimizer {
     }
 }
 
-/// Runs `pre` on every index (a radicand and a value to carry), takes the square roots
-/// four at a time, and hands root and carried value to `post`.
+/// Elements per chunk: `pre` and `post` run over fixed-size arrays without bounds
+/// checks, which the compiler turns into vector code.
+const CHUNK: usize = 16;
+
+/// Runs `pre` on every element (moments updated in place, giving a radicand and a value
+/// to carry), takes the square roots a chunk at a time, and hands root and carried value
+/// to `post` with the parameter. The buffers are cut to the shortest.
 #[inline(always)]
 fn lanes(
-    n: usize,
-    mut pre: impl FnMut(usize) -> (f32, f32),
-    mut post: impl FnMut(usize, f32, f32),
+    p: &mut [f32],
+    g: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    pre: impl Fn(f32, &mut f32, &mut f32) -> (f32, f32),
+    post: impl Fn(&mut f32, f32, f32),
 ) {
-    let mut i = 0;
-    while i + 4 <= n {
-        let (a, b, c, d) = (pre(i), pre(i + 1), pre(i + 2), pre(i + 3));
-        let mut x = [a.0, b.0, c.0, d.0];
-        super::simd::sqrt4(&mut x);
-        for (l, (r, k)) in x.iter().zip([a.1, b.1, c.1, d.1]).enumerate() {
-            post(i + l, *r, k);
+    let n = p.len().min(g.len()).min(m.len()).min(v.len());
+    let whole = n / CHUNK * CHUNK;
+    let (p, p_tail) = p[..n].split_at_mut(whole);
+    let (g, g_tail) = g[..n].split_at(whole);
+    let (m, m_tail) = m[..n].split_at_mut(whole);
+    let (v, v_tail) = v[..n].split_at_mut(whole);
+    let chunks = p
+        .chunks_exact_mut(CHUNK)
+        .zip(g.chunks_exact(CHUNK))
+        .zip(m.chunks_exact_mut(CHUNK).zip(v.chunks_exact_mut(CHUNK)));
+    for ((p, g), (m, v)) in chunks {
+        let mut x = [0.0f32; CHUNK];
+        let mut carry = [0.0f32; CHUNK];
+        for l in 0..CHUNK {
+            (x[l], carry[l]) = pre(g[l], &mut m[l], &mut v[l]);
         }
-        i += 4;
+        for q in x.chunks_exact_mut(4) {
+            if let Ok(q) = <&mut [f32; 4]>::try_from(q) {
+                super::simd::sqrt4(q);
+            }
+        }
+        for l in 0..CHUNK {
+            post(&mut p[l], x[l], carry[l]);
+        }
     }
-    while i < n {
-        let (x, k) = pre(i);
-        post(i, sqrtf(x), k);
-        i += 1;
+    let tail = p_tail
+        .iter_mut()
+        .zip(g_tail)
+        .zip(m_tail.iter_mut().zip(v_tail.iter_mut()));
+    for ((p, &g), (m, v)) in tail {
+        let (x, carry) = pre(g, m, v);
+        post(p, sqrtf(x), carry);
     }
 }
 
