@@ -60,6 +60,19 @@ fn space_to_depth(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
 /// [`im2col`], built directly (runs of `k` contiguous inputs), so that the weight
 /// gradient reads it as a row-major operand without a transposing copy.
 pub fn im2row(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
+    // One copy per kernel size, so that each run is a fixed-size move: with the sizes
+    // matched at run time the compiler merges the arms back into a `memcpy` call per
+    // 4- or 8-float run.
+    match cv.k {
+        8 => im2row_k::<8>(row, inp, cv),
+        4 => im2row_k::<4>(row, inp, cv),
+        3 => im2row_k::<3>(row, inp, cv),
+        _ => im2row_k::<0>(row, inp, cv),
+    }
+}
+
+/// [`im2row`] for kernel size `K` (0: any, read from `cv`).
+fn im2row_k<const K: usize>(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
     // row: [H' * W', C_in * k * k], inp: [C_in, H, W]
     let (k, s, side, so) = (cv.k, cv.stride, cv.side_in, cv.side_out());
     let kk = cv.patch();
@@ -72,7 +85,13 @@ pub fn im2row(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
                     let at = c * side * side + (oy * s + ky) * side + ox * s;
                     let d = &mut dst[o..o + k];
                     match inp {
-                        Input::F32(x) => copy_short(d, &x[at..at + k]),
+                        Input::F32(x) => match (
+                            <&mut [f32; K]>::try_from(&mut *d),
+                            <&[f32; K]>::try_from(&x[at..at + k]),
+                        ) {
+                            (Ok(d), Ok(src)) if K > 0 => *d = *src,
+                            _ => d.copy_from_slice(&x[at..at + k]),
+                        },
                         Input::U8(x) => {
                             for (d, v) in d.iter_mut().zip(&x[at..at + k]) {
                                 *d = LUT[usize::from(*v)];
@@ -184,7 +203,19 @@ pub fn conv_backward(
 ) {
     let (p, kk, co) = (cv.positions(), cv.patch(), cv.c_out);
     let dout = &dout[..co * p];
-    im2row(row, inp, cv);
+    match (inp, dinp.is_none()) {
+        // The first layer (no input gradient, so its s2d scratch is free): scale the
+        // frames to f32 once, 28,224 lookups, instead of once per patch element (102,400
+        // for nips2013), so that im2row moves whole runs.
+        (Input::U8(x), true) if s2d.len() >= x.len() => {
+            let f = &mut s2d[..x.len()];
+            for (d, v) in f.iter_mut().zip(x) {
+                *d = LUT[usize::from(*v)];
+            }
+            im2row(row, Input::F32(f), cv);
+        }
+        _ => im2row(row, inp, cv),
+    }
     // dW[co, r] += Σ_p dout[co, p] · row[p, r]
     kern.gemm(
         co,
