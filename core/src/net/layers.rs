@@ -27,7 +27,52 @@ static LUT: [f32; 256] = {
 /// A stride-`s` convolution becomes a stride-1 one over `s*s` times the channels, whose
 /// im2col rows are contiguous runs.
 fn space_to_depth(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
-    // s2d: [C_in * s * s, H / s, W / s], inp: [C_in, H, W]
+    // One copy per stride: with `s` a constant, each input row splits into its `s`
+    // output rows through vector shuffles instead of one strided load per element.
+    match cv.stride {
+        4 => space_to_depth_s::<4>(s2d, inp, cv),
+        2 => space_to_depth_s::<2>(s2d, inp, cv),
+        1 => space_to_depth_s::<1>(s2d, inp, cv),
+        _ => space_to_depth_any(s2d, inp, cv),
+    }
+}
+
+fn space_to_depth_s<const S: usize>(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
+    // s2d: [C_in * S * S, q, q], inp: [C_in, H, W]
+    let side = cv.side_in;
+    let q = side / S;
+    let plane = q * q;
+    for c in 0..cv.c_in {
+        for y_in in 0..q * S {
+            let (y, dy) = (y_in / S, y_in % S);
+            let at = c * side * side + y_in * side;
+            let first = (c * S * S + dy * S) * plane + y * q;
+            let mut planes = s2d[first..first + (S - 1) * plane + q].chunks_mut(plane);
+            let mut rows: [&mut [f32]; S] =
+                core::array::from_fn(|_| planes.next().map_or(&mut [][..], |r| &mut r[..q]));
+            match inp {
+                Input::F32(x) => {
+                    for (xx, run) in x[at..at + q * S].chunks_exact(S).enumerate() {
+                        for (row, v) in rows.iter_mut().zip(run) {
+                            row[xx] = *v;
+                        }
+                    }
+                }
+                Input::U8(x) => {
+                    for (xx, run) in x[at..at + q * S].chunks_exact(S).enumerate() {
+                        for (row, v) in rows.iter_mut().zip(run) {
+                            // The division LUT holds, done in vector lanes.
+                            row[xx] = f32::from(*v) / 255.0;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// [`space_to_depth`] for a stride without its own copy.
+fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
     let (s, side) = (cv.stride, cv.side_in);
     let q = side / s;
     let mut o = 0;
@@ -210,7 +255,8 @@ pub fn conv_backward(
         (Input::U8(x), true) if s2d.len() >= x.len() => {
             let f = &mut s2d[..x.len()];
             for (d, v) in f.iter_mut().zip(x) {
-                *d = LUT[usize::from(*v)];
+                // The division LUT holds, done in vector lanes.
+                *d = f32::from(*v) / 255.0;
             }
             im2row(row, Input::F32(f), cv);
         }
@@ -427,4 +473,41 @@ fn sum(x: &[f32]) -> f32 {
         s += a;
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::vec::Vec;
+
+    #[test]
+    fn space_to_depth_follows_its_definition_for_every_stride() {
+        for stride in 1..=4 {
+            let cv = Conv {
+                c_in: 3,
+                c_out: 1,
+                k: stride * 2,
+                stride,
+                side_in: 12,
+            };
+            let (s, side, q) = (stride, cv.side_in, cv.side_in / stride);
+            let len = cv.c_in * side * side;
+            let bytes: Vec<u8> = (0..len).map(|i| (i * 37 % 251) as u8).collect();
+            let floats: Vec<f32> = bytes.iter().map(|&b| LUT[usize::from(b)]).collect();
+            for inp in [Input::U8(&bytes), Input::F32(&floats)] {
+                let mut got = std::vec![-1.0f32; len];
+                space_to_depth(&mut got, inp, &cv);
+                for c in 0..cv.c_in {
+                    for (dy, dx) in (0..s).flat_map(|dy| (0..s).map(move |dx| (dy, dx))) {
+                        for (y, x) in (0..q).flat_map(|y| (0..q).map(move |x| (y, x))) {
+                            let want = floats[c * side * side + (y * s + dy) * side + x * s + dx];
+                            let at = ((c * s * s + dy * s + dx) * q + y) * q + x;
+                            assert_eq!(got[at].to_bits(), want.to_bits(), "stride {s} at {at}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
