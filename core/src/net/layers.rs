@@ -12,16 +12,12 @@ pub enum Input<'a> {
     U8(&'a [u8]),
 }
 
-/// `LUT[v] = v / 255` exactly as PyTorch's `x.float() / 255.0` rounds it.
-static LUT: [f32; 256] = {
-    let mut t = [0.0f32; 256];
-    let mut i = 0;
-    while i < 256 {
-        t[i] = i as f32 / 255.0;
-        i += 1;
-    }
-    t
-};
+/// A frame byte as the network sees it: `v / 255`, rounded as PyTorch's
+/// `x.float() / 255.0` (a division, not a multiply by 1/255; the compiler vectorizes it).
+#[inline(always)]
+fn unit(v: u8) -> f32 {
+    f32::from(v) / 255.0
+}
 
 /// Space-to-depth by the stride: `s2d[c*s*s + dy*s + dx, Y, X] = inp[c, Y*s + dy, X*s + dx]`.
 /// A stride-`s` convolution becomes a stride-1 one over `s*s` times the channels, whose
@@ -61,8 +57,7 @@ fn space_to_depth_s<const S: usize>(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) 
                 Input::U8(x) => {
                     for (xx, run) in x[at..at + q * S].chunks_exact(S).enumerate() {
                         for (row, v) in rows.iter_mut().zip(run) {
-                            // The division LUT holds, done in vector lanes.
-                            row[xx] = f32::from(*v) / 255.0;
+                            row[xx] = unit(*v);
                         }
                     }
                 }
@@ -90,7 +85,7 @@ fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
                         }
                         Input::U8(x) => {
                             for (xx, d) in dst.iter_mut().enumerate() {
-                                *d = LUT[usize::from(x[row + xx * s])];
+                                *d = unit(x[row + xx * s]);
                             }
                         }
                     }
@@ -104,7 +99,7 @@ fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
 /// `row[(oy, ox), (c, ky, kx)] = inp[c, oy * s + ky, ox * s + kx]`: the transpose of
 /// [`im2col`], built directly (runs of `k` contiguous inputs), so that the weight
 /// gradient reads it as a row-major operand without a transposing copy.
-pub fn im2row(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
+pub fn im2row(row: &mut [f32], inp: &[f32], cv: &Conv) {
     // One copy per kernel size, so that each run is a fixed-size move: with the sizes
     // matched at run time the compiler merges the arms back into a `memcpy` call per
     // 4- or 8-float run.
@@ -117,8 +112,8 @@ pub fn im2row(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
 }
 
 /// [`im2row`] for kernel size `K` (0: any, read from `cv`).
-fn im2row_k<const K: usize>(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
-    // row: [H' * W', C_in * k * k], inp: [C_in, H, W]
+fn im2row_k<const K: usize>(row: &mut [f32], x: &[f32], cv: &Conv) {
+    // row: [H' * W', C_in * k * k], x: [C_in, H, W]
     let (k, s, side, so) = (cv.k, cv.stride, cv.side_in, cv.side_out());
     let kk = cv.patch();
     for oy in 0..so {
@@ -129,19 +124,12 @@ fn im2row_k<const K: usize>(row: &mut [f32], inp: Input<'_>, cv: &Conv) {
                 for ky in 0..k {
                     let at = c * side * side + (oy * s + ky) * side + ox * s;
                     let d = &mut dst[o..o + k];
-                    match inp {
-                        Input::F32(x) => match (
-                            <&mut [f32; K]>::try_from(&mut *d),
-                            <&[f32; K]>::try_from(&x[at..at + k]),
-                        ) {
-                            (Ok(d), Ok(src)) if K > 0 => *d = *src,
-                            _ => d.copy_from_slice(&x[at..at + k]),
-                        },
-                        Input::U8(x) => {
-                            for (d, v) in d.iter_mut().zip(&x[at..at + k]) {
-                                *d = LUT[usize::from(*v)];
-                            }
-                        }
+                    match (
+                        <&mut [f32; K]>::try_from(&mut *d),
+                        <&[f32; K]>::try_from(&x[at..at + k]),
+                    ) {
+                        (Ok(d), Ok(src)) if K > 0 => *d = *src,
+                        _ => d.copy_from_slice(&x[at..at + k]),
                     }
                     o += k;
                 }
@@ -248,20 +236,19 @@ pub fn conv_backward(
 ) {
     let (p, kk, co) = (cv.positions(), cv.patch(), cv.c_out);
     let dout = &dout[..co * p];
-    match (inp, dinp.is_none()) {
-        // The first layer (no input gradient, so its s2d scratch is free): scale the
-        // frames to f32 once, 28,224 lookups, instead of once per patch element (102,400
-        // for nips2013), so that im2row moves whole runs.
-        (Input::U8(x), true) if s2d.len() >= x.len() => {
+    // Frames are scaled once (28,224 values for nips2013, not the 102,400 of its patch
+    // matrix) into the s2d scratch, which the input gradient below rewrites anyway.
+    let inp: &[f32] = match inp {
+        Input::F32(x) => x,
+        Input::U8(x) => {
             let f = &mut s2d[..x.len()];
             for (d, v) in f.iter_mut().zip(x) {
-                // The division LUT holds, done in vector lanes.
-                *d = f32::from(*v) / 255.0;
+                *d = unit(*v);
             }
-            im2row(row, Input::F32(f), cv);
+            f
         }
-        _ => im2row(row, inp, cv),
-    }
+    };
+    im2row(row, inp, cv);
     // dW[co, r] += Σ_p dout[co, p] · row[p, r]
     kern.gemm(
         co,
@@ -494,7 +481,7 @@ mod tests {
             let (s, side, q) = (stride, cv.side_in, cv.side_in / stride);
             let len = cv.c_in * side * side;
             let bytes: Vec<u8> = (0..len).map(|i| (i * 37 % 251) as u8).collect();
-            let floats: Vec<f32> = bytes.iter().map(|&b| LUT[usize::from(b)]).collect();
+            let floats: Vec<f32> = bytes.iter().map(|&b| unit(b)).collect();
             for inp in [Input::U8(&bytes), Input::F32(&floats)] {
                 let mut got = std::vec![-1.0f32; len];
                 space_to_depth(&mut got, inp, &cv);
