@@ -14,10 +14,10 @@
 //! `record_is_byte_identical_to_ale_py` runs `std-host record`'s code and `record.py`
 //! on the `unseen` sequences and compares the two trace files byte for byte.
 
+use dqn_core::ale::Rom;
 use dqn_core::ale::action::Action;
 use dqn_core::ale::env::{Config, Env};
 use dqn_core::ale::machine::Machine;
-use dqn_core::console::load_game;
 use dqn_tests::{data_path, is_ci, workspace_root};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -164,8 +164,9 @@ fn ale_py_trace(
 
 /// Our trace of a sequence, as `std-host record` writes it.
 fn our_trace(rom_bytes: &[u8], game: &str, actions: &[Action], frame_skip: u32) -> Vec<u8> {
-    let mut env =
-        load_game(rom_bytes, game, config(frame_skip)).unwrap_or_else(|e| panic!("{game}: {e}"));
+    let mut env = Rom::identify(rom_bytes, game)
+        .and_then(|r| r.env(config(frame_skip)))
+        .unwrap_or_else(|e| panic!("{game}: {e}"));
     record(&mut env, actions)
 }
 
@@ -187,7 +188,9 @@ fn check_sequence(
         actions.len(),
         "{game}.{seq}: actions and digest lengths"
     );
-    let mut env = load_game(&rom, game, config(frame_skip)).map_err(|e| format!("{game}: {e}"))?;
+    let mut env = Rom::identify(&rom, game)
+        .and_then(|r| r.env(config(frame_skip)))
+        .map_err(|e| format!("{game}: {e}"))?;
     for (step, (&action, want)) in actions.iter().zip(&expected).enumerate() {
         let reward = env.act(action);
         let got = step_digest(&env, reward);

@@ -6,7 +6,7 @@
 //! which deliberately differs in a few places; [`mask_for`] names those cases and the
 //! fields they may differ in, and every other field of those cases is still checked.
 
-use dqn_core::cpu::{Bus, Cpu};
+use dqn_core::emu::cpu::{Bus, Cpu};
 use dqn_tests::data_path;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -9,12 +9,12 @@
 //!   observation (nature2015) and OpenCV on ALE's last frame (nips2013). Needs the ROMs
 //!   (`ATARI_ROM_DIR`; missing data fails under `CI=true`).
 
-use dqn_core::agent::Actor;
+use dqn_core::ale::Rom;
 use dqn_core::ale::env::{Config, ale_py_seed};
 use dqn_core::ale::screen::SCREEN_PIXELS;
-use dqn_core::console::load_game;
-use dqn_core::md5::md5;
-use dqn_core::preprocess::{FRAME_LEN, Phi, PhiMode};
+use dqn_core::learn::agent::Actor;
+use dqn_core::learn::preprocess::{FRAME_LEN, Phi, PhiMode};
+use dqn_core::util::md5::md5;
 use dqn_tests::{data_path, workspace_root};
 use rand_core::SeedableRng;
 use rand_xorshift::XorShiftRng;
@@ -167,7 +167,9 @@ fn actor_matches_gymnasium_atari_preprocessing() {
                 random_seed: ale_py_seed(seed),
                 ..Config::default()
             };
-            let env = load_game(&rom, game, config).unwrap();
+            let env = Rom::identify(&rom, game)
+                .and_then(|r| r.env(config))
+                .unwrap();
             let mut actor = Actor::new(env, mode, 4);
             actor
                 .begin_episode(0, &mut XorShiftRng::seed_from_u64(0))

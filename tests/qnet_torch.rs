@@ -11,8 +11,8 @@
 //! magnitude (gradients are mostly far below 1e-5, where the absolute bar alone would
 //! accept anything). The fixtures are committed: if they are missing the suite fails.
 
-use dqn_core::net::safetensors::{SafeTensors, TensorView};
-use dqn_core::net::*;
+use dqn_core::learn::net::safetensors::{SafeTensors, TensorView};
+use dqn_core::learn::net::*;
 use std::path::Path;
 
 const ABS: f64 = 1e-5;

@@ -8,7 +8,7 @@
 
 use crate::infer::{ArchArg, on_big_stack};
 use clap::Args;
-use dqn_core::net::{
+use dqn_core::learn::net::{
     Arch, Batch, MAX_BATCH, Nature2015, Nips2013, Optimizer, STATE_LEN, TdConfig, TrainConfig,
     Trainer, Workspace,
 };
@@ -134,7 +134,7 @@ fn bench<A: Arch, const P: usize, const S: usize>(
             for h in handles {
                 loss += h.join().expect("worker panicked")?;
             }
-            Ok::<f32, dqn_core::net::NetError>(loss)
+            Ok::<f32, dqn_core::learn::net::NetError>(loss)
         })
         .map_err(|e| e.to_string())?;
         let others: Vec<&Workspace<A, P, S>> = extra.iter().map(|w| &**w).collect();

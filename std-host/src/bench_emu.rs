@@ -5,8 +5,8 @@
 
 use crate::rom;
 use clap::Args;
+use dqn_core::ale::Rom;
 use dqn_core::ale::env::Config;
-use dqn_core::console::load_game;
 use rand_core::{RngCore, SeedableRng};
 use rand_xorshift::XorShiftRng;
 use std::time::Instant;
@@ -33,7 +33,8 @@ pub fn run(args: EmuBenchArgs) -> Result<(), String> {
         repeat_action_probability: 0.0,
         ..Config::default()
     };
-    let mut env = load_game(&rom.bytes, &rom.stem(), config)
+    let mut env = Rom::identify(&rom.bytes, &rom.stem())
+        .and_then(|r| r.env(config))
         .map_err(|e| format!("{}: {e}", rom.path.display()))?;
     let minimal = env.minimal_action_set();
     let mut rng = XorShiftRng::seed_from_u64(0x2600);

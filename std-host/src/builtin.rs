@@ -12,7 +12,7 @@ pub const NAME: &str = "catch";
 mod tests {
     use super::*;
     use dqn_core::ale::Game;
-    use dqn_core::md5::md5;
+    use dqn_core::util::md5::md5;
 
     #[test]
     fn the_core_knows_the_built_in_game() {

@@ -22,11 +22,11 @@ use std::fs::{self, File};
 use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
-use dqn_core::agent::{AgentState, Counters};
-use dqn_core::net::safetensors::{self, F32Tensor, SafeTensors};
-use dqn_core::net::{Arch, Params, Trainer, tensor_specs};
-use dqn_core::preprocess::FRAME_LEN;
-use dqn_core::replay::{META_LEN, ReplayMemory};
+use dqn_core::learn::agent::{AgentState, Counters};
+use dqn_core::learn::net::safetensors::{self, F32Tensor, SafeTensors};
+use dqn_core::learn::net::{Arch, Params, Trainer, tensor_specs};
+use dqn_core::learn::preprocess::FRAME_LEN;
+use dqn_core::learn::replay::{META_LEN, ReplayMemory};
 use serde::{Deserialize, Serialize};
 
 use crate::files::write_atomically;

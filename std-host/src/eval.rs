@@ -5,10 +5,11 @@ use crate::args::{parse_unit, parse_unit_f32};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use dqn_core::agent::{self, EnvFactory, NetLearner, UpdateRule};
-use dqn_core::md5::md5;
-use dqn_core::net::safetensors::SafeTensors;
-use dqn_core::net::{Arch, Nature2015, Nips2013, Trainer};
+use dqn_core::ale::Rom;
+use dqn_core::learn::agent::{self, EnvFactory, NetLearner, UpdateRule};
+use dqn_core::learn::net::safetensors::SafeTensors;
+use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Trainer};
+use dqn_core::util::md5::md5;
 
 use crate::checkpoint;
 use crate::infer::on_big_stack;
@@ -122,12 +123,11 @@ pub struct Loaded {
 impl Loaded {
     /// The environment factory of the evaluation settings.
     pub fn factory(&self) -> Result<EnvFactory<'_>, String> {
-        EnvFactory::new(
-            &self.rom.bytes,
-            &self.rom.stem(),
-            agent::env_config(self.sticky, self.max_episode_frames),
-        )
-        .map_err(|e| format!("ROM {}: {e}", self.rom.path.display()))
+        Rom::identify(&self.rom.bytes, &self.rom.stem())
+            .and_then(|r| {
+                EnvFactory::new(r, agent::env_config(self.sticky, self.max_episode_frames))
+            })
+            .map_err(|e| format!("ROM {}: {e}", self.rom.path.display()))
     }
 }
 
@@ -194,7 +194,8 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         (None, Some(m)) if m.arch == Nips2013::NAME => NetArch::Nips2013,
         _ => infer_arch(&net_bytes, &net_path)?,
     };
-    let probe = EnvFactory::new(&rom.bytes, &rom.stem(), agent::env_config(0.0, 0))
+    let probe = Rom::identify(&rom.bytes, &rom.stem())
+        .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
         .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
     let game = probe.game();
     if let (Some(m), Some(d)) = (&manifest, &dir) {

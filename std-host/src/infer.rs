@@ -4,7 +4,7 @@
 //! F16 or BF16), raw u8 states `[N, 4, 84, 84]`, and writes f32 little-endian `[N, A]`.
 
 use clap::{Args, ValueEnum};
-use dqn_core::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Params, STATE_LEN, Workspace};
+use dqn_core::learn::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Params, STATE_LEN, Workspace};
 use std::path::{Path, PathBuf};
 
 /// The network architecture.

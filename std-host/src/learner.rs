@@ -4,9 +4,9 @@
 //! thread count, so a run is repeatable for a given `--threads` (a different count
 //! rounds differently).
 
-use dqn_core::agent::learner::{greedy_with, max_q_with, slice_q_sum};
-use dqn_core::agent::{QLearner, UpdateRule, UpdateStats};
-use dqn_core::net::{Arch, Batch, NetError, TdConfig, Trainer, Workspace};
+use dqn_core::learn::agent::learner::{greedy_with, max_q_with, slice_q_sum};
+use dqn_core::learn::agent::{QLearner, UpdateRule, UpdateStats};
+use dqn_core::learn::net::{Arch, Batch, NetError, TdConfig, Trainer, Workspace};
 
 /// A trainer, the extra workspaces of threads 2.., and the update rule.
 pub struct ThreadedLearner<'t, A: Arch, const P: usize, const S: usize> {

@@ -15,11 +15,11 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 
 use clap::Args;
-use dqn_core::agent::{Actor, EnvFactory, NetLearner, QLearner, UpdateRule, uniform};
 use dqn_core::ale::screen::{NTSC_PALETTE, SCREEN_HEIGHT, SCREEN_RGB_BYTES, SCREEN_WIDTH};
-use dqn_core::net::{Arch, Nature2015, Nips2013};
-use dqn_core::preprocess::PhiMode;
-use dqn_core::replay::below;
+use dqn_core::learn::agent::{Actor, EnvFactory, NetLearner, QLearner, UpdateRule, uniform};
+use dqn_core::learn::net::{Arch, Nature2015, Nips2013};
+use dqn_core::learn::preprocess::PhiMode;
+use dqn_core::learn::replay::below;
 use rand_core::SeedableRng;
 use rand_xorshift::XorShiftRng;
 

@@ -9,9 +9,9 @@
 use crate::files::write_atomically;
 use crate::rom;
 use clap::Args;
+use dqn_core::ale::Rom;
 use dqn_core::ale::action::Action;
 use dqn_core::ale::env::Config;
-use dqn_core::console::load_game;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -58,7 +58,8 @@ pub fn run(args: RecordArgs) -> Result<(), String> {
         repeat_action_probability: 0.0,
         ..Config::default()
     };
-    let mut env = load_game(&rom.bytes, &rom.stem(), config)
+    let mut env = Rom::identify(&rom.bytes, &rom.stem())
+        .and_then(|r| r.env(config))
         .map_err(|e| format!("{}: {e}", rom.path.display()))?;
     let trace = record(&mut env, &actions);
     write_atomically(&args.out, &trace)

@@ -13,17 +13,18 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clap::{Args, ValueEnum};
-use dqn_core::agent::{
+use dqn_core::ale::Game;
+use dqn_core::ale::Rom;
+use dqn_core::learn::agent::{
     self, Agent, AgentConfig, AgentState, Clock, EnvFactory, EpsilonSchedule, EvalConfig,
     Minibatch, PhaseTimes, UpdateRule, seeds,
 };
-use dqn_core::ale::Game;
-use dqn_core::md5::md5;
-use dqn_core::net::{
+use dqn_core::learn::net::{
     Arch, Loss, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig, Trainer,
 };
-use dqn_core::preprocess::{PhiMode, STATE_LEN};
-use dqn_core::replay::ReplayMemory;
+use dqn_core::learn::preprocess::{PhiMode, STATE_LEN};
+use dqn_core::learn::replay::ReplayMemory;
+use dqn_core::util::md5::md5;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -786,7 +787,8 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
         }
         None => {
             let rom = load_rom(args.rom.as_deref())?;
-            let factory = EnvFactory::new(&rom.bytes, &rom.stem, agent::env_config(0.0, 0))
+            let factory = Rom::identify(&rom.bytes, &rom.stem)
+                .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
                 .map_err(|e| format!("ROM {}: {e}", rom.path))?;
             let mut config = args.config(factory.game());
             if args.frame_skip.is_none() && config.preset == Preset::Nips2013 {
@@ -856,12 +858,9 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
 ) -> Result<RunSummary, String> {
     let c = &ctx.config;
     let rom = &ctx.rom;
-    let factory = EnvFactory::new(
-        &rom.bytes,
-        &rom.stem,
-        agent::env_config(c.sticky_actions, c.max_episode_frames),
-    )
-    .map_err(|e| format!("ROM {}: {e}", rom.path))?;
+    let factory = Rom::identify(&rom.bytes, &rom.stem)
+        .and_then(|r| EnvFactory::new(r, agent::env_config(c.sticky_actions, c.max_episode_frames)))
+        .map_err(|e| format!("ROM {}: {e}", rom.path))?;
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
     let (_, rule) = c.optimizer();

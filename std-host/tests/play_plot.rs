@@ -5,10 +5,10 @@ use std::fs::{self, File};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use dqn_core::agent::AgentState;
 use dqn_core::ale::Game;
-use dqn_core::md5::md5;
-use dqn_core::net::{Arch, Nips2013, Trainer};
+use dqn_core::learn::agent::AgentState;
+use dqn_core::learn::net::{Arch, Nips2013, Trainer};
+use dqn_core::util::md5::md5;
 use std_host::checkpoint::{self, SaveRequest};
 use std_host::infer::on_big_stack;
 use std_host::play::{PlayArgs, play};

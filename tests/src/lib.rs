@@ -57,7 +57,7 @@ impl Default for FlatBus {
     }
 }
 
-impl dqn_core::cpu::Bus for FlatBus {
+impl dqn_core::emu::cpu::Bus for FlatBus {
     fn read(&mut self, addr: u16) -> u8 {
         self.mem[addr as usize]
     }

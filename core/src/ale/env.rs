@@ -6,8 +6,8 @@
 
 use core::fmt;
 
-use crate::event::{EventType, Events};
-use crate::rng::Mt19937;
+use crate::emu::event::{EventType, Events};
+use crate::util::rng::Mt19937;
 
 use super::action::Action;
 use super::games::{Game, GameRules, Rules, read_ram};

@@ -10,12 +10,11 @@
 //! paddle positions, mode and difficulty all belong to the environment ([`super::env`]),
 //! while the power-on randomness (RAM contents, RIOT timer) belongs to the console.
 
-use crate::event::Events;
+use crate::emu::console::Console;
+use crate::emu::event::Events;
+pub use crate::emu::riot::RAM_SIZE;
 
 use super::screen::SCREEN_PIXELS;
-
-/// Bytes of RIOT RAM, mapped at 0x80..=0xFF (ALE's `RAM_LENGTH`).
-pub const RAM_SIZE: usize = 128;
 
 /// The primitives ALE's environment layer needs from an Atari 2600.
 pub trait Machine {
@@ -51,4 +50,26 @@ pub trait Machine {
     /// (`Display.YStart`). With colour averaging off (ALE's default) this is exactly what
     /// `getScreen` returns.
     fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS];
+}
+
+impl Machine for Console<'_> {
+    fn system_reset(&mut self) {
+        Console::system_reset(self);
+    }
+
+    fn events_mut(&mut self) -> &mut Events {
+        &mut self.system.events
+    }
+
+    fn emulate_frame(&mut self) {
+        self.update();
+    }
+
+    fn ram(&self) -> &[u8; RAM_SIZE] {
+        self.system.riot.ram()
+    }
+
+    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS] {
+        self.system.tia.screen()
+    }
 }

@@ -1,7 +1,9 @@
 //! The Arcade Learning Environment layer: ALE 0.12.1's environment protocol on top of any
 //! console implementing [`Machine`].
 //!
-//! - [`machine`]: the five console primitives ALE's environment uses.
+//! - [`load`]: a ROM identified once ([`Rom`]) and turned into an environment.
+//! - [`machine`]: the five console primitives ALE's environment uses (the console
+//!   implements them here).
 //! - [`action`]: the 18 actions with ALE's ids.
 //! - [`games`]: per-game facts and rules for the seven games of the DQN paper.
 //! - [`env`]: [`Env`], ALE's `StellaEnvironment` + `ALEInterface` for one player.
@@ -46,12 +48,14 @@
 pub mod action;
 pub mod env;
 pub mod games;
+pub mod load;
 pub mod machine;
 pub mod screen;
 
 pub use action::{Action, ActionError};
 pub use env::{Config, Env, EnvError};
 pub use games::{Game, GameRules, GameSpec, Rules};
+pub use load::{LoadError, Rom};
 pub use machine::{Machine, RAM_SIZE};
 pub use screen::{SCREEN_HEIGHT, SCREEN_PIXELS, SCREEN_WIDTH};
 

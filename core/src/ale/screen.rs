@@ -13,12 +13,9 @@
 //!   byte; for 255 it reads past its table, and here gives 0 (the first entry of the PAL
 //!   table that follows it in ALE's binary is black).
 
-/// Pixels per row.
-pub const SCREEN_WIDTH: usize = 160;
-/// Rows (NTSC `Display.Height`).
-pub const SCREEN_HEIGHT: usize = 210;
-/// Pixels per frame.
-pub const SCREEN_PIXELS: usize = SCREEN_WIDTH * SCREEN_HEIGHT;
+/// Pixels per row, rows (NTSC `Display.Height`) and pixels per frame of the TIA's
+/// frame buffer, which the screen is.
+pub use crate::emu::tia::{HEIGHT as SCREEN_HEIGHT, SCREEN_PIXELS, WIDTH as SCREEN_WIDTH};
 /// Bytes of an RGB frame.
 pub const SCREEN_RGB_BYTES: usize = SCREEN_PIXELS * 3;
 

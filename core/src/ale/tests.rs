@@ -9,8 +9,8 @@ use super::env::{
     Config, Env, EnvError, PADDLE_CENTRE, PADDLE_DELTA, PADDLE_MAX, PADDLE_MIN, ale_py_seed,
 };
 use super::{Action, Game, Machine, RAM_SIZE, SCREEN_PIXELS};
-use crate::event::{EventType, Events};
-use crate::rng::Mt19937;
+use crate::emu::event::{EventType, Events};
+use crate::util::rng::Mt19937;
 
 /// What the console saw on one frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,10 +6,11 @@
 //! it wraps to 0xFF; 0x8C reads 1 once a death animation is over.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_3,
-    md5_from_hex, read_ram,
+    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_3, md5_from_hex,
+    read_ram,
 };
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 const MD5: &str = "79ab4123a83dc11d468fb2108ea09e2e";
 
@@ -33,8 +34,8 @@ pub const SPEC: GameSpec = GameSpec {
     modes: &[0],
     difficulties: &[0, 1],
     mode_select: None,
-    left_controller: Controller::Joystick,
-    right_controller: Controller::Joystick,
+    left_controller: ControllerKind::Joystick,
+    right_controller: ControllerKind::Joystick,
     swap_paddles: false,
     y_start: DEFAULT_Y_START,
     height: DEFAULT_HEIGHT,

@@ -7,10 +7,11 @@
 //! then ends when the counter reaches 0.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram,
-    md5_from_hex, read_ram,
+    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram, md5_from_hex,
+    read_ram,
 };
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 const MD5: &str = "f34f08e5eb96e500e851a80be3277a56";
 
@@ -27,8 +28,8 @@ pub const SPEC: GameSpec = GameSpec {
         ram_addr: 0xB2,
         frames_per_press: 1,
     }),
-    left_controller: Controller::Paddles,
-    right_controller: Controller::Joystick,
+    left_controller: ControllerKind::Paddles,
+    right_controller: ControllerKind::Joystick,
     swap_paddles: false,
     y_start: DEFAULT_Y_START,
     height: DEFAULT_HEIGHT,

@@ -13,10 +13,11 @@
 //! stay 0). The parity suite relies on that.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_byte,
-    md5_from_hex, read_ram,
+    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_byte, md5_from_hex,
+    read_ram,
 };
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 /// MD5 of `fixtures/roms/catch.bin`.
 const MD5: &str = "23e13c361719c3f3670ae8a512a49143";
@@ -31,8 +32,8 @@ pub const SPEC: GameSpec = GameSpec {
     modes: &[0],
     difficulties: &[0],
     mode_select: None,
-    left_controller: Controller::Joystick,
-    right_controller: Controller::Joystick,
+    left_controller: ControllerKind::Joystick,
+    right_controller: ControllerKind::Joystick,
     swap_paddles: false,
     y_start: DEFAULT_Y_START,
     height: DEFAULT_HEIGHT,
@@ -96,9 +97,9 @@ mod tests {
     use super::*;
     use crate::ale::env::Config;
     use crate::ale::games::{Game, seaquest::Seaquest};
-    use crate::cart::{Scheme, detect};
-    use crate::console::load_game;
-    use crate::md5::md5;
+    use crate::ale::load::Rom;
+    use crate::emu::cart::{Scheme, detect};
+    use crate::util::md5::md5;
 
     const ROM: &[u8] = include_bytes!("../../../../fixtures/roms/catch.bin");
 
@@ -198,7 +199,7 @@ mod tests {
             repeat_action_probability: 0.0,
             ..Config::default()
         };
-        let mut env = load_game(ROM, "catch", config).unwrap();
+        let mut env = Rom::identify(ROM, "catch").unwrap().env(config).unwrap();
         assert_eq!(env.game(), Game::Catch);
         assert_eq!(env.lives(), 3);
 

@@ -28,6 +28,7 @@ use core::fmt;
 
 use super::action::Action;
 use super::machine::RAM_SIZE;
+use crate::emu::controllers::ControllerKind;
 
 /// What a game's rules see: the 128 RAM bytes (index 0 is address 0x80).
 pub type Ram = [u8; RAM_SIZE];
@@ -61,13 +62,6 @@ pub fn decimal_3(ram: &Ram, lo: u8, mid: u8, hi: u8) -> i32 {
     decimal_2(ram, lo, mid) + 10_000 * decimal_byte(ram, hi)
 }
 
-/// A controller type, as Stella's `Controller.Left` / `Controller.Right` properties.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Controller {
-    Joystick,
-    Paddles,
-}
-
 /// How a game's mode is chosen: press SELECT until a RAM byte shows the mode, then
 /// press RESET (ALE's per-game `setMode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -99,9 +93,9 @@ pub struct GameSpec {
     /// `setMode`, which does nothing for mode 0).
     pub mode_select: Option<ModeSelect>,
     /// Stella property `Controller.Left`.
-    pub left_controller: Controller,
+    pub left_controller: ControllerKind,
     /// Stella property `Controller.Right`.
-    pub right_controller: Controller,
+    pub right_controller: ControllerKind,
     /// Stella property `Controller.SwapPaddles`.
     pub swap_paddles: bool,
     /// Stella property `Display.YStart`: the first scanline in the frame buffer.
@@ -113,8 +107,8 @@ pub struct GameSpec {
 impl GameSpec {
     /// ALE drives a game with paddles when either port holds paddles.
     pub const fn uses_paddles(&self) -> bool {
-        matches!(self.left_controller, Controller::Paddles)
-            || matches!(self.right_controller, Controller::Paddles)
+        matches!(self.left_controller, ControllerKind::Paddles)
+            || matches!(self.right_controller, ControllerKind::Paddles)
     }
 
     /// The default mode (ALE: the first available one).
@@ -468,8 +462,11 @@ mod tests {
             assert_eq!(spec.y_start, y, "{game}");
         }
         assert!(Game::Pong.spec().swap_paddles);
-        assert_eq!(Game::Pong.spec().right_controller, Controller::Paddles);
-        assert_eq!(Game::Breakout.spec().right_controller, Controller::Joystick);
+        assert_eq!(Game::Pong.spec().right_controller, ControllerKind::Paddles);
+        assert_eq!(
+            Game::Breakout.spec().right_controller,
+            ControllerKind::Joystick
+        );
     }
 
     #[test]

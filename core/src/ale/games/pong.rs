@@ -8,10 +8,11 @@
 //! either side reaches 21. The current mode is in 0x96.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram,
-    md5_from_hex, read_ram,
+    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram, md5_from_hex,
+    read_ram,
 };
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 const MD5: &str = "60e0ea3cbe0913d39803477945e9e5ec";
 
@@ -35,8 +36,8 @@ pub const SPEC: GameSpec = GameSpec {
         ram_addr: 0x96,
         frames_per_press: 2,
     }),
-    left_controller: Controller::Paddles,
-    right_controller: Controller::Paddles,
+    left_controller: ControllerKind::Paddles,
+    right_controller: ControllerKind::Paddles,
     swap_paddles: true,
     y_start: DEFAULT_Y_START,
     height: DEFAULT_HEIGHT,

@@ -8,11 +8,9 @@
 //! straight back to 2, a death and a restart in one frame. Score changes seen on a
 //! terminal frame are ignored, so the agent is not charged for the score reset.
 
-use super::{
-    Controller, DEFAULT_HEIGHT, GameRules, GameSpec, Outcome, Ram, decimal_3, md5_from_hex,
-    read_ram,
-};
+use super::{DEFAULT_HEIGHT, GameRules, GameSpec, Outcome, Ram, decimal_3, md5_from_hex, read_ram};
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 const MD5: &str = "484b0076816a104875e00467d431c2d2";
 
@@ -33,8 +31,8 @@ pub const SPEC: GameSpec = GameSpec {
     modes: &[0],
     difficulties: &[0, 1],
     mode_select: None,
-    left_controller: Controller::Joystick,
-    right_controller: Controller::Joystick,
+    left_controller: ControllerKind::Joystick,
+    right_controller: ControllerKind::Joystick,
     swap_paddles: false,
     y_start: 40,
     height: DEFAULT_HEIGHT,

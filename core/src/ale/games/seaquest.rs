@@ -5,10 +5,11 @@
 //! soon as 0xA3 is non-zero.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_3,
-    md5_from_hex, read_ram,
+    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_3, md5_from_hex,
+    read_ram,
 };
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 const MD5: &str = "240bfbac5163af4df5ae713985386f92";
 
@@ -22,8 +23,8 @@ pub const SPEC: GameSpec = GameSpec {
     modes: &[0],
     difficulties: &[0, 1],
     mode_select: None,
-    left_controller: Controller::Joystick,
-    right_controller: Controller::Joystick,
+    left_controller: ControllerKind::Joystick,
+    right_controller: ControllerKind::Joystick,
     swap_paddles: false,
     y_start: DEFAULT_Y_START,
     height: DEFAULT_HEIGHT,

@@ -6,10 +6,11 @@
 //! read as such a wrap, so rewards are never negative.
 
 use super::{
-    Controller, DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram,
-    decimal_2, md5_from_hex, read_ram,
+    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, ModeSelect, Outcome, Ram, decimal_2,
+    md5_from_hex, read_ram,
 };
 use crate::ale::action::Action;
+use crate::emu::controllers::ControllerKind;
 
 const MD5: &str = "72ffbef6504b75e69ee1045af9075f66";
 
@@ -33,8 +34,8 @@ pub const SPEC: GameSpec = GameSpec {
         ram_addr: 0xDC,
         frames_per_press: 2,
     }),
-    left_controller: Controller::Joystick,
-    right_controller: Controller::Joystick,
+    left_controller: ControllerKind::Joystick,
+    right_controller: ControllerKind::Joystick,
     swap_paddles: false,
     y_start: DEFAULT_Y_START,
     height: DEFAULT_HEIGHT,

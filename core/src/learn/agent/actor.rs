@@ -5,11 +5,11 @@
 use crate::ale::Action;
 use crate::ale::env::{Config, Env};
 use crate::ale::games::Game;
+use crate::ale::load::{LoadError, Rom};
 use crate::ale::screen::SCREEN_PIXELS;
-use crate::console::{Console, LoadError, Properties};
-use crate::md5::md5;
-use crate::preprocess::{FRAME_LEN, FrameStack, Phi, PhiMode};
-use crate::replay::below;
+use crate::emu::console::Console;
+use crate::learn::preprocess::{FRAME_LEN, FrameStack, Phi, PhiMode};
+use crate::learn::replay::below;
 use rand_core::RngCore;
 
 use super::{Clock, NoClock};
@@ -20,22 +20,17 @@ use super::{Clock, NoClock};
 /// environment's sticky-action generator are both seeded from the episode's seed.
 #[derive(Clone, Copy)]
 pub struct EnvFactory<'r> {
-    rom: &'r [u8],
-    game: Game,
+    rom: Rom<'r>,
     config: Config,
 }
 
 impl<'r> EnvFactory<'r> {
-    /// Identifies the ROM's game (by MD5, else by `file_stem`, as `load_game`) and checks
-    /// that an environment can be built. `config.frame_skip` is forced to 1: the actor
-    /// repeats actions itself, to see the last two frames of a skip.
-    pub fn new(rom: &'r [u8], file_stem: &str, config: Config) -> Result<Self, LoadError> {
-        let game = Game::identify(file_stem, &md5(rom))
-            .ok_or(LoadError::UnknownGame)?
-            .game;
+    /// Checks that an environment can be built from the identified ROM.
+    /// `config.frame_skip` is forced to 1: the actor repeats actions itself, to see the
+    /// last two frames of a skip.
+    pub fn new(rom: Rom<'r>, config: Config) -> Result<Self, LoadError> {
         let f = EnvFactory {
             rom,
-            game,
             config: Config {
                 frame_skip: 1,
                 ..config
@@ -46,7 +41,11 @@ impl<'r> EnvFactory<'r> {
     }
 
     pub fn game(&self) -> Game {
-        self.game
+        self.rom.game()
+    }
+
+    pub fn rom(&self) -> &Rom<'r> {
+        &self.rom
     }
 
     pub fn config(&self) -> &Config {
@@ -57,14 +56,13 @@ impl<'r> EnvFactory<'r> {
     /// power-on generator with its low word, the sticky-action generator with its high
     /// word), after the load-time reset. Call [`Env::reset`] before playing.
     pub fn build(&self, seed: u64) -> Result<Env<Console<'r>>, LoadError> {
-        let mut console = Console::new(self.rom, Properties::for_game(self.game.spec()))
-            .map_err(LoadError::Rom)?;
+        let mut console = self.rom.console()?;
         console.rng_mut().seed(seed as u32);
         let config = Config {
             random_seed: (seed >> 32) as u32,
             ..self.config
         };
-        Env::new(console, self.game, config).map_err(LoadError::Env)
+        Env::new(console, self.game(), config).map_err(LoadError::Env)
     }
 }
 

@@ -35,15 +35,15 @@ use rand_core::{RngCore, SeedableRng};
 use rand_xorshift::XorShiftRng;
 
 use crate::ale::env::Config;
-use crate::console::LoadError;
-use crate::net::{Batch, MAX_BATCH, NetError};
-use crate::preprocess::{FRAME_LEN, PhiMode, STATE_LEN};
-use crate::replay::{BatchBuffers, ReplayError, ReplayMemory, Step, below};
+use crate::ale::load::LoadError;
+use crate::learn::net::{Batch, MAX_BATCH, NetError};
+use crate::learn::preprocess::{FRAME_LEN, PhiMode, STATE_LEN};
+use crate::learn::replay::{BatchBuffers, ReplayError, ReplayMemory, Step, below};
 
 pub use actor::{Actor, EnvFactory, Outcome};
 pub use learner::{NetLearner, QLearner, UpdateRule, UpdateStats};
 
-const _: () = assert!(STATE_LEN == crate::net::STATE_LEN);
+const _: () = assert!(STATE_LEN == crate::learn::net::STATE_LEN);
 
 /// What can stop the agent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,7 +111,7 @@ impl EpsilonSchedule {
     }
 }
 
-/// The agent's settings (the network's are in its [`crate::net::TrainConfig`]).
+/// The agent's settings (the network's are in its [`crate::learn::net::TrainConfig`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AgentConfig {
     pub phi: PhiMode,

@@ -24,7 +24,7 @@
 use core::fmt;
 use rand_core::RngCore;
 
-use crate::preprocess::{FRAME_LEN, STACK, STATE_LEN};
+use crate::learn::preprocess::{FRAME_LEN, STACK, STATE_LEN};
 
 /// Bytes of metadata per slot: action, flags, reward (f32 little-endian).
 pub const META_LEN: usize = 6;

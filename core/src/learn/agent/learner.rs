@@ -3,7 +3,7 @@
 
 use core::ops::Range;
 
-use crate::net::{Arch, Batch, NetError, Params, TdConfig, Trainer, Workspace};
+use crate::learn::net::{Arch, Batch, NetError, Params, TdConfig, Trainer, Workspace};
 
 /// What one minibatch update reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -105,7 +105,7 @@ pub fn max_q_with<A: Arch, const P: usize, const S: usize>(
     out: &mut [f32],
 ) -> Result<(), NetError> {
     let a = params.n_actions();
-    let mut q = [0.0f32; crate::net::MAX_BATCH * crate::net::MAX_ACTIONS];
+    let mut q = [0.0f32; crate::learn::net::MAX_BATCH * crate::learn::net::MAX_ACTIONS];
     let n = ws.q_values(params, states, &mut q)?;
     for (b, o) in out.iter_mut().enumerate().take(n) {
         let row = &q[b * a..(b + 1) * a];

@@ -48,7 +48,7 @@ pub mod two_k;
 
 use core::fmt;
 
-use crate::rng::Mt19937;
+use crate::util::rng::Mt19937;
 pub use detect::{MAX_ROM_SIZE, detect};
 pub use e0::E0;
 pub use f4::F4;
@@ -198,7 +198,7 @@ impl<'rom> Cart<'rom> {
 
     /// [`Cart::new`], computing the MD5 itself.
     pub fn from_rom(rom: &'rom [u8]) -> Result<Self, RomError> {
-        Self::new(rom, &crate::md5::md5(rom))
+        Self::new(rom, &crate::util::md5::md5(rom))
     }
 
     /// The cartridge for `rom` with a given scheme (no detection).
@@ -488,7 +488,7 @@ impl<'rom> Board<'rom> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::md5::{md5, parse_hex};
+    use crate::util::md5::{md5, parse_hex};
 
     /// An image whose byte at offset `i` tells the 4 KiB bank and the offset apart.
     fn image<const N: usize>() -> [u8; N] {

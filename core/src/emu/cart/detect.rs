@@ -7,7 +7,7 @@
 //! including the quirks of its signature search (see [`count_signature`]).
 
 use super::{RomError, Scheme};
-use crate::md5::parse_hex;
+use crate::util::md5::parse_hex;
 
 /// The largest image ALE reads from a ROM file (it silently ignores the rest; we refuse).
 pub const MAX_ROM_SIZE: usize = 512 * 1024;

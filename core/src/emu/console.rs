@@ -14,17 +14,13 @@
 //! detection runs 60 frames between two system resets, each of which draws the RIOT
 //! timer again.
 
-use crate::ale::env::{Config, Env, EnvError};
-use crate::ale::games::{Controller, Game, GameSpec};
-use crate::ale::machine::{Machine, RAM_SIZE};
-use crate::ale::screen::SCREEN_PIXELS;
-use crate::cart::{Cart, RomError};
-use crate::cpu::{self, Cpu};
-use crate::event::Events;
-use crate::md5::md5;
-use crate::riot::{ControllerKind, Ports, Riot, SYSTEM_RANDOM_SEED, Switches};
-use crate::rng::Mt19937;
-use crate::tia::{Display, Tia};
+use crate::emu::cart::{Cart, RomError};
+use crate::emu::controllers::{Ports, Switches};
+use crate::emu::cpu::{self, Cpu};
+use crate::emu::event::Events;
+use crate::emu::riot::{RAM_SIZE, Riot, SYSTEM_RANDOM_SEED};
+use crate::emu::tia::{Display, SCREEN_PIXELS, Tia};
+use crate::util::rng::Mt19937;
 
 /// Instructions after which ALE gives up on a frame (`M6502::execute(25000)`).
 pub const MAX_INSTRUCTIONS_PER_FRAME: u32 = 25_000;
@@ -38,69 +34,6 @@ pub struct Properties {
     pub display: Display,
     pub ports: Ports,
     pub switches: Switches,
-}
-
-impl Properties {
-    /// The properties ALE's database gives a game's ROM.
-    pub fn for_game(spec: &GameSpec) -> Self {
-        let kind = |c: Controller| match c {
-            Controller::Joystick => ControllerKind::Joystick,
-            Controller::Paddles => ControllerKind::Paddles,
-        };
-        Properties {
-            display: Display {
-                ystart: spec.y_start,
-                height: spec.height,
-                ..Display::default()
-            },
-            ports: Ports::new(
-                kind(spec.left_controller),
-                kind(spec.right_controller),
-                false,
-                spec.swap_paddles,
-            ),
-            switches: Switches::default(),
-        }
-    }
-}
-
-/// Why a ROM could not be turned into an environment.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LoadError {
-    /// The cartridge image is unusable.
-    Rom(RomError),
-    /// Neither the MD5 nor the file name is one of the supported games.
-    UnknownGame,
-    /// The environment refused the configuration or could not reset.
-    Env(EnvError),
-}
-
-impl core::fmt::Display for LoadError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            LoadError::Rom(e) => write!(f, "{e}"),
-            LoadError::UnknownGame => f.write_str(
-                "unknown game: the ROM's MD5 and file name match none of beam_rider, breakout, \
-                 enduro, pong, qbert, seaquest, space_invaders, catch",
-            ),
-            LoadError::Env(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-/// Loads a ROM as ALE's `loadROM` does: identifies the game (by MD5, else by the file
-/// name's stem), builds the console with the game's properties and wraps it in the
-/// environment (which runs its first reset).
-pub fn load_game<'rom>(
-    rom: &'rom [u8],
-    file_stem: &str,
-    config: Config,
-) -> Result<Env<Console<'rom>>, LoadError> {
-    let game: Game = Game::identify(file_stem, &md5(rom))
-        .ok_or(LoadError::UnknownGame)?
-        .game;
-    let console = Console::new(rom, Properties::for_game(game.spec())).map_err(LoadError::Rom)?;
-    Env::new(console, game, config).map_err(LoadError::Env)
 }
 
 /// The bus and the devices on it (ALE's `System`).
@@ -249,9 +182,13 @@ pub struct Console<'rom> {
 impl<'rom> Console<'rom> {
     /// Builds and powers on a console, as ALE does when it loads a ROM (including the
     /// 60 frames of display-format detection and the system reset after them).
-    pub fn new(rom: &'rom [u8], properties: Properties) -> Result<Self, RomError> {
-        let digest = md5(rom);
-        let cart = Cart::new(rom, &digest)?;
+    /// `digest` is the ROM's MD5, which the cartridge detection reads.
+    pub fn new(
+        rom: &'rom [u8],
+        digest: &[u8; 16],
+        properties: Properties,
+    ) -> Result<Self, RomError> {
+        let cart = Cart::new(rom, digest)?;
         let mut rng = Mt19937::new(SYSTEM_RANDOM_SEED);
         let riot = Riot::new(&mut rng, properties.ports, properties.switches, 0);
         let mut console = Console {
@@ -307,7 +244,7 @@ impl<'rom> Console<'rom> {
     }
 
     /// The 128 bytes of RIOT RAM.
-    pub fn ram(&self) -> &[u8; 128] {
+    pub fn ram(&self) -> &[u8; RAM_SIZE] {
         self.system.riot.ram()
     }
 
@@ -319,27 +256,5 @@ impl<'rom> Console<'rom> {
     /// The system's random generator (ALE's `System::rng`).
     pub fn rng_mut(&mut self) -> &mut Mt19937 {
         &mut self.rng
-    }
-}
-
-impl Machine for Console<'_> {
-    fn system_reset(&mut self) {
-        Console::system_reset(self);
-    }
-
-    fn events_mut(&mut self) -> &mut Events {
-        &mut self.system.events
-    }
-
-    fn emulate_frame(&mut self) {
-        self.update();
-    }
-
-    fn ram(&self) -> &[u8; RAM_SIZE] {
-        self.system.riot.ram()
-    }
-
-    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS] {
-        self.system.tia.screen()
     }
 }

@@ -25,8 +25,8 @@
 
 pub mod tables;
 
-use crate::event::Events;
-use crate::riot::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
+use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
+use crate::emu::event::Events;
 use tables::*;
 
 /// Colour clocks per line.
@@ -37,6 +37,8 @@ pub const HBLANK: i32 = 68;
 pub const WIDTH: usize = 160;
 /// Lines in ALE's screen.
 pub const HEIGHT: usize = 210;
+/// Pixels of ALE's screen.
+pub const SCREEN_PIXELS: usize = WIDTH * HEIGHT;
 /// Lines of frame buffer (Stella's size; the first frame after a reset can draw past
 /// `HEIGHT` lines).
 pub const BUFFER_LINES: usize = 300;
@@ -473,7 +475,7 @@ impl Tia {
 
     /// The screen: the first 210 lines of the current frame buffer, 160 palette indices
     /// (colour & $FE) each.
-    pub fn screen(&self) -> &[u8; WIDTH * HEIGHT] {
+    pub fn screen(&self) -> &[u8; SCREEN_PIXELS] {
         const { assert!(WIDTH * HEIGHT <= BUFFER_SIZE) };
         self.buffers[self.current]
             .first_chunk()

@@ -8,7 +8,7 @@
 //! RAM with 128 draws from the system's random generator (the low byte of each draw),
 //! after the RIOT's draw, then selects the reset bank.
 
-use crate::rng::Mt19937;
+use crate::util::rng::Mt19937;
 
 /// The Superchip RAM.
 #[derive(Clone, Debug, PartialEq, Eq)]

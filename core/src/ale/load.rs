@@ -1,0 +1,107 @@
+//! From cartridge bytes to an environment, as ALE's `loadROM` does: identify the game
+//! once (by MD5, else by the file name's stem), give the console the cartridge
+//! properties from Stella's table for that game, and wrap it in the environment.
+//!
+//! [`Rom`] is that identification, made once per ROM: its MD5 is computed when it is
+//! built and reused by every console built from it (a training run builds one per
+//! episode).
+
+use core::fmt;
+
+use crate::emu::cart::RomError;
+use crate::emu::console::{Console, Properties};
+use crate::emu::controllers::{Ports, Switches};
+use crate::emu::tia::Display;
+use crate::util::md5::md5;
+
+use super::env::{Config, Env, EnvError};
+use super::games::{Game, GameSpec};
+
+/// Why a ROM could not be turned into an environment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LoadError {
+    /// The cartridge image is unusable.
+    Rom(RomError),
+    /// Neither the MD5 nor the file name is one of the supported games.
+    UnknownGame,
+    /// The environment refused the configuration or could not reset.
+    Env(EnvError),
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LoadError::Rom(e) => write!(f, "{e}"),
+            LoadError::UnknownGame => f.write_str(
+                "unknown game: the ROM's MD5 and file name match none of beam_rider, breakout, \
+                 enduro, pong, qbert, seaquest, space_invaders, catch",
+            ),
+            LoadError::Env(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// The properties ALE's database gives a game's ROM.
+pub fn properties(spec: &GameSpec) -> Properties {
+    Properties {
+        display: Display {
+            ystart: spec.y_start,
+            height: spec.height,
+            ..Display::default()
+        },
+        ports: Ports::new(
+            spec.left_controller,
+            spec.right_controller,
+            false,
+            spec.swap_paddles,
+        ),
+        switches: Switches::default(),
+    }
+}
+
+/// A cartridge image borrowed from the caller, with its MD5 and the game it was
+/// identified as.
+#[derive(Clone, Copy, Debug)]
+pub struct Rom<'rom> {
+    bytes: &'rom [u8],
+    md5: [u8; 16],
+    game: Game,
+}
+
+impl<'rom> Rom<'rom> {
+    /// Identifies the game: by MD5, else by `file_stem` (ALE's ROM name, any case).
+    pub fn identify(bytes: &'rom [u8], file_stem: &str) -> Result<Self, LoadError> {
+        let md5 = md5(bytes);
+        let game = Game::identify(file_stem, &md5)
+            .ok_or(LoadError::UnknownGame)?
+            .game;
+        Ok(Rom { bytes, md5, game })
+    }
+
+    pub fn bytes(&self) -> &'rom [u8] {
+        self.bytes
+    }
+
+    pub fn md5(&self) -> &[u8; 16] {
+        &self.md5
+    }
+
+    pub fn game(&self) -> Game {
+        self.game
+    }
+
+    /// Whether the MD5 is the one ALE supports for the game (not only its file name).
+    pub fn md5_matches(&self) -> bool {
+        self.game.spec().md5 == self.md5
+    }
+
+    /// A powered-on console with the game's properties.
+    pub fn console(&self) -> Result<Console<'rom>, LoadError> {
+        Console::new(self.bytes, &self.md5, properties(self.game.spec())).map_err(LoadError::Rom)
+    }
+
+    /// ALE's `loadROM`: a console wrapped in the environment, which runs its first reset.
+    pub fn env(&self, config: Config) -> Result<Env<Console<'rom>>, LoadError> {
+        Env::new(self.console()?, self.game, config).map_err(LoadError::Env)
+    }
+}

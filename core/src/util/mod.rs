@@ -1,0 +1,5 @@
+//! Small pieces every layer uses: MD5 (ROM identification) and the Mersenne Twister that
+//! ALE's emulator and environment draw from.
+
+pub mod md5;
+pub mod rng;
