@@ -5,7 +5,8 @@
 //! target networks, loss and every gradient for squared error / Huber with online, target
 //! and Double-DQN targets, and losses and parameters after 3 steps of RMSprop, centered
 //! RMSprop, DeepMind's RMSProp and Adam. Then `infer`'s path (a PyTorch-written
-//! safetensors file, states never seen) and bad files. Prints, per tensor, the max
+//! safetensors file, states never seen) and bad files. Then the bf16 mode with every
+//! bf16 kernel against PyTorch's `torch.autocast` (see [`run_arch_bf16`] for its bar). Prints, per tensor, the max
 //! absolute and relative difference; an element passes when it is within 1e-5 absolute
 //! or 1e-4 relative (the issue's bar) and also within 1e-4 of the tensor's largest
 //! magnitude (gradients are mostly far below 1e-5, where the absolute bar alone would
@@ -113,6 +114,51 @@ impl Report {
         if let Some((i, g, w)) = first {
             self.failures.push(format!(
                 "{label}: {bad} elements off; first at {i}: got {g:e}, want {w:e}"
+            ));
+        }
+    }
+
+    /// See [`run_arch_bf16`]: `got` against the f32 result `exact`, with a bar three
+    /// times autocast's (`auto`) deviation from it.
+    fn compare_to_autocast(
+        &mut self,
+        label: &str,
+        got: &[f32],
+        exact: &TensorView,
+        auto: &TensorView,
+        idx: Option<&TensorView>,
+    ) {
+        let n = exact.numel();
+        let (mut ours, mut theirs, mut scale) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut ours_sq, mut theirs_sq) = (0.0f64, 0.0f64);
+        for k in 0..n {
+            let i = idx.map_or(k, |ix| ix.get_f64(k).unwrap() as usize);
+            let w = exact.get_f64(k).unwrap();
+            let (d_ours, d_theirs) = (
+                (f64::from(got[i]) - w).abs(),
+                (auto.get_f64(k).unwrap() - w).abs(),
+            );
+            ours = ours.max(d_ours);
+            theirs = theirs.max(d_theirs);
+            ours_sq += d_ours * d_ours;
+            theirs_sq += d_theirs * d_theirs;
+            scale = scale.max(w.abs());
+        }
+        let (stat, ok) = if n >= 64 {
+            let (o, t) = ((ours_sq / n as f64).sqrt(), (theirs_sq / n as f64).sqrt());
+            ((o, t, "rms"), o <= 3.0 * t)
+        } else {
+            ((ours, theirs, "max"), ours <= 3.0 * theirs + scale / 256.0)
+        };
+        let (ours, theirs, what) = stat;
+        let ok = ok && ours.is_finite();
+        self.rows.push(format!(
+            "{label:<60} {what} ours {ours:>10.3e} autocast {theirs:>10.3e}  {}",
+            if ok { "ok" } else { "FAIL" }
+        ));
+        if !ok {
+            self.failures.push(format!(
+                "{label}: {what} deviation from f32 {ours:e} is over the bar (autocast's {theirs:e})"
             ));
         }
     }
@@ -363,6 +409,143 @@ fn run_arch<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Repor
     }
 }
 
+/// Every tensor the suite compares, computed by one workspace set-up: `(fixture key,
+/// values)`, the gradient and parameter buffers as whole flat buffers under their
+/// prefix.
+fn outputs<A: Arch, const P: usize, const S: usize>(
+    setup: &dyn Fn(&mut Workspace<A, P, S>),
+    online: &Params<A, P>,
+    target: &Params<A, P>,
+    batch: &Batch<'_>,
+    s: &[u8],
+    s2: &[u8],
+) -> Vec<(String, Vec<f32>)> {
+    let (b, n_actions) = (batch.actions.len(), online.n_actions());
+    let mut out = Vec::new();
+    let mut ws = Box::new(Workspace::<A, P, S>::zeroed());
+    setup(&mut ws);
+    for (key, net, input) in [
+        ("q", online, s),
+        ("q_next_online", online, s2),
+        ("q_next_target", target, s2),
+    ] {
+        let mut q = vec![0.0f32; b * n_actions];
+        ws.q_values(net, input, &mut q).unwrap();
+        out.push((key.to_string(), q));
+    }
+    for (case, loss, mode) in CASES {
+        let td = TdConfig {
+            gamma: 0.99,
+            loss,
+            target: mode,
+        };
+        let l = ws.td_gradient(online, target, batch, 0..b, &td).unwrap();
+        out.push((format!("{case}.loss"), vec![l]));
+        out.push((format!("{case}.grad"), ws.grads.to_vec()));
+    }
+    for (name, case, opt) in optimizers() {
+        let (_, loss, mode) = CASES.iter().find(|c| c.0 == case).copied().unwrap();
+        let mut tr = Box::new(Trainer::<A, P, S>::zeroed());
+        let td = TdConfig {
+            gamma: 0.99,
+            loss,
+            target: mode,
+        };
+        tr.init(0, n_actions, TrainConfig { td, optimizer: opt })
+            .unwrap();
+        tr.online.copy_from(online);
+        tr.target.copy_from(target);
+        setup(&mut tr.workspace);
+        let losses: Vec<f32> = (0..3).map(|_| tr.update(batch).unwrap()).collect();
+        out.push((format!("{name}.loss"), losses));
+        out.push((format!("{name}.param"), tr.online.flat.to_vec()));
+    }
+    out
+}
+
+/// The bf16 mode against PyTorch's autocast. Both round the same operands but add in
+/// different orders (and autocast also rounds each layer's output), and a ReLU whose
+/// input lies within rounding of zero may switch, so results differ by far more than f32
+/// rounding and neither is "the" answer. The bar is derived from PyTorch itself: per
+/// tensor, our deviation from the f32 result must be at most three times autocast's own
+/// deviation from it — the bf16 mode is as accurate as PyTorch's, up to a factor 3
+/// (observed: 0.5-1.4 on Q-values and gradients, up to 2.5 on Adam's parameters,
+/// whose first steps move each weight by about `lr` times the sign of its gradient, so
+/// that a near-zero gradient's sign decides a whole step). Deviation is the root mean square over the tensor's elements; a tensor of fewer
+/// than 64 elements (losses, biases) has too few for a stable mean, so there the largest
+/// deviation is compared, with an allowance of one bf16 rounding (2^-8) of the tensor's
+/// largest magnitude: a single near-zero gradient whose sign differs moves an Adam
+/// parameter by a whole step.
+fn run_arch_bf16<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Report) {
+    let read = |name: String| {
+        let path = dir.join(&name);
+        std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    };
+    let (f32_bytes, bf16_bytes) = (
+        read(format!("{}.safetensors", A::NAME)),
+        read(format!("{}.bf16.safetensors", A::NAME)),
+    );
+    let exact = SafeTensors::parse(&f32_bytes).unwrap();
+    let auto = SafeTensors::parse(&bf16_bytes).unwrap();
+    let cfg = get(&exact, "config");
+    let (seed, n_actions, b) = (
+        cfg.get_f64(0).unwrap() as u64,
+        cfg.get_f64(1).unwrap() as usize,
+        cfg.get_f64(2).unwrap() as usize,
+    );
+    let mut online = Box::new(Params::<A, P>::zeroed());
+    let mut target = Box::new(Params::<A, P>::zeroed());
+    set_weights(&mut online, seed, n_actions);
+    set_weights(&mut target, seed + 1, n_actions);
+    let (s, s2) = (states(seed * 10 + 1, b), states(seed * 10 + 2, b));
+    let actions: Vec<u8> = (0..b)
+        .map(|i| get(&exact, "actions").get_f64(i).unwrap() as u8)
+        .collect();
+    let rewards: Vec<f32> = (0..b)
+        .map(|i| get(&exact, "rewards").get_f64(i).unwrap() as f32)
+        .collect();
+    let terminals: Vec<bool> = (0..b)
+        .map(|i| get(&exact, "terminals").get_f64(i).unwrap() != 0.0)
+        .collect();
+    let batch = Batch {
+        states: &s,
+        actions: &actions,
+        rewards: &rewards,
+        terminals: &terminals,
+        next_states: &s2,
+    };
+    let specs = tensor_specs::<A>(n_actions);
+    for kern in Bf16Kernel::available(dqn_tests::amx_permitted()) {
+        let setup = move |ws: &mut Workspace<A, P, S>| {
+            ws.set_precision(Precision::Bf16).unwrap();
+            ws.set_bf16_kernel(kern);
+        };
+        let tag = format!("{} bf16 {:<10}", A::NAME, kern.name());
+        for (key, got) in outputs::<A, P, S>(&setup, &online, &target, &batch, &s, &s2) {
+            // One comparison per tensor: whole ones by key, flat buffers per parameter.
+            let tensors: Vec<(String, &[f32])> =
+                if key.ends_with(".grad") || key.ends_with(".param") {
+                    specs
+                        .iter()
+                        .map(|t| (format!("{key}.{}", t.name), t.of(&got)))
+                        .collect()
+                } else {
+                    vec![(key.clone(), &got[..])]
+                };
+            for (k, g) in tensors {
+                let (w, a) = (get(&exact, &k), get(&auto, &k));
+                let name = k.rsplit('.').take(2).collect::<Vec<_>>();
+                let idx = if w.numel() != g.len() {
+                    Some(get(&exact, &format!("idx.{}.{}", name[1], name[0])))
+                } else {
+                    None
+                };
+                rep.compare_to_autocast(&format!("{tag} {k}"), g, &w, &a, idx.as_ref());
+            }
+        }
+    }
+}
+
 /// `std-host infer`'s path: a PyTorch-written state_dict, states the training fixtures
 /// never used; then what bad files do.
 fn run_infer(dir: &Path, rep: &mut Report) {
@@ -442,6 +625,10 @@ fn main() {
             let mut rep = Report::default();
             run_arch::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(&dir, &mut rep);
             run_arch::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(&dir, &mut rep);
+            run_arch_bf16::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(&dir, &mut rep);
+            run_arch_bf16::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
+                &dir, &mut rep,
+            );
             run_infer(&dir, &mut rep);
             rep
         })
@@ -460,7 +647,10 @@ fn main() {
         println!("{r}");
     }
     if rep.failures.is_empty() {
-        println!("qnet_torch: all tensors within {ABS:e} absolute or {REL:e} relative");
+        println!(
+            "qnet_torch: all f32 tensors within {ABS:e} absolute or {REL:e} relative; all bf16 \
+             tensors within 3x autocast's deviation from f32"
+        );
     } else {
         for f in &rep.failures {
             eprintln!("FAIL {f}");

@@ -1,4 +1,37 @@
-//! Value parsers the subcommands' flags share.
+//! Value parsers and value types the subcommands' flags share.
+
+use dqn_core::learn::net::Precision;
+
+/// Arithmetic of the network's matrix products (`--precision`).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum PrecisionArg {
+    /// f32 throughout, as PyTorch by default.
+    #[default]
+    F32,
+    /// bf16 operands of every matrix product, f32 sums, f32 weights, gradients and
+    /// optimizer state (AMX or AVX-512-BF16 where the CPU has them).
+    Bf16,
+}
+
+impl PrecisionArg {
+    pub const fn precision(self) -> Precision {
+        match self {
+            PrecisionArg::F32 => Precision::F32,
+            PrecisionArg::Bf16 => Precision::Bf16,
+        }
+    }
+}
 
 /// A probability or fraction in [0, 1].
 pub fn parse_unit(s: &str) -> Result<f64, String> {

@@ -2,15 +2,18 @@
 //! s' for the targets, forward on s, backward, optimizer step) and of one single-state
 //! forward (acting). `fixtures/torch/bench.py` measures PyTorch the same way.
 //!
-//! With `--threads N` the minibatch is split into N contiguous slices, each computed on
-//! its own thread into its own workspace, and the gradients are summed in slice order
-//! before the optimizer step (deterministic for a given N).
+//! With `--threads N` in f32 the minibatch is split into N contiguous slices, each
+//! computed on its own thread into its own workspace, and the gradients are summed in
+//! slice order before the optimizer step (deterministic for a given N). In bf16 the N
+//! threads of a persistent pool share every layer's products and the optimizer step
+//! instead (the same bits for any N).
 
+use crate::args::PrecisionArg;
 use crate::infer::{ArchArg, on_big_stack};
 use clap::Args;
 use dqn_core::learn::net::{
-    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, Optimizer, STATE_LEN, TdConfig, TrainConfig,
-    Trainer, Workspace,
+    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, Optimizer, Precision, STATE_LEN, TdConfig,
+    TrainConfig, Trainer, Workspace,
 };
 use std::time::Instant;
 
@@ -28,7 +31,11 @@ pub struct NetBenchArgs {
     /// Timed single-state forwards; the median is reported.
     #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
     forwards: u32,
-    /// Print one JSON line `{"arch": ..., "threads": ..., "update_ms": ..., "forward_us": ...}`.
+    /// Arithmetic of the matrix products.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    precision: PrecisionArg,
+    /// Print one JSON line `{"arch", "threads", "precision", "kernel", "update_ms",
+    /// "forward_us"}`.
     #[arg(long)]
     json: bool,
 }
@@ -50,15 +57,23 @@ pub fn run(args: NetBenchArgs) -> Result<(), String> {
     })?;
     let arch = args.arch.name();
     if args.json {
-        println!(
-            "{{\"arch\": \"{arch}\", \"threads\": {}, \"update_ms\": {update_ms:.4}, \"forward_us\": {forward_us:.2}}}",
-            args.threads
-        );
+        let line = serde_json::json!({
+            "arch": arch,
+            "threads": args.threads,
+            "precision": args.precision.precision().name(),
+            "kernel": kernel,
+            "update_ms": (update_ms * 1e4).round() / 1e4,
+            "forward_us": (forward_us * 1e2).round() / 1e2,
+        });
+        println!("{line}");
     } else {
         println!(
-            "{arch}, {} thread(s), GEMM kernel {kernel}: update (batch 32) {update_ms:.3} ms, \
+            "{arch}, {} thread(s), {}, kernel {kernel}: update (batch 32) {update_ms:.3} ms, \
              single-state forward {forward_us:.1} us (medians of {} and {})",
-            args.threads, args.updates, args.forwards
+            args.threads,
+            args.precision.precision().name(),
+            args.updates,
+            args.forwards
         );
     }
     Ok(())
@@ -110,16 +125,32 @@ fn bench<A: Arch, const P: usize, const S: usize>(
         .init(1, N_ACTIONS, config)
         .map_err(|e| e.to_string())?;
     let threads = args.threads as usize;
-    let mut extra: Vec<Box<Workspace<A, P, S>>> = (1..threads)
-        .map(|_| Box::new(Workspace::zeroed()))
+    let precision = args.precision.precision();
+    // bf16 splits inside the layers; f32 splits the minibatch over workspaces.
+    let in_layer = precision == Precision::Bf16 && threads > 1;
+    if in_layer {
+        trainer.workspace.set_parallel(crate::pool::pool(threads)?);
+    }
+    let slices = if in_layer { 1 } else { threads };
+    let mut extra: Vec<Box<Workspace<A, P, S>>> = (1..slices)
+        .map(|_| {
+            let mut ws = Box::new(Workspace::zeroed());
+            ws.set_precision(precision)
+                .expect("a full workspace runs in bf16");
+            ws
+        })
         .collect();
-    let kernel = trainer.workspace.kernel().name();
+    trainer
+        .workspace
+        .set_precision(precision)
+        .map_err(|e| e.to_string())?;
+    let kernel = trainer.workspace.kernel_name();
 
     let mut update = |trainer: &mut Trainer<A, P, S>| -> Result<f32, String> {
-        if threads == 1 {
+        if slices == 1 {
             return trainer.update(&batch).map_err(|e| e.to_string());
         }
-        let per = n.div_ceil(threads);
+        let per = n.div_ceil(slices);
         let (online, target, td, ws0) = trainer.parts();
         let loss = std::thread::scope(|s| {
             let handles: Vec<_> = extra

@@ -2,6 +2,7 @@
 //! the file handling they share. The binary (`main.rs`) only parses and dispatches; the
 //! golden suites in `dqn-tests` call the same code.
 
+pub mod amx;
 pub mod args;
 pub mod bench;
 pub mod bench_emu;
@@ -14,6 +15,7 @@ pub mod infer;
 pub mod learner;
 pub mod play;
 pub mod plot;
+pub mod pool;
 pub mod record;
 pub mod rom;
 pub mod train;

@@ -47,6 +47,8 @@ enum BenchCommand {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Before any network work: the bf16 kernels may use AMX only once Linux allows it.
+    std_host::amx::request();
     let result = match cli.command {
         None => {
             use clap::CommandFactory;

@@ -68,3 +68,9 @@ impl dqn_core::emu::cpu::Bus for FlatBus {
         self.cycles += u64::from(cycles);
     }
 }
+
+/// Asks Linux for the AMX tile state, as `std-host` does, and tells the core the
+/// answer; true when the bf16 AMX kernel may run.
+pub fn amx_permitted() -> bool {
+    std_host::amx::request()
+}

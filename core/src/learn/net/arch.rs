@@ -248,8 +248,14 @@ pub trait Arch: 'static + Copy + Default + Send + Sync + core::fmt::Debug {
     const LAYOUT: Layout;
     /// Floats in the flat parameter buffer.
     const PARAMS: usize = Self::LAYOUT.params;
-    /// Floats of scratch memory per worker.
-    const SCRATCH: usize = Self::LAYOUT.scratch;
+    /// The buffers of the mixed-precision passes ([`super::mixed`]).
+    const MIXED: super::mixed::MixedLayout = super::mixed::MixedLayout::new(&Self::LAYOUT);
+    /// Floats of scratch memory of a worker that runs in f32 only.
+    const SCRATCH_F32: usize = Self::LAYOUT.scratch;
+    /// Floats of scratch memory of a worker that runs in either precision: the f32
+    /// passes' layout, then the mixed passes' f32 buffers and their bf16 buffers (two
+    /// per float).
+    const SCRATCH: usize = Self::SCRATCH_F32 + Self::MIXED.f_len + Self::MIXED.h_len.div_ceil(2);
 }
 
 /// The paper's network: conv 16x8x8/4, conv 32x4x4/2, fc 256, out.

@@ -20,14 +20,15 @@
 //!
 //! `core::mem::size_of` of the trainer is all the memory it uses (64-bit targets):
 //!
-//! | | parameters | `size_of` trainer | `size_of` extra workspace |
-//! |---|---|---|---|
-//! | [`Nips2013Trainer`] | 680,770 | 16,965,216 B (16.2 MiB) | 6,072,844 B (5.8 MiB) |
-//! | [`Nature2015Trainer`] | 1,693,362 | 39,244,832 B (37.4 MiB) | 12,150,988 B (11.6 MiB) |
+//! | | parameters | `size_of` trainer | `size_of` workspace | `size_of` f32-only workspace |
+//! |---|---|---|---|---|
+//! | [`Nips2013Trainer`] | 680,770 | 33,432,704 B (31.9 MiB) | 22,540,336 B (21.5 MiB) | 6,072,880 B (5.8 MiB) |
+//! | [`Nature2015Trainer`] | 1,693,362 | 69,282,112 B (66.1 MiB) | 42,188,272 B (40.2 MiB) | 12,151,024 B (11.6 MiB) |
 //!
 //! (online + target + two moments + the workspace's gradient, activations for 32
 //! samples, one sample's im2row and space-to-depth buffers, regrouped conv weights, and
-//! 1.1 MB of GEMM packing buffers). They are too big for a default
+//! 1.1 MB of GEMM packing buffers; a workspace that can run in bf16 adds the buffers of
+//! [`mixed`], sized for 32 samples). They are too big for a default
 //! stack: put them in a `static`, or box them on a thread with a big stack.
 //!
 //! Splitting a minibatch: [`Workspace::td_gradient`] computes the gradient of a range of
@@ -36,9 +37,12 @@
 //! a host with `k` threads gets the same result on every run.
 
 pub mod arch;
+pub mod bf16;
 pub mod gemm;
 pub mod layers;
+pub mod mixed;
 pub mod optim;
+pub mod parallel;
 pub mod safetensors;
 mod simd;
 
@@ -47,8 +51,10 @@ use core::marker::PhantomData;
 use core::ops::Range;
 
 pub use arch::{Arch, Conv, Layout, MAX_ACTIONS, MAX_BATCH, Nature2015, Nips2013, STATE_LEN};
+pub use bf16::Bf16Kernel;
 pub use gemm::{GemmScratch, Kernel};
 pub use optim::Optimizer;
+pub use parallel::Parallel;
 
 use layers::{Input, conv_backward, conv_forward, linear_backward, linear_forward};
 use layers::{relu_backward, relu_forward};
@@ -58,11 +64,17 @@ use rand_core::{RngCore, SeedableRng};
 pub type Nips2013Params = Params<Nips2013, { Nips2013::PARAMS }>;
 /// Parameters of the Nature network.
 pub type Nature2015Params = Params<Nature2015, { Nature2015::PARAMS }>;
-/// A worker of the paper's network.
+/// A worker of the paper's network (either precision).
 pub type Nips2013Workspace = Workspace<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
-/// A worker of the Nature network.
+/// A worker of the Nature network (either precision).
 pub type Nature2015Workspace =
     Workspace<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>;
+/// A worker of the paper's network that runs in f32 only (a quarter of the memory).
+pub type Nips2013F32Workspace =
+    Workspace<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH_F32 }>;
+/// A worker of the Nature network that runs in f32 only.
+pub type Nature2015F32Workspace =
+    Workspace<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH_F32 }>;
 /// The trainer of the paper's network.
 pub type Nips2013Trainer = Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
 /// The trainer of the Nature network.
@@ -85,6 +97,8 @@ pub enum NetError {
     BadRange,
     /// Two networks with different action counts.
     ActionCountMismatch,
+    /// bf16 asked of a workspace sized for f32 only.
+    NoRoomForBf16,
 }
 
 impl fmt::Display for NetError {
@@ -110,6 +124,12 @@ impl fmt::Display for NetError {
             NetError::BadRange => write!(f, "sample range is outside the minibatch"),
             NetError::ActionCountMismatch => {
                 write!(f, "online and target networks have different action counts")
+            }
+            NetError::NoRoomForBf16 => {
+                write!(
+                    f,
+                    "this workspace is sized for f32 only and cannot run in bf16"
+                )
             }
         }
     }
@@ -393,18 +413,46 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     mem: [f32; S],
     gemm: GemmScratch,
     kernel: Option<Kernel>,
+    precision: Precision,
+    bf16: Option<Bf16Kernel>,
+    /// The address of the parameters whose bf16 copies the mixed buffers hold, valid
+    /// within one call (`q_values`, `act`, `td_gradient`): parameters do not change
+    /// during a call, and may between calls.
+    bf16_weights_of: Option<usize>,
+    /// The host's threads, which the bf16 passes split their products over.
+    par: Option<&'static dyn Parallel>,
     _arch: PhantomData<A>,
+}
+
+/// Which arithmetic the matrix products use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// Everything in f32 (PyTorch's default).
+    #[default]
+    F32,
+    /// bf16 operands, f32 sums and everything else in f32 ([`mixed`]).
+    Bf16,
+}
+
+impl Precision {
+    /// `f32` or `bf16`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::Bf16 => "bf16",
+        }
+    }
 }
 
 /// Disjoint mutable regions of `mem` (in any order). The ranges come from the layout,
 /// never from input; overlapping ones are a bug and panic.
-fn split<const N: usize>(mem: &mut [f32], r: [Range<usize>; N]) -> [&mut [f32]; N] {
+fn split<T, const N: usize>(mem: &mut [T], r: [Range<usize>; N]) -> [&mut [T]; N] {
     let mut order = [0usize; N];
     for (i, o) in order.iter_mut().enumerate() {
         *o = i;
     }
     order.sort_unstable_by_key(|&i| (r[i].start, r[i].end));
-    let mut out: [&mut [f32]; N] = [(); N].map(|_| <&mut [f32]>::default());
+    let mut out: [&mut [T]; N] = [(); N].map(|_| <&mut [T]>::default());
     let mut rest = mem;
     let mut base = 0;
     for &i in &order {
@@ -421,7 +469,10 @@ fn split<const N: usize>(mem: &mut [f32], r: [Range<usize>; N]) -> [&mut [f32]; 
 }
 
 impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
-    const SIZE_OK: () = assert!(P == A::PARAMS && S == A::SCRATCH, "P, S must match A");
+    const SIZE_OK: () = assert!(
+        P == A::PARAMS && (S == A::SCRATCH || S == A::SCRATCH_F32),
+        "P, S must match A"
+    );
 
     /// Zeroed; the GEMM kernel is detected on first use.
     pub const fn zeroed() -> Self {
@@ -431,6 +482,10 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
             mem: [0.0; S],
             gemm: GemmScratch::new(),
             kernel: None,
+            precision: Precision::F32,
+            bf16: None,
+            bf16_weights_of: None,
+            par: None,
             _arch: PhantomData,
         }
     }
@@ -445,6 +500,117 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         *self.kernel.get_or_insert_with(Kernel::detect)
     }
 
+    /// Chooses the arithmetic of the matrix products. A workspace sized for f32 only
+    /// ([`Nips2013F32Workspace`], ...) has no room for the bf16 buffers.
+    pub fn set_precision(&mut self, p: Precision) -> Result<(), NetError> {
+        if p == Precision::Bf16 && S < A::SCRATCH {
+            return Err(NetError::NoRoomForBf16);
+        }
+        self.precision = p;
+        Ok(())
+    }
+
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// Lets the bf16 passes split their work over the host's threads (results are the
+    /// same bits with any number of threads).
+    pub fn set_parallel(&mut self, par: &'static dyn Parallel) {
+        self.par = Some(par);
+    }
+
+    /// The threads set by [`Workspace::set_parallel`].
+    pub fn parallel(&self) -> Option<&'static dyn Parallel> {
+        self.par
+    }
+
+    /// Forces the bf16 kernel (to compare kernels in tests).
+    pub fn set_bf16_kernel(&mut self, k: Bf16Kernel) {
+        self.bf16 = Some(k);
+    }
+
+    /// The bf16 kernel in use ([`Bf16Kernel::detect`] unless forced).
+    pub fn bf16_kernel(&mut self) -> Bf16Kernel {
+        *self.bf16.get_or_insert_with(Bf16Kernel::detect_permitted)
+    }
+
+    /// The name of the kernel the matrix products run on at the chosen precision.
+    pub fn kernel_name(&mut self) -> &'static str {
+        match self.precision {
+            Precision::F32 => self.kernel().name(),
+            Precision::Bf16 => self.bf16_kernel().name(),
+        }
+    }
+
+    /// The mixed-precision passes over this workspace's buffers: the Q-values and their
+    /// gradient stay where the f32 passes keep them, the rest lives past the f32 layout.
+    fn mixed<'m>(
+        mem: &'m mut [f32],
+        kern: Bf16Kernel,
+        par: Option<&'static dyn Parallel>,
+    ) -> (mixed::Mixed<'static>, [&'m mut [f32]; 4]) {
+        let l = A::LAYOUT;
+        let ml = &A::MIXED;
+        let f0 = l.scratch;
+        let h0 = f0 + ml.f_len;
+        let [q, dq, f, h] = split(
+            mem,
+            [
+                l.q..l.q + MAX_BATCH * MAX_ACTIONS,
+                l.dq..l.dq + MAX_BATCH * MAX_ACTIONS,
+                f0..f0 + ml.f_len,
+                h0..h0 + ml.h_len.div_ceil(2),
+            ],
+        );
+        let engine = mixed::Mixed {
+            l: &A::LAYOUT,
+            m: &A::MIXED,
+            kern,
+            par,
+        };
+        (engine, [q, dq, f, h])
+    }
+
+    /// Forward on `n` states into the activation buffers (which backward reads).
+    fn forward(&mut self, prm: &Params<A, P>, states: &[u8], n: usize) {
+        match self.precision {
+            Precision::F32 => self.forward_f32(prm, states, n),
+            Precision::Bf16 => {
+                let kern = self.bf16_kernel();
+                let key = prm.flat.as_ptr() as usize;
+                let fresh = self.bf16_weights_of != Some(key);
+                self.bf16_weights_of = Some(key);
+                let (engine, [q, _, f, h]) = Self::mixed(&mut self.mem, kern, self.par);
+                let mut bufs = mixed::Bufs {
+                    h: simd::as_bf16_mut(h),
+                    f,
+                };
+                if fresh {
+                    engine.prepare_weights(&mut bufs, &prm.flat, prm.n_actions);
+                }
+                engine.forward(&mut bufs, &prm.flat, prm.n_actions, states, n, q);
+            }
+        }
+    }
+
+    /// Backward from `dq` through the activations of the last forward on `states`,
+    /// into `grads`.
+    fn backward(&mut self, prm: &Params<A, P>, states: &[u8], n: usize) {
+        match self.precision {
+            Precision::F32 => self.backward_f32(prm, states, n),
+            Precision::Bf16 => {
+                let kern = self.bf16_kernel();
+                let (engine, [_, dq, f, h]) = Self::mixed(&mut self.mem, kern, self.par);
+                let mut bufs = mixed::Bufs {
+                    h: simd::as_bf16_mut(h),
+                    f,
+                };
+                engine.backward(&mut bufs, &prm.flat, prm.n_actions, dq, n, &mut self.grads);
+            }
+        }
+    }
+
     /// Q-values of `n` states (`states` is `[n, 4, 84, 84]`, `n <= MAX_BATCH`) into
     /// `out` `[n, n_actions]`.
     pub fn q_values(
@@ -453,6 +619,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         states: &[u8],
         out: &mut [f32],
     ) -> Result<usize, NetError> {
+        self.bf16_weights_of = None;
         let n = states.len() / STATE_LEN;
         if states.len() != n * STATE_LEN {
             return Err(NetError::BadStatesLength(states.len()));
@@ -474,6 +641,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
 
     /// The greedy action for one state (first maximum on ties) and its Q-values.
     pub fn act(&mut self, params: &Params<A, P>, state: &[u8]) -> Result<usize, NetError> {
+        self.bf16_weights_of = None;
         if state.len() != STATE_LEN {
             return Err(NetError::BadStatesLength(state.len()));
         }
@@ -501,6 +669,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         range: Range<usize>,
         td: &TdConfig,
     ) -> Result<f32, NetError> {
+        self.bf16_weights_of = None;
         let a = online.n_actions;
         let total = batch.validate(a)?;
         if range.start > range.end || range.end > total {
@@ -584,8 +753,8 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         Ok(loss * inv)
     }
 
-    /// Forward on `n` states into the activation buffers (which backward reads).
-    fn forward(&mut self, prm: &Params<A, P>, states: &[u8], n: usize) {
+    /// [`Workspace::forward`] in f32.
+    fn forward_f32(&mut self, prm: &Params<A, P>, states: &[u8], n: usize) {
         let l = A::LAYOUT;
         let kern = self.kernel();
         let w = &prm.flat;
@@ -673,9 +842,8 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         );
     }
 
-    /// Backward from `dq` through the activations of the last forward on `states`,
-    /// accumulating into `grads`.
-    fn backward(&mut self, prm: &Params<A, P>, states: &[u8], n: usize) {
+    /// [`Workspace::backward`] in f32.
+    fn backward_f32(&mut self, prm: &Params<A, P>, states: &[u8], n: usize) {
         let l = A::LAYOUT;
         let kern = self.kernel();
         let w = &prm.flat;
@@ -920,13 +1088,42 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
             }
         }
         self.steps = self.steps.saturating_add(1);
-        self.config.optimizer.step(
-            &mut self.online.flat,
-            g,
-            &mut self.m,
-            &mut self.v,
-            self.steps,
-        );
+        let (opt, steps) = (self.config.optimizer, self.steps);
+        let threads = self
+            .workspace
+            .par
+            .map_or(1, |p| p.threads())
+            .min(simd::Shares::<f32>::MAX);
+        match self.workspace.par {
+            Some(par) if threads > 1 => {
+                // The rules are elementwise: bands of the four buffers step independently,
+                // to the same bits as one pass.
+                let band = |t| parallel::band(P, threads, t, 1024);
+                let w = simd::Shares::new(&mut self.online.flat, band, threads);
+                let g = simd::Shares::new(g, band, threads);
+                let m = simd::Shares::new(&mut self.m, band, threads);
+                let v = simd::Shares::new(&mut self.v, band, threads);
+                par.run(&|t| {
+                    if t < threads {
+                        opt.step(w.take(t), g.take(t), m.take(t), v.take(t), steps);
+                    }
+                });
+            }
+            _ => opt.step(&mut self.online.flat, g, &mut self.m, &mut self.v, steps),
+        }
+    }
+}
+
+/// Whether the core's tests may run the AMX kernels (asks the OS, as a host would).
+#[cfg(test)]
+pub(crate) fn amx_permitted_in_tests() -> bool {
+    #[cfg(all(target_arch = "x86_64", target_os = "linux"))]
+    {
+        simd::request_amx_for_tests()
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_os = "linux")))]
+    {
+        false
     }
 }
 

@@ -37,6 +37,74 @@ pub(super) fn sqrt4(x: &mut [f32; 4]) {
     }
 }
 
+/// A float buffer as bf16 storage (two per float), so that one caller-owned `[f32]`
+/// scratch array holds both kinds of buffers.
+pub(super) fn as_bf16_mut(x: &mut [f32]) -> &mut [u16] {
+    // SAFETY: u16 has weaker alignment than f32 and every bit pattern is valid for both;
+    // the new slice covers exactly the bytes of `x` and borrows it mutably.
+    unsafe { core::slice::from_raw_parts_mut(x.as_mut_ptr().cast::<u16>(), 2 * x.len()) }
+}
+
+/// Disjoint mutable bands of one slice, each handed to one thread of a
+/// [`super::parallel::Parallel`] job: the job is one shared closure, so each thread
+/// takes its own band by index, at most once.
+pub(super) struct Shares<'a, T> {
+    ptr: *mut T,
+    bands: [(usize, usize); 16],
+    n: usize,
+    taken: [core::sync::atomic::AtomicBool; 16],
+    _data: core::marker::PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: a `Shares` hands each band out at most once (`take` swaps its flag), and the
+// bands were checked disjoint and inside the slice, so threads never alias; `T: Send`
+// because the bands move to other threads.
+unsafe impl<T: Send> Sync for Shares<'_, T> {}
+
+impl<'a, T> Shares<'a, T> {
+    /// Most bands (threads) one `Shares` splits into.
+    pub const MAX: usize = 16;
+
+    /// Bands `band(0)..band(n - 1)`, which must be ordered, disjoint and inside `data`
+    /// (a bug otherwise, so it panics).
+    pub fn new(
+        data: &'a mut [T],
+        band: impl Fn(usize) -> core::ops::Range<usize>,
+        n: usize,
+    ) -> Self {
+        assert!(n <= Self::MAX);
+        let mut bands = [(0, 0); 16];
+        let mut end = 0;
+        for (t, b) in bands.iter_mut().enumerate().take(n) {
+            let r = band(t);
+            assert!(
+                r.start >= end && r.end >= r.start && r.end <= data.len(),
+                "bad band {t}"
+            );
+            *b = (r.start, r.end);
+            end = r.end;
+        }
+        Shares {
+            ptr: data.as_mut_ptr(),
+            bands,
+            n,
+            taken: core::array::from_fn(|_| core::sync::atomic::AtomicBool::new(false)),
+            _data: core::marker::PhantomData,
+        }
+    }
+
+    /// Band `t`; panics if `t` is out of range or was taken before.
+    pub fn take(&self, t: usize) -> &'a mut [T] {
+        assert!(t < self.n, "no band {t}");
+        let again = self.taken[t].swap(true, core::sync::atomic::Ordering::AcqRel);
+        assert!(!again, "band {t} taken twice");
+        let (start, end) = self.bands[t];
+        // SAFETY: the band lies inside the borrowed slice and is disjoint from every
+        // other band (checked in `new`), and this is its only hand-out (the flag).
+        unsafe { core::slice::from_raw_parts_mut(self.ptr.add(start), end - start) }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::gemm::Micro;
@@ -682,6 +750,363 @@ mod x86 {
                 y[j] += s;
                 j += 1;
             }
+        }
+    }
+
+    /// For the core's own tests: asks Linux for the AMX tile state (the host does this
+    /// in a real program) and tells whether it was granted.
+    #[cfg(all(test, target_os = "linux"))]
+    pub fn request_amx_for_tests() -> bool {
+        let ret: i64;
+        // SAFETY: the `arch_prctl` system call (158) with ARCH_REQ_XCOMP_PERM (0x1023)
+        // and XTILEDATA (18) only changes this process's permissions; `syscall`
+        // clobbers rcx and r11.
+        unsafe {
+            core::arch::asm!("syscall", inlateout("rax") 158i64 => ret, in("rdi") 0x1023i64,
+                in("rsi") 18i64, lateout("rcx") _, lateout("r11") _, options(nostack));
+        }
+        ret == 0
+    }
+
+    // ---- bf16: detection, the AVX-512-BF16 and AMX kernels of `bf16::Bf16Kernel` ----
+
+    /// What the CPU and OS offer the bf16 product.
+    #[derive(Clone, Copy, Debug, Default)]
+    pub struct Bf16Caps {
+        /// AVX-512 F with ZMM state, and AVX512_BF16 (`vdpbf16ps`).
+        pub avx512_bf16: bool,
+        /// AMX-TILE and AMX-BF16, with the tile state enabled in XCR0. A Linux process
+        /// must still ask for it (`arch_prctl(ARCH_REQ_XCOMP_PERM, XTILEDATA)`) before the
+        /// first tile instruction; that is the host's call, passed in as `amx_permitted`.
+        pub amx: bool,
+    }
+
+    static BF16_CAPS: AtomicU8 = AtomicU8::new(0);
+
+    /// Asks the CPU once (then caches).
+    pub fn bf16_caps() -> Bf16Caps {
+        let mut v = BF16_CAPS.load(Ordering::Relaxed);
+        if v == 0 {
+            let c = probe_bf16();
+            v = 0x80 | u8::from(c.avx512_bf16) | (u8::from(c.amx) << 1);
+            BF16_CAPS.store(v, Ordering::Relaxed);
+        }
+        Bf16Caps {
+            avx512_bf16: v & 1 != 0,
+            amx: v & 2 != 0,
+        }
+    }
+
+    fn probe_bf16() -> Bf16Caps {
+        if detect() != Level::Avx512 || __cpuid(0).eax < 7 {
+            return Bf16Caps::default();
+        }
+        let l7 = __cpuid_count(7, 0);
+        let l7_1 = __cpuid_count(7, 1);
+        // SAFETY: `detect` saw OSXSAVE.
+        let xcr0 = unsafe { xgetbv0() };
+        let tile_state = xcr0 & (0b11 << 17) == 0b11 << 17;
+        Bf16Caps {
+            avx512_bf16: l7_1.eax & (1 << 5) != 0,
+            amx: tile_state && l7.edx & (1 << 22) != 0 && l7.edx & (1 << 24) != 0,
+        }
+    }
+
+    use super::super::bf16::{Shape, Term};
+
+    /// `dst[i] = bf16(src[i])` with `vcvtneps2bf16`, 16 at a time (round to nearest
+    /// even; subnormal inputs become zero and NaN stays NaN, as [`super::super::bf16::to_bf16`]).
+    /// Returns how many it converted (a multiple of 16); the caller converts the rest.
+    pub fn round_avx512_bf16(dst: &mut [u16], src: &[f32]) -> usize {
+        let n = dst.len().min(src.len()) / 16 * 16;
+        if n == 0 {
+            return 0;
+        }
+        // SAFETY: only called after `bf16_caps` saw AVX512_BF16 (and AVX-512 F with ZMM
+        // state); the loop reads `n` floats of `src` and writes `n` u16 of `dst`, both
+        // inside the slices; the registers used are declared clobbered and the upper
+        // halves cleared at the end.
+        unsafe {
+            core::arch::asm!(
+                "2:",
+                "vmovups zmm0, zmmword ptr [rsi]",
+                "vcvtneps2bf16 ymm1, zmm0",
+                "vmovdqu16 ymmword ptr [rdi], ymm1",
+                "add rsi, 64",
+                "add rdi, 32",
+                "dec rcx",
+                "jnz 2b",
+                "vzeroupper",
+                inout("rsi") src.as_ptr() => _,
+                inout("rdi") dst.as_mut_ptr() => _,
+                inout("rcx") n / 16 => _,
+                out("zmm0") _,
+                out("zmm1") _,
+                options(nostack),
+            );
+        }
+        n
+    }
+
+    /// `vdpbf16ps` kernel: blocks of 8 rows x 16 columns, eight accumulators; per depth
+    /// pair, one vector of B (16 columns x 2) and each row's A pair broadcast. Written in
+    /// `asm!` like the f32 kernels, so that no target feature (and no newer compiler) is
+    /// needed.
+    pub fn gemm_avx512_bf16(s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
+        let (lda_b, ldb_b, ldc_b) = (2 * s.lda, 4 * s.n, 4 * s.ldc);
+        let c = c.as_mut_ptr();
+        for i0 in (0..s.m).step_by(8) {
+            for j0 in (0..s.n).step_by(16) {
+                let mut first = !accumulate;
+                for t in terms {
+                    let a = t.a[(t.a_row + i0) * s.lda..].as_ptr();
+                    let b = t.b[2 * j0..].as_ptr();
+                    // SAFETY: `bf16::Bf16Kernel` selects this kernel only after
+                    // `bf16_caps` saw AVX-512 F (with ZMM state) and AVX512_BF16, and
+                    // `bf16::check` verified the operands against the shape: the loop
+                    // reads rows i0..i0 + 8 of A (k / 2 pairs each, `lda_b` bytes
+                    // apart), k / 2 rows of 64 bytes of B (`ldb_b` apart) from column
+                    // j0, and reads and writes 8 rows of 16 floats of C (`ldc_b` apart).
+                    // All vector registers are declared clobbered (`clobber_abi`), the
+                    // upper halves are cleared at the end, no stack is touched.
+                    unsafe {
+                        core::arch::asm!(
+                            "mov rax, rdi",
+                            "test r13, r13",
+                            "jz 3f",
+                            "vpxord zmm0, zmm0, zmm0",
+                            "vpxord zmm1, zmm1, zmm1",
+                            "vpxord zmm2, zmm2, zmm2",
+                            "vpxord zmm3, zmm3, zmm3",
+                            "vpxord zmm4, zmm4, zmm4",
+                            "vpxord zmm5, zmm5, zmm5",
+                            "vpxord zmm6, zmm6, zmm6",
+                            "vpxord zmm7, zmm7, zmm7",
+                            "jmp 4f",
+                            "3:",
+                            "vmovups zmm0, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm1, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm2, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm3, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm4, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm5, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm6, zmmword ptr [rax]",
+                            "add rax, r12",
+                            "vmovups zmm7, zmmword ptr [rax]",
+                            "4:",
+                            "lea r10, [rsi + r9*4]",
+                            "lea r11, [r9 + r9*2]",
+                            "2:",
+                            "vmovdqu16 zmm30, zmmword ptr [rdx]",
+                            "vpbroadcastd zmm28, dword ptr [rsi]",
+                            "vdpbf16ps zmm0, zmm28, zmm30",
+                            "vpbroadcastd zmm29, dword ptr [rsi + r9]",
+                            "vdpbf16ps zmm1, zmm29, zmm30",
+                            "vpbroadcastd zmm28, dword ptr [rsi + r9*2]",
+                            "vdpbf16ps zmm2, zmm28, zmm30",
+                            "vpbroadcastd zmm29, dword ptr [rsi + r11]",
+                            "vdpbf16ps zmm3, zmm29, zmm30",
+                            "vpbroadcastd zmm28, dword ptr [r10]",
+                            "vdpbf16ps zmm4, zmm28, zmm30",
+                            "vpbroadcastd zmm29, dword ptr [r10 + r9]",
+                            "vdpbf16ps zmm5, zmm29, zmm30",
+                            "vpbroadcastd zmm28, dword ptr [r10 + r9*2]",
+                            "vdpbf16ps zmm6, zmm28, zmm30",
+                            "vpbroadcastd zmm29, dword ptr [r10 + r11]",
+                            "vdpbf16ps zmm7, zmm29, zmm30",
+                            "add rsi, 4",
+                            "add r10, 4",
+                            "add rdx, r8",
+                            "dec rcx",
+                            "jnz 2b",
+                            "mov rax, rdi",
+                            "vmovups zmmword ptr [rax], zmm0",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm1",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm2",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm3",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm4",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm5",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm6",
+                            "add rax, r12",
+                            "vmovups zmmword ptr [rax], zmm7",
+                            "vzeroupper",
+                            inout("rsi") a => _,
+                            inout("rdx") b => _,
+                            inout("rcx") s.k / 2 => _,
+                            in("rdi") c.add(i0 * s.ldc + j0),
+                            in("r8") ldb_b,
+                            in("r9") lda_b,
+                            in("r12") ldc_b,
+                            in("r13") usize::from(first),
+                            out("r10") _,
+                            out("r11") _,
+                            clobber_abi("C"),
+                            options(nostack),
+                        );
+                    }
+                    first = false;
+                }
+                if terms.is_empty() && !accumulate {
+                    for r in 0..8 {
+                        // SAFETY: row i0 + r, columns j0..j0 + 16 of C are in bounds.
+                        unsafe { core::ptr::write_bytes(c.add((i0 + r) * s.ldc + j0), 0, 16) };
+                    }
+                }
+            }
+        }
+    }
+
+    /// The tile palette: C in tmm0..tmm3 (2 x 2 tiles of 16 x 16 f32), A in tmm4, tmm5
+    /// (16 rows x 32 bf16), B in tmm6, tmm7 (16 pairs x 16 columns x 2 bf16): every tile
+    /// 16 rows of 64 bytes.
+    #[repr(C, align(64))]
+    struct TileConfig([u8; 64]);
+
+    const TILE_CONFIG: TileConfig = {
+        let mut cfg = [0u8; 64];
+        cfg[0] = 1; // palette 1
+        let mut t = 0;
+        while t < 8 {
+            cfg[16 + 2 * t] = 64; // bytes per row
+            cfg[48 + t] = 16; // rows
+            t += 1;
+        }
+        TileConfig(cfg)
+    };
+
+    /// One AMX instruction (or a few) on fixed tile registers, as an `asm!` statement.
+    /// Tile registers are never used by compiled code, so they keep their contents from
+    /// one statement to the next within a product.
+    macro_rules! amx {
+        ($($insn:expr),+ $(; $($name:ident = $val:expr),*)?) => {
+            core::arch::asm!($($insn),+ $(, $($name = in(reg) $val),*)?, options(nostack))
+        };
+    }
+
+    /// C tile (r, c) of a block, loaded, zeroed or stored; A and B tiles loaded; one
+    /// `tdpbf16ps` per (r, c). Generated for every register so that the blocks below
+    /// are plain loops.
+    macro_rules! tile_ops {
+        ($( $t:literal ),*) => {
+            #[inline(always)]
+            unsafe fn c_load(t: usize, p: *const f32, stride: usize) {
+                // SAFETY: the caller passes a tile's worth of rows `stride` bytes apart.
+                unsafe { match t { $( $t => amx!(concat!("tileloadd tmm", $t, ", [{p} + {s}*1]"); p = p, s = stride), )* _ => unreachable!() } }
+            }
+            #[inline(always)]
+            unsafe fn c_store(t: usize, p: *mut f32, stride: usize) {
+                // SAFETY: as `c_load`.
+                unsafe { match t { $( $t => amx!(concat!("tilestored [{p} + {s}*1], tmm", $t); p = p, s = stride), )* _ => unreachable!() } }
+            }
+            #[inline(always)]
+            unsafe fn c_zero(t: usize) {
+                // SAFETY: touches only the tile register.
+                unsafe { match t { $( $t => amx!(concat!("tilezero tmm", $t)), )* _ => unreachable!() } }
+            }
+        };
+    }
+    tile_ops!(0, 1, 2, 3);
+
+    /// Loads A tile `r` (tmm4 + r) and B tile `c` (tmm6 + c).
+    #[inline(always)]
+    unsafe fn ab_load(
+        a: [*const u16; 2],
+        lda_bytes: usize,
+        b: [*const u16; 2],
+        ldb_bytes: usize,
+        rows: usize,
+        cols: usize,
+    ) {
+        // SAFETY: the caller passes tiles inside the operands.
+        unsafe {
+            amx!("tileloadd tmm4, [{p} + {s}*1]"; p = a[0], s = lda_bytes);
+            if rows > 1 {
+                amx!("tileloadd tmm5, [{p} + {s}*1]"; p = a[1], s = lda_bytes);
+            }
+            amx!("tileloadd tmm6, [{p} + {s}*1]"; p = b[0], s = ldb_bytes);
+            if cols > 1 {
+                amx!("tileloadd tmm7, [{p} + {s}*1]"; p = b[1], s = ldb_bytes);
+            }
+        }
+    }
+
+    /// The products of a block of `rows x cols` C tiles (each 1 or 2).
+    #[inline(always)]
+    unsafe fn dp_tiles(rows: usize, cols: usize) {
+        // SAFETY: tile registers only.
+        unsafe {
+            amx!("tdpbf16ps tmm0, tmm4, tmm6");
+            if cols > 1 {
+                amx!("tdpbf16ps tmm1, tmm4, tmm7");
+            }
+            if rows > 1 {
+                amx!("tdpbf16ps tmm2, tmm5, tmm6");
+                if cols > 1 {
+                    amx!("tdpbf16ps tmm3, tmm5, tmm7");
+                }
+            }
+        }
+    }
+
+    /// AMX kernel: blocks of 2 x 2 tiles (32 x 32 outputs), 1-tile edges.
+    pub fn gemm_amx(s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
+        let c = c.as_mut_ptr();
+        // SAFETY: `bf16::Bf16Kernel` only selects this kernel after `bf16_caps` saw AMX
+        // and the host said the OS allows this process to use it; `bf16::check`
+        // verified every operand's length against the shape, and every tile below lies
+        // inside it (m, n multiples of 16, k of 32). The configuration is loaded before
+        // the first tile instruction and released after the last.
+        unsafe {
+            amx!("ldtilecfg [{p}]"; p = TILE_CONFIG.0.as_ptr());
+            let (lda_b, ldb_b, ldc_b) = (2 * s.lda, 4 * s.n, 4 * s.ldc);
+            let mut i0 = 0;
+            while i0 < s.m {
+                let rows = ((s.m - i0) / 16).min(2);
+                let mut j0 = 0;
+                while j0 < s.n {
+                    let cols = ((s.n - j0) / 16).min(2);
+                    for r in 0..rows {
+                        for q in 0..cols {
+                            let p = c.add((i0 + 16 * r) * s.ldc + j0 + 16 * q);
+                            if accumulate {
+                                c_load(2 * r + q, p, ldc_b);
+                            } else {
+                                c_zero(2 * r + q);
+                            }
+                        }
+                    }
+                    for t in terms {
+                        let a0 = t.a.as_ptr().add((t.a_row + i0) * s.lda);
+                        for k0 in (0..s.k).step_by(32) {
+                            let a = [a0.add(k0), a0.wrapping_add(16 * s.lda + k0)];
+                            let b0 = t.b.as_ptr().add(k0 * s.n + 2 * j0);
+                            ab_load(a, lda_b, [b0, b0.wrapping_add(32)], ldb_b, rows, cols);
+                            dp_tiles(rows, cols);
+                        }
+                    }
+                    for r in 0..rows {
+                        for q in 0..cols {
+                            let p = c.add((i0 + 16 * r) * s.ldc + j0 + 16 * q);
+                            c_store(2 * r + q, p, ldc_b);
+                        }
+                    }
+                    j0 += 16 * cols;
+                }
+                i0 += 16 * rows;
+            }
+            amx!("tilerelease");
         }
     }
 }

@@ -312,10 +312,12 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        assert_eq!(size_of::<Nips2013Trainer>(), 16_965_216);
-        assert_eq!(size_of::<Nips2013Workspace>(), 6_072_844);
-        assert_eq!(size_of::<Nature2015Trainer>(), 39_244_832);
-        assert_eq!(size_of::<Nature2015Workspace>(), 12_150_988);
+        assert_eq!(size_of::<Nips2013Trainer>(), 33_432_704);
+        assert_eq!(size_of::<Nips2013Workspace>(), 22_540_336);
+        assert_eq!(size_of::<Nips2013F32Workspace>(), 6_072_880);
+        assert_eq!(size_of::<Nature2015Trainer>(), 69_282_112);
+        assert_eq!(size_of::<Nature2015Workspace>(), 42_188_272);
+        assert_eq!(size_of::<Nature2015F32Workspace>(), 12_151_024);
     }
 }
 
@@ -359,4 +361,75 @@ fn moments_of_a_zero_gradient_never_become_subnormal() {
         assert!(v.iter().all(|&x| x == 0.0), "{rule:?}: {v:?}");
         assert!(!uses_m || m.iter().all(|&x| x == 0.0), "{rule:?}: {m:?}");
     }
+}
+
+/// Threads for the tests: one scoped thread per extra worker, per job.
+struct Scoped(usize);
+
+impl Parallel for Scoped {
+    fn threads(&self) -> usize {
+        self.0
+    }
+    fn run(&self, job: &(dyn Fn(usize) + Sync)) {
+        std::thread::scope(|s| {
+            for t in 1..self.0 {
+                s.spawn(move || job(t));
+            }
+            job(0);
+        });
+    }
+}
+
+#[test]
+fn bf16_updates_give_the_same_bits_on_any_number_of_threads() {
+    big(|| {
+        let data = OwnedBatch::new(32, 6, 5);
+        let config = TrainConfig {
+            td: TdConfig {
+                gamma: 0.99,
+                loss: Loss::Huber,
+                target: TargetMode::Separate,
+            },
+            optimizer: Optimizer::Adam {
+                lr: 1e-4,
+                beta1: 0.9,
+                beta2: 0.999,
+                eps: 1e-8,
+            },
+        };
+        let run = |threads: usize| {
+            let mut t = std::boxed::Box::new(Nature2015Trainer::zeroed());
+            t.init(3, 6, config).unwrap();
+            t.workspace.set_precision(Precision::Bf16).unwrap();
+            if threads > 1 {
+                t.workspace
+                    .set_parallel(std::boxed::Box::leak(std::boxed::Box::new(Scoped(threads))));
+            }
+            let losses: std::vec::Vec<f32> =
+                (0..2).map(|_| t.update(&data.batch()).unwrap()).collect();
+            (losses, t.online.flat.to_vec(), t.m.to_vec())
+        };
+        let one = run(1);
+        for threads in [2, 3] {
+            let many = run(threads);
+            assert_eq!(one.0, many.0, "losses with {threads} threads");
+            assert!(
+                one.1 == many.1 && one.2 == many.2,
+                "parameters with {threads} threads"
+            );
+        }
+        assert!(one.0.iter().all(|l| l.is_finite()));
+    });
+}
+
+#[test]
+fn an_f32_workspace_refuses_bf16() {
+    big(|| {
+        let mut ws = std::boxed::Box::new(Nips2013F32Workspace::zeroed());
+        assert_eq!(
+            ws.set_precision(Precision::Bf16),
+            Err(NetError::NoRoomForBf16)
+        );
+        assert_eq!(ws.set_precision(Precision::F32), Ok(()));
+    });
 }

@@ -1,0 +1,979 @@
+//! The network in mixed precision: every matrix product on bf16 operands with f32 sums
+//! ([`super::bf16`]), everything else in f32, the whole minibatch in one product per
+//! layer and kernel group.
+//!
+//! # What is rounded where
+//!
+//! Rounded to bf16 (nearest, ties to even): the weights as GEMM operands (a fresh copy
+//! each pass; the f32 master weights are untouched), the activations entering each
+//! layer after the first, the output gradients entering each backward product. Exact:
+//! the input pixels (u8 values are bf16 integers; the 1/255 scale is applied to the f32
+//! sum instead, where it costs one f32 rounding). f32: every sum, biases, ReLU, the
+//! Q-values, the TD targets and loss, every gradient the products return (weights, bias,
+//! data), and the optimizer. PyTorch's `autocast` rounds the same operands and, in
+//! addition, stores each layer's output in bf16; ours stay f32.
+//!
+//! # Layout
+//!
+//! Activations are position-major: conv layer `i` reads its input as a space-to-depth
+//! matrix `S[j][c']` with `q = side_in / stride`, position `j = b q² + y q + x` and depth
+//! `c' = C_in s²` (for the first layer `c' = c s² + dy s + dx`, runs of `s` neighbouring
+//! pixels; later `c' = (dy s + dx) C_in + c`, runs of whole channel vectors). Kernel group
+//! `g = (gy, gx)` of the `t² = (k / s)²` groups reads `S` shifted by `off_g = gy q + gx`
+//! rows, so the layer is `Y[j][co] = Σ_g S[j + off_g] · Wg[g]`, one product with `t²`
+//! terms and no im2col copy. Positions with `x` or `y` past the output side are junk:
+//! computed, never read forward, zero in every gradient. The junk tail of each sample
+//! is exactly as long as the largest shift (`(t - 1)(q + 1)`), so no shifted read of a
+//! valid position reaches into the next sample, and the backward pass reads the zeroed
+//! output gradient shifted the other way. The fully connected layers run transposed
+//! (`H^T = W · X^T`) so that the weight matrix is read in its PyTorch layout.
+
+use super::arch::{Conv, Layout, MAX_ACTIONS, MAX_BATCH, MAX_CONVS, STATE_LEN};
+use super::bf16::{
+    Bf16Kernel, Shape, Term, to_bf16, up16, up32, vnni_from_rows, vnni_from_transposed,
+};
+use super::parallel::{Parallel, for_bands};
+use super::split;
+
+/// Padded action count (a tile's 16 rows, and a depth of 32 in the backward product).
+const AP: usize = 32;
+/// Padded minibatch (the depth of the weight-gradient products of the linear layers).
+const BP: usize = up32(MAX_BATCH);
+
+/// The shifted-product form of one convolution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ConvGeo {
+    pub ci: usize,
+    pub co: usize,
+    pub s: usize,
+    pub k: usize,
+    /// Groups per side, `k / s`.
+    pub t: usize,
+    /// Space-to-depth side, `side_in / s` (also the row width of the output grid).
+    pub q: usize,
+    /// Output side.
+    pub so: usize,
+    /// Depth `C_in s²`.
+    pub cp: usize,
+    /// Largest shift, `(t - 1)(q + 1)`.
+    pub max_off: usize,
+    /// Depth order: `c s² + dy s + dx` (the first layer) or `(dy s + dx) C_in + c`.
+    pub channel_major: bool,
+}
+
+impl ConvGeo {
+    const fn new(cv: &Conv, first: bool) -> Self {
+        let (s, k) = (cv.stride, cv.k);
+        let q = cv.side_in / s;
+        let t = k / s;
+        ConvGeo {
+            ci: cv.c_in,
+            co: cv.c_out,
+            s,
+            k,
+            t,
+            q,
+            so: cv.side_out(),
+            cp: cv.c_in * s * s,
+            max_off: (t - 1) * (q + 1),
+            channel_major: first,
+        }
+    }
+    /// Positions of `n` samples, junk included.
+    const fn positions(&self, n: usize) -> usize {
+        n * self.q * self.q
+    }
+    /// Rows of `S` (positions rounded to a tile, plus the largest shift).
+    const fn s_rows(&self) -> usize {
+        up16(self.positions(MAX_BATCH)) + self.max_off
+    }
+    /// Row length of `S^T` (depth of the weight-gradient product, plus the shift).
+    const fn st_len(&self) -> usize {
+        up16(up32(self.positions(MAX_BATCH)) + self.max_off)
+    }
+    /// The depth index of input channel `c` at offset `(dy, dx)` inside a stride cell.
+    const fn depth(&self, c: usize, dy: usize, dx: usize) -> usize {
+        if self.channel_major {
+            c * self.s * self.s + dy * self.s + dx
+        } else {
+            (dy * self.s + dx) * self.ci + c
+        }
+    }
+    /// Shift of group `g`.
+    const fn off(&self, g: usize) -> usize {
+        (g / self.t) * self.q + g % self.t
+    }
+}
+
+/// Offsets of every buffer of the mixed-precision passes: `h*` in the bf16 region,
+/// `f*` in the f32 region.
+#[derive(Clone, Copy, Debug)]
+pub struct MixedLayout {
+    pub geo: [ConvGeo; MAX_CONVS],
+    pub n_convs: usize,
+    pub hidden: usize,
+    pub flat: usize,
+    // bf16, per conv: S [s_rows][cp], S^T [cp][st_len], forward weights [t²][cp/2][co][2],
+    // backward weights [t²][co/2][cp][2], dY as VNNI over positions [J/2][co][2], dY
+    // padded in front by the largest shift [max_off + J][co].
+    h_s: [usize; MAX_CONVS],
+    h_st: [usize; MAX_CONVS],
+    h_wg: [usize; MAX_CONVS],
+    h_wgt: [usize; MAX_CONVS],
+    h_dyv: [usize; MAX_CONVS],
+    h_dyp: [usize; MAX_CONVS],
+    /// X^T as VNNI over its features `[flat/2][BP][2]` (forward B), X as VNNI over
+    /// samples `[BP/2][flat][2]` (weight-gradient B).
+    h_xv: usize,
+    h_xbv: usize,
+    /// fc weights `[hidden][flat]`, and as VNNI over outputs `[hidden/2][flat][2]`.
+    h_w1: usize,
+    h_w1v: usize,
+    /// H^T as VNNI `[hidden/2][BP][2]`, H as VNNI over samples `[BP/2][hidden][2]`.
+    h_hv: usize,
+    h_hbv: usize,
+    /// Output weights `[AP][hidden]` and VNNI over actions `[AP/2][hidden][2]`.
+    h_w2: usize,
+    h_w2v: usize,
+    /// dQ `[BP][AP]`, dQ^T `[AP][BP]`, dH `[BP][hidden]`, dH^T `[hidden][BP]`.
+    h_dq: usize,
+    h_dqt: usize,
+    h_dh: usize,
+    h_dht: usize,
+    pub h_len: usize,
+    // f32, per conv: Y (post-ReLU) [J][co], dY [J][co], dS [J][cp], weight gradient
+    // of the groups [t²][cp][co].
+    f_y: [usize; MAX_CONVS],
+    f_dy: [usize; MAX_CONVS],
+    f_ds: [usize; MAX_CONVS],
+    f_dwg: [usize; MAX_CONVS],
+    /// H^T `[hidden][BP]`, H `[BP][hidden]`, Q^T `[AP][BP]`, dH `[BP][hidden]`, dX
+    /// `[BP][flat]`, dW of the output layer `[AP][hidden]`.
+    f_ht: usize,
+    f_h: usize,
+    f_qt: usize,
+    f_dh: usize,
+    f_dx: usize,
+    f_dw2: usize,
+    pub f_len: usize,
+}
+
+impl MixedLayout {
+    pub const fn new(l: &Layout) -> Self {
+        let empty = ConvGeo::new(&l.convs[0], true);
+        let mut geo = [empty; MAX_CONVS];
+        let z = [0usize; MAX_CONVS];
+        let (mut h_s, mut h_st, mut h_wg, mut h_wgt, mut h_dyv, mut h_dyp) = (z, z, z, z, z, z);
+        let (mut f_y, mut f_dy, mut f_ds, mut f_dwg) = (z, z, z, z);
+        let (mut h, mut f) = (0, 0);
+        let mut i = 0;
+        while i < l.n_convs {
+            let g = ConvGeo::new(&l.convs[i], i == 0);
+            assert!(g.cp % 32 == 0 && g.co % 16 == 0);
+            assert!(i == 0 || g.co % 32 == 0, "a data gradient's depth is C_out");
+            geo[i] = g;
+            let j = up16(g.positions(MAX_BATCH));
+            let j32 = up32(g.positions(MAX_BATCH));
+            let tt = g.t * g.t;
+            h_s[i] = h;
+            h += g.s_rows() * g.cp;
+            h_st[i] = h;
+            h += g.cp * g.st_len();
+            h_wg[i] = h;
+            h += tt * g.cp * g.co;
+            h_wgt[i] = h;
+            h += tt * g.co * g.cp;
+            h_dyv[i] = h;
+            h += j32 * g.co;
+            h_dyp[i] = h;
+            h += (g.max_off + j) * g.co;
+            f_y[i] = f;
+            f += j * g.co;
+            f_dy[i] = f;
+            f += j * g.co;
+            f_ds[i] = f;
+            f += j * g.cp;
+            f_dwg[i] = f;
+            f += tt * g.cp * g.co;
+            i += 1;
+        }
+        let (hidden, flat) = (l.hidden, l.flat);
+        assert!(flat % 32 == 0 && hidden % 32 == 0);
+        let h_xv = h;
+        h += flat * BP;
+        let h_xbv = h;
+        h += BP * flat;
+        let h_w1 = h;
+        h += hidden * flat;
+        let h_w1v = h;
+        h += hidden * flat;
+        let h_hv = h;
+        h += hidden * BP;
+        let h_hbv = h;
+        h += BP * hidden;
+        let h_w2 = h;
+        h += AP * hidden;
+        let h_w2v = h;
+        h += AP * hidden;
+        let h_dq = h;
+        h += BP * AP;
+        let h_dqt = h;
+        h += AP * BP;
+        let h_dh = h;
+        h += BP * hidden;
+        let h_dht = h;
+        h += hidden * BP;
+        let f_ht = f;
+        f += hidden * BP;
+        let f_h = f;
+        f += BP * hidden;
+        let f_qt = f;
+        f += AP * BP;
+        let f_dh = f;
+        f += BP * hidden;
+        let f_dx = f;
+        f += BP * flat;
+        let f_dw2 = f;
+        f += AP * hidden;
+        MixedLayout {
+            geo,
+            n_convs: l.n_convs,
+            hidden,
+            flat,
+            h_s,
+            h_st,
+            h_wg,
+            h_wgt,
+            h_dyv,
+            h_dyp,
+            h_xv,
+            h_xbv,
+            h_w1,
+            h_w1v,
+            h_hv,
+            h_hbv,
+            h_w2,
+            h_w2v,
+            h_dq,
+            h_dqt,
+            h_dh,
+            h_dht,
+            h_len: h,
+            f_y,
+            f_dy,
+            f_ds,
+            f_dwg,
+            f_ht,
+            f_h,
+            f_qt,
+            f_dh,
+            f_dx,
+            f_dw2,
+            f_len: f,
+        }
+    }
+}
+
+/// The buffers of one worker's mixed-precision passes.
+pub struct Bufs<'a> {
+    pub h: &'a mut [u16],
+    pub f: &'a mut [f32],
+}
+
+/// Weights of layer `i` regrouped as the forward operand `Wg[g]` (VNNI `[cp/2][co][2]`,
+/// `B[c'][o] = W[o][c][gy s + dy][gx s + dx]`) and the backward one (VNNI over outputs,
+/// `[co/2][cp][2]`, `B[o][c'] = the same weight`).
+#[inline(never)]
+fn conv_weights(wg: &mut [u16], wgt: &mut [u16], w: &[f32], g: &ConvGeo) {
+    let (s, k, co, cp) = (g.s, g.k, g.co, g.cp);
+    for grp in 0..g.t * g.t {
+        let (gy, gx) = (grp / g.t, grp % g.t);
+        let fwd = &mut wg[grp * cp * co..(grp + 1) * cp * co];
+        let bwd = &mut wgt[grp * co * cp..(grp + 1) * co * cp];
+        for o in 0..co {
+            for c in 0..g.ci {
+                for dy in 0..s {
+                    for dx in 0..s {
+                        let v = to_bf16(w[((o * g.ci + c) * k + gy * s + dy) * k + gx * s + dx]);
+                        let d = g.depth(c, dy, dx);
+                        fwd[(d / 2) * 2 * co + 2 * o + d % 2] = v;
+                        bwd[(o / 2) * 2 * cp + 2 * d + o % 2] = v;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A pixel as bf16: integers up to 256 are exact.
+#[inline(always)]
+fn pixel(v: u8) -> u16 {
+    (f32::from(v).to_bits() >> 16) as u16
+}
+
+/// The first layer's `S` from u8 states: `S[b q² + y q + x][c s² + dy s + dx] =
+/// state[b][c][y s + dy][x s + dx]`, as bf16 integers; rows past `n` samples zero.
+#[inline(never)]
+fn s2d_frames(sbuf: &mut [u16], states: &[u8], n: usize, g: &ConvGeo) {
+    let (s, q, cp) = (g.s, g.q, g.cp);
+    let side = q * s;
+    for b in 0..n {
+        let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
+        let base = b * q * q;
+        for c in 0..g.ci {
+            for yy in 0..side {
+                let (y, dy) = (yy / s, yy % s);
+                let line = &state[(c * side + yy) * side..][..side];
+                let at = |x: usize| (base + y * q + x) * cp + c * s * s + dy * s;
+                if s == 4 {
+                    // Fixed-size moves of 4 pixels (the stride of both architectures).
+                    for (x, run) in line.chunks_exact(4).enumerate() {
+                        let v: [u16; 4] = core::array::from_fn(|i| pixel(run[i]));
+                        sbuf[at(x)..at(x) + 4].copy_from_slice(&v);
+                    }
+                } else {
+                    for (x, run) in line.chunks_exact(s).enumerate() {
+                        for (d, &v) in sbuf[at(x)..at(x) + s].iter_mut().zip(run) {
+                            *d = pixel(v);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    sbuf[g.positions(n) * cp..g.s_rows() * cp].fill(0);
+}
+
+/// A later layer's `S` from the previous layer's output grid `y` (`[j][ci]` on rows of
+/// `qp` positions): `S[b q² + Y q + X][(dy s + dx) ci + c] = y[b qp² + (Y s + dy) qp +
+/// X s + dx][c]`.
+#[inline(never)]
+fn s2d_activations(sbuf: &mut [u16], y: &[f32], n: usize, g: &ConvGeo, qp: usize) {
+    let (s, q, ci, cp) = (g.s, g.q, g.ci, g.cp);
+    for b in 0..n {
+        for yy in 0..q {
+            for xx in 0..q {
+                let row = &mut sbuf[(b * q * q + yy * q + xx) * cp..][..cp];
+                for dy in 0..s {
+                    for dx in 0..s {
+                        let src = (b * qp * qp + (yy * s + dy) * qp + xx * s + dx) * ci;
+                        let dst = &mut row[(dy * s + dx) * ci..][..ci];
+                        for (d, v) in dst.iter_mut().zip(&y[src..src + ci]) {
+                            *d = to_bf16(*v);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    sbuf[g.positions(n) * cp..g.s_rows() * cp].fill(0);
+}
+
+/// `dst[c][r] = src[r][c]` for `r < rows`, `c < cols` (rows of `dst` `ldd` apart, of
+/// `src` `lds` apart), in 32 x 32 blocks that stay in the L1 cache.
+#[inline(never)]
+fn transpose(dst: &mut [u16], ldd: usize, src: &[u16], lds: usize, rows: usize, cols: usize) {
+    const B: usize = 32;
+    for r0 in (0..rows).step_by(B) {
+        for c0 in (0..cols).step_by(B) {
+            for c in c0..(c0 + B).min(cols) {
+                let d = &mut dst[c * ldd + r0..c * ldd + (r0 + B).min(rows)];
+                for (k, x) in d.iter_mut().enumerate() {
+                    *x = src[(r0 + k) * lds + c];
+                }
+            }
+        }
+    }
+}
+
+/// Whether grid position `p` (of rows `q` wide) is a real output of side `so`.
+#[inline(always)]
+fn valid(p: usize, q: usize, so: usize) -> bool {
+    let r = p % (q * q);
+    r / q < so && r % q < so
+}
+
+/// The Q-network's passes in mixed precision, for one architecture's layout.
+pub struct Mixed<'l> {
+    pub l: &'l Layout,
+    pub m: &'l MixedLayout,
+    pub kern: Bf16Kernel,
+    /// The host's threads, which share every product by bands of output rows.
+    pub par: Option<&'l dyn Parallel>,
+}
+
+impl Mixed<'_> {
+    /// [`Bf16Kernel::gemm`], its output rows split over the threads (every call here has
+    /// `ldc == n`, so a band of rows is a contiguous band of `c`).
+    fn gemm(&self, s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
+        let kern = self.kern;
+        let threads = self.par.map_or(1, |p| p.threads());
+        // Below this many multiply-adds a hand-off costs more than it saves.
+        let big = s.m * s.n * s.k * terms.len() >= 1 << 18;
+        if threads == 1 || !big || s.ldc != s.n || s.m < 64 {
+            return kern.gemm(s, terms, c, accumulate);
+        }
+        let rows = &mut c[..s.m * s.n];
+        for_bands(self.par, rows, 32 * s.n, &|r, band| {
+            if r.is_empty() {
+                return;
+            }
+            let row0 = r.start / s.n;
+            let mut mine = [terms[0]; 16];
+            for (d, t) in mine.iter_mut().zip(terms) {
+                *d = Term {
+                    a_row: t.a_row + row0,
+                    ..*t
+                };
+            }
+            let shape = Shape {
+                m: r.len() / s.n,
+                ..s
+            };
+            kern.gemm(shape, &mine[..terms.len()], band, accumulate);
+        });
+    }
+
+    /// The bf16 copies of the weights `w` (the flat PyTorch layout) that the forward
+    /// products read: each conv's groups (and their transposes for backward), the fc
+    /// weights, and the output layer's first `n_actions` rows (the rest zero).
+    pub fn prepare_weights(&self, bufs: &mut Bufs<'_>, w: &[f32], n_actions: usize) {
+        let (l, m) = (self.l, self.m);
+        for i in 0..m.n_convs {
+            let (g, slot) = (&m.geo[i], &l.slots[i]);
+            let tt = g.t * g.t;
+            let [wg, wgt] = split(
+                bufs.h,
+                [
+                    m.h_wg[i]..m.h_wg[i] + tt * g.cp * g.co,
+                    m.h_wgt[i]..m.h_wgt[i] + tt * g.co * g.cp,
+                ],
+            );
+            conv_weights(wg, wgt, &w[slot.w..slot.w + slot.w_len], g);
+        }
+        let (fc, out, hidden) = (l.fc(), l.out(), m.hidden);
+        super::bf16::round_into(
+            &mut bufs.h[m.h_w1..m.h_w1 + hidden * m.flat],
+            &w[fc.w..fc.w + fc.w_len],
+        );
+        let w2 = &mut bufs.h[m.h_w2..m.h_w2 + AP * hidden];
+        super::bf16::round_into(
+            &mut w2[..n_actions * hidden],
+            &w[out.w..out.w + n_actions * hidden],
+        );
+        w2[n_actions * hidden..].fill(0);
+    }
+
+    /// Forward on `n` states with parameters `w` (whose bf16 copies
+    /// [`Mixed::prepare_weights`] made) and `n_actions`; Q-values into `q`
+    /// `[n][MAX_ACTIONS]`. Keeps what backward reads.
+    pub fn forward(
+        &self,
+        bufs: &mut Bufs<'_>,
+        w: &[f32],
+        n_actions: usize,
+        states: &[u8],
+        n: usize,
+        q: &mut [f32],
+    ) {
+        let (l, m) = (self.l, self.m);
+        let nb = up16(n.max(1));
+        let mut qp = 0;
+        for i in 0..m.n_convs {
+            let (g, slot) = (&m.geo[i], &l.slots[i]);
+            let tt = g.t * g.t;
+            let sr = m.h_s[i]..m.h_s[i] + g.s_rows() * g.cp;
+            if i == 0 {
+                s2d_frames(&mut bufs.h[sr.clone()], states, n, g);
+            } else {
+                let p = &m.geo[i - 1];
+                let y = &bufs.f[m.f_y[i - 1]..m.f_y[i - 1] + up16(p.positions(MAX_BATCH)) * p.co];
+                s2d_activations(&mut bufs.h[sr.clone()], y, n, g, qp);
+            }
+            let j = up16(g.positions(n));
+            let yr = m.f_y[i]..m.f_y[i] + j * g.co;
+            let (sbuf, wg) = (
+                &bufs.h[sr],
+                &bufs.h[m.h_wg[i]..m.h_wg[i] + tt * g.cp * g.co],
+            );
+            let mut terms = [Term {
+                a: sbuf,
+                a_row: 0,
+                b: wg,
+            }; 16];
+            for (grp, t) in terms[..tt].iter_mut().enumerate() {
+                t.a_row = g.off(grp);
+                t.b = &wg[grp * g.cp * g.co..(grp + 1) * g.cp * g.co];
+            }
+            let y = &mut bufs.f[yr];
+            self.gemm(
+                Shape {
+                    m: j,
+                    n: g.co,
+                    k: g.cp,
+                    lda: g.cp,
+                    ldc: g.co,
+                },
+                &terms[..tt],
+                y,
+                false,
+            );
+            let bias = &w[slot.b..slot.b + g.co];
+            for row in y.chunks_exact_mut(g.co) {
+                for (v, b) in row.iter_mut().zip(bias) {
+                    // The first layer multiplied the raw pixels: scale the sum.
+                    let x = if i == 0 { *v / 255.0 } else { *v } + b;
+                    *v = if x > 0.0 { x } else { 0.0 };
+                }
+            }
+            qp = g.q;
+        }
+        // X^T, the last conv's valid outputs in PyTorch's flatten order (c, y, x), as
+        // VNNI over features: element (i, b) at (i / 2) 2nb + 2b + i % 2.
+        let last = &m.geo[m.n_convs - 1];
+        let (flat, hidden) = (m.flat, m.hidden);
+        {
+            let yl = &bufs.f[m.f_y[m.n_convs - 1]..];
+            let xv = &mut bufs.h[m.h_xv..m.h_xv + flat * nb];
+            xv.fill(0);
+            let so2 = last.so * last.so;
+            for b in 0..n {
+                for p in 0..so2 {
+                    let (yy, xx) = (p / last.so, p % last.so);
+                    let row = &yl[(b * last.q * last.q + yy * last.q + xx) * last.co..][..last.co];
+                    for (c, v) in row.iter().enumerate() {
+                        let i = c * so2 + p;
+                        xv[(i / 2) * 2 * nb + 2 * b + i % 2] = to_bf16(*v);
+                    }
+                }
+            }
+        }
+        let fc = l.fc();
+        {
+            let ht = &mut bufs.f[m.f_ht..m.f_ht + hidden * nb];
+            let t = [Term {
+                a: &bufs.h[m.h_w1..],
+                a_row: 0,
+                b: &bufs.h[m.h_xv..m.h_xv + flat * nb],
+            }];
+            self.gemm(
+                Shape {
+                    m: hidden,
+                    n: nb,
+                    k: flat,
+                    lda: flat,
+                    ldc: nb,
+                },
+                &t,
+                ht,
+                false,
+            );
+        }
+        {
+            let [h, ht] = split(
+                bufs.f,
+                [m.f_h..m.f_h + BP * hidden, m.f_ht..m.f_ht + hidden * nb],
+            );
+            for b in 0..n {
+                for o in 0..hidden {
+                    let x = ht[o * nb + b] + w[fc.b + o];
+                    h[b * hidden + o] = if x > 0.0 { x } else { 0.0 };
+                }
+            }
+            h[n * hidden..].fill(0.0);
+            vnni_from_transposed(
+                &mut bufs.h[m.h_hv..m.h_hv + hidden * nb],
+                h,
+                nb,
+                hidden,
+                hidden,
+            );
+        }
+        let out = l.out();
+        let qt = &mut bufs.f[m.f_qt..m.f_qt + AP * nb];
+        let t = [Term {
+            a: &bufs.h[m.h_w2..],
+            a_row: 0,
+            b: &bufs.h[m.h_hv..m.h_hv + hidden * nb],
+        }];
+        self.gemm(
+            Shape {
+                m: AP,
+                n: nb,
+                k: hidden,
+                lda: hidden,
+                ldc: nb,
+            },
+            &t,
+            qt,
+            false,
+        );
+        for b in 0..n {
+            for a in 0..n_actions {
+                q[b * MAX_ACTIONS + a] = qt[a * nb + b] + w[out.b + a];
+            }
+        }
+    }
+
+    /// Backward from `dq` `[n][MAX_ACTIONS]` through the last [`Mixed::forward`] (on the
+    /// same `states` and weights `w`), overwriting `grads` (the flat layout).
+    pub fn backward(
+        &self,
+        bufs: &mut Bufs<'_>,
+        w: &[f32],
+        n_actions: usize,
+        dq: &[f32],
+        n: usize,
+        grads: &mut [f32],
+    ) {
+        let (l, m) = (self.l, self.m);
+        let (flat, hidden) = (m.flat, m.hidden);
+        let nb = up16(n.max(1));
+        let (fc, out) = (l.fc(), l.out());
+        // Output layer. dQ [BP][AP] and dQ^T [AP][BP] in bf16, zero-padded.
+        {
+            let [dq16, dqt] = split(
+                bufs.h,
+                [m.h_dq..m.h_dq + BP * AP, m.h_dqt..m.h_dqt + AP * BP],
+            );
+            dq16.fill(0);
+            dqt.fill(0);
+            for b in 0..n {
+                for a in 0..n_actions {
+                    let v = to_bf16(dq[b * MAX_ACTIONS + a]);
+                    dq16[b * AP + a] = v;
+                    dqt[a * BP + b] = v;
+                }
+            }
+        }
+        grads[out.w..out.b + out.b_len].fill(0.0);
+        for a in 0..n_actions {
+            grads[out.b + a] = (0..n).map(|b| dq[b * MAX_ACTIONS + a]).sum();
+        }
+        // H as VNNI over samples [BP/2][hidden][2], then dW2 = dQ^T · H.
+        vnni_from_rows(
+            &mut bufs.h[m.h_hbv..m.h_hbv + BP * hidden],
+            &bufs.f[m.f_h..m.f_h + BP * hidden],
+            n,
+            BP,
+            hidden,
+            hidden,
+        );
+        {
+            let dw2 = &mut bufs.f[m.f_dw2..m.f_dw2 + AP * hidden];
+            let t = [Term {
+                a: &bufs.h[m.h_dqt..],
+                a_row: 0,
+                b: &bufs.h[m.h_hbv..m.h_hbv + BP * hidden],
+            }];
+            self.gemm(
+                Shape {
+                    m: AP,
+                    n: hidden,
+                    k: BP,
+                    lda: BP,
+                    ldc: hidden,
+                },
+                &t,
+                dw2,
+                false,
+            );
+            grads[out.w..out.w + n_actions * hidden].copy_from_slice(&dw2[..n_actions * hidden]);
+        }
+        // dH = dQ · W2, through the ReLU.
+        {
+            let w2v = &mut bufs.h[m.h_w2v..m.h_w2v + AP * hidden];
+            vnni_from_rows(
+                w2v,
+                &w[out.w..out.w + n_actions * hidden],
+                n_actions,
+                AP,
+                hidden,
+                hidden,
+            );
+        }
+        {
+            let dh = &mut bufs.f[m.f_dh..m.f_dh + nb * hidden];
+            let t = [Term {
+                a: &bufs.h[m.h_dq..],
+                a_row: 0,
+                b: &bufs.h[m.h_w2v..m.h_w2v + AP * hidden],
+            }];
+            self.gemm(
+                Shape {
+                    m: nb,
+                    n: hidden,
+                    k: AP,
+                    lda: AP,
+                    ldc: hidden,
+                },
+                &t,
+                dh,
+                false,
+            );
+        }
+        {
+            let [dh, h] = split(
+                bufs.f,
+                [m.f_dh..m.f_dh + nb * hidden, m.f_h..m.f_h + BP * hidden],
+            );
+            for (d, y) in dh[..n * hidden].iter_mut().zip(&h[..n * hidden]) {
+                if *y <= 0.0 {
+                    *d = 0.0;
+                }
+            }
+            dh[n * hidden..].fill(0.0);
+            for o in 0..hidden {
+                grads[fc.b + o] = (0..n).map(|b| dh[b * hidden + o]).sum();
+            }
+            let [dh16, dht] = split(
+                bufs.h,
+                [m.h_dh..m.h_dh + BP * hidden, m.h_dht..m.h_dht + hidden * BP],
+            );
+            dht.fill(0);
+            for b in 0..nb {
+                for o in 0..hidden {
+                    let v = to_bf16(dh[b * hidden + o]);
+                    dh16[b * hidden + o] = v;
+                    dht[o * BP + b] = v;
+                }
+            }
+        }
+        // dW1 = dH^T · X, with X as VNNI over samples (rebuilt from the forward's X^T).
+        {
+            let [xbv, xv] = split(
+                bufs.h,
+                [m.h_xbv..m.h_xbv + BP * flat, m.h_xv..m.h_xv + flat * nb],
+            );
+            xbv.fill(0);
+            for i in 0..flat {
+                for b in 0..n {
+                    xbv[(b / 2) * 2 * flat + 2 * i + b % 2] = xv[(i / 2) * 2 * nb + 2 * b + i % 2];
+                }
+            }
+        }
+        {
+            let t = [Term {
+                a: &bufs.h[m.h_dht..],
+                a_row: 0,
+                b: &bufs.h[m.h_xbv..m.h_xbv + BP * flat],
+            }];
+            self.gemm(
+                Shape {
+                    m: hidden,
+                    n: flat,
+                    k: BP,
+                    lda: BP,
+                    ldc: flat,
+                },
+                &t,
+                &mut grads[fc.w..fc.w + fc.w_len],
+                false,
+            );
+        }
+        // dX = dH · W1 (W1 as VNNI over its outputs).
+        vnni_from_rows(
+            &mut bufs.h[m.h_w1v..m.h_w1v + hidden * flat],
+            &w[fc.w..fc.w + fc.w_len],
+            hidden,
+            hidden,
+            flat,
+            flat,
+        );
+        {
+            let dx = &mut bufs.f[m.f_dx..m.f_dx + nb * flat];
+            let t = [Term {
+                a: &bufs.h[m.h_dh..],
+                a_row: 0,
+                b: &bufs.h[m.h_w1v..m.h_w1v + hidden * flat],
+            }];
+            self.gemm(
+                Shape {
+                    m: nb,
+                    n: flat,
+                    k: hidden,
+                    lda: hidden,
+                    ldc: flat,
+                },
+                &t,
+                dx,
+                false,
+            );
+        }
+        // Back onto the last conv's grid, through its ReLU.
+        {
+            let i = m.n_convs - 1;
+            let g = &m.geo[i];
+            let j = up16(g.positions(n));
+            let [dy, y, dx] = split(
+                bufs.f,
+                [
+                    m.f_dy[i]..m.f_dy[i] + j * g.co,
+                    m.f_y[i]..m.f_y[i] + j * g.co,
+                    m.f_dx..m.f_dx + nb * flat,
+                ],
+            );
+            dy.fill(0.0);
+            let so2 = g.so * g.so;
+            for b in 0..n {
+                for p in 0..so2 {
+                    let (yy, xx) = (p / g.so, p % g.so);
+                    let r = (b * g.q * g.q + yy * g.q + xx) * g.co;
+                    for c in 0..g.co {
+                        if y[r + c] > 0.0 {
+                            dy[r + c] = dx[b * flat + c * so2 + p];
+                        }
+                    }
+                }
+            }
+        }
+        for i in (0..m.n_convs).rev() {
+            self.conv_backward(bufs, i, n, grads);
+        }
+    }
+
+    /// Layer `i`'s weight and bias gradients from its output gradient `dY` (zero on junk
+    /// rows), and for `i > 0` the previous layer's output gradient through its ReLU.
+    #[inline(never)]
+    fn conv_backward(&self, bufs: &mut Bufs<'_>, i: usize, n: usize, grads: &mut [f32]) {
+        let (l, m) = (self.l, self.m);
+        let (g, slot) = (&m.geo[i], &l.slots[i]);
+        let (co, cp, tt) = (g.co, g.cp, g.t * g.t);
+        let jn = g.positions(n);
+        let j16 = up16(jn);
+        let j32 = up32(jn);
+        let dyr = m.f_dy[i]..m.f_dy[i] + j16 * co;
+        // Bias: the sum over positions (junk rows are zero).
+        for o in 0..co {
+            grads[slot.b + o] = bufs.f[dyr.clone()].iter().skip(o).step_by(co).sum();
+        }
+        // dY as VNNI over positions, zero past the last one.
+        {
+            let dyv = &mut bufs.h[m.h_dyv[i]..m.h_dyv[i] + j32 * co];
+            vnni_from_rows(dyv, &bufs.f[dyr.clone()], jn, j32, co, co);
+        }
+        // S^T (zero past the stored rows).
+        let st_len = g.st_len();
+        {
+            let [st, sbuf] = split(
+                bufs.h,
+                [
+                    m.h_st[i]..m.h_st[i] + cp * st_len,
+                    m.h_s[i]..m.h_s[i] + g.s_rows() * cp,
+                ],
+            );
+            let rows = (jn + g.max_off).min(g.s_rows());
+            transpose(st, st_len, &sbuf[..rows * cp], cp, rows, cp);
+            for c in 0..cp {
+                st[c * st_len + rows..(c + 1) * st_len].fill(0);
+            }
+        }
+        // dWg^T[g] = S^T (shifted by off_g columns) · dY.
+        {
+            let dwg = &mut bufs.f[m.f_dwg[i]..m.f_dwg[i] + tt * cp * co];
+            let st = &bufs.h[m.h_st[i]..m.h_st[i] + cp * st_len];
+            let dyv = &bufs.h[m.h_dyv[i]..m.h_dyv[i] + j32 * co];
+            for grp in 0..tt {
+                let t = [Term {
+                    a: &st[g.off(grp)..],
+                    a_row: 0,
+                    b: dyv,
+                }];
+                self.gemm(
+                    Shape {
+                        m: cp,
+                        n: co,
+                        k: j32,
+                        lda: st_len,
+                        ldc: co,
+                    },
+                    &t,
+                    &mut dwg[grp * cp * co..(grp + 1) * cp * co],
+                    false,
+                );
+            }
+            let dw = &mut grads[slot.w..slot.w + slot.w_len];
+            let (s, k) = (g.s, g.k);
+            for grp in 0..tt {
+                let (gy, gx) = (grp / g.t, grp % g.t);
+                for o in 0..co {
+                    for c in 0..g.ci {
+                        for dy in 0..s {
+                            for dx in 0..s {
+                                let v = dwg[grp * cp * co + g.depth(c, dy, dx) * co + o];
+                                dw[((o * g.ci + c) * k + gy * s + dy) * k + gx * s + dx] =
+                                    if i == 0 { v / 255.0 } else { v };
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if i == 0 {
+            return;
+        }
+        // dS = Σ_g dY (shifted back by off_g) · Wg[g]^T, dY padded in front.
+        {
+            let dyp = &mut bufs.h[m.h_dyp[i]..m.h_dyp[i] + (g.max_off + j16) * co];
+            dyp[..g.max_off * co].fill(0);
+            super::bf16::round_into(&mut dyp[g.max_off * co..], &bufs.f[dyr.clone()]);
+        }
+        {
+            let ds = &mut bufs.f[m.f_ds[i]..m.f_ds[i] + j16 * cp];
+            let dyp = &bufs.h[m.h_dyp[i]..m.h_dyp[i] + (g.max_off + j16) * co];
+            let wgt = &bufs.h[m.h_wgt[i]..m.h_wgt[i] + tt * co * cp];
+            let mut terms = [Term {
+                a: dyp,
+                a_row: 0,
+                b: wgt,
+            }; 16];
+            for (grp, t) in terms[..tt].iter_mut().enumerate() {
+                t.a_row = g.max_off - g.off(grp);
+                t.b = &wgt[grp * co * cp..(grp + 1) * co * cp];
+            }
+            self.gemm(
+                Shape {
+                    m: j16,
+                    n: cp,
+                    k: co,
+                    lda: co,
+                    ldc: cp,
+                },
+                &terms[..tt],
+                ds,
+                false,
+            );
+        }
+        // Depth to space onto the previous grid, through the previous ReLU.
+        let p = &m.geo[i - 1];
+        let jp = up16(p.positions(n));
+        let [dyp_f, yp, ds] = split(
+            bufs.f,
+            [
+                m.f_dy[i - 1]..m.f_dy[i - 1] + jp * p.co,
+                m.f_y[i - 1]..m.f_y[i - 1] + jp * p.co,
+                m.f_ds[i]..m.f_ds[i] + j16 * cp,
+            ],
+        );
+        dyp_f.fill(0.0);
+        let (s, q, qp, ci) = (g.s, g.q, p.q, g.ci);
+        for b in 0..n {
+            for yy in 0..q {
+                for xx in 0..q {
+                    let src = &ds[(b * q * q + yy * q + xx) * cp..][..cp];
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let dst = (b * qp * qp + (yy * s + dy) * qp + xx * s + dx) * ci;
+                            for c in 0..ci {
+                                if yp[dst + c] > 0.0 {
+                                    dyp_f[dst + c] = src[(dy * s + dx) * ci + c];
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        debug_assert!((0..jp).all(|r| valid(r, qp, p.so) || dyp_f[r * ci] == 0.0));
+    }
+}
