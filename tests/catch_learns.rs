@@ -8,13 +8,16 @@
 //! plays the trained network greedily (epsilon 0) and a uniformly random policy
 //! (epsilon 1) on the same games, and the greedy score must be far above the random one.
 //! Uniformly random play catches about one ball before its third miss; the trained agent
-//! catches dozens.
+//! catches dozens. The same holds in both precisions: f32, and bf16 (products on bf16
+//! operands with f32 sums; its two threads share every layer).
 //!
-//! Needs no ROM directory. Takes about three minutes in release mode on two cores.
+//! Needs no ROM directory. Takes about three minutes per precision in release mode on two
+//! cores.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use std_host::args::PrecisionArg;
 use std_host::eval::{EvalArgs, evaluate};
 use std_host::train::{Preset, TrainArgs, train};
 
@@ -24,14 +27,17 @@ const SEED: u64 = 1;
 /// Games of each evaluation.
 const EVAL_GAMES: u64 = 10;
 
-fn run_dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dqn-catch-learns-{}", std::process::id()));
+fn run_dir(precision: PrecisionArg) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "dqn-catch-learns-{precision:?}-{}",
+        std::process::id()
+    ));
     let _ = std::fs::remove_dir_all(&d);
     d
 }
 
 /// Plays the run's final network with the given epsilon; (mean, best, games).
-fn play(run: &Path, epsilon: f64) -> (f64, i64, u64) {
+fn play(run: &Path, epsilon: f64, precision: PrecisionArg) -> (f64, i64, u64) {
     let report = evaluate(&EvalArgs {
         checkpoint: run.to_path_buf(),
         rom: None,
@@ -44,6 +50,7 @@ fn play(run: &Path, epsilon: f64) -> (f64, i64, u64) {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
+        precision,
         json: false,
     })
     .unwrap_or_else(|e| panic!("eval (epsilon {epsilon}): {e}"));
@@ -54,8 +61,19 @@ fn play(run: &Path, epsilon: f64) -> (f64, i64, u64) {
 }
 
 #[test]
-fn dqn_learns_catch() {
-    let run = run_dir();
+fn dqn_learns_catch_in_f32() {
+    learns_catch(PrecisionArg::F32);
+}
+
+#[test]
+fn dqn_learns_catch_in_bf16() {
+    learns_catch(PrecisionArg::Bf16);
+}
+
+fn learns_catch(precision: PrecisionArg) {
+    // The bf16 kernels may use AMX once the OS allows it, as `std-host` arranges.
+    std_host::amx::request();
+    let run = run_dir(precision);
     let t = Instant::now();
     let summary = train(TrainArgs {
         rom: None, // the built-in game
@@ -72,6 +90,7 @@ fn dqn_learns_catch() {
         q_states: Some(100),
         checkpoint_every: Some(STEPS),
         threads: Some(THREADS),
+        precision: Some(precision),
         no_progress: true,
         ..TrainArgs::default()
     })
@@ -80,10 +99,10 @@ fn dqn_learns_catch() {
     assert_eq!(summary.steps, STEPS);
 
     let t = Instant::now();
-    let (greedy, greedy_best, games) = play(&run, 0.0);
-    let (random, random_best, _) = play(&run, 1.0);
+    let (greedy, greedy_best, games) = play(&run, 0.0, precision);
+    let (random, random_best, _) = play(&run, 1.0, precision);
     println!(
-        "catch: {STEPS} agent steps, {} updates, {} episodes in {train_time:.0?} ({THREADS} threads); \
+        "catch ({precision:?}): {STEPS} agent steps, {} updates, {} episodes in {train_time:.0?} ({THREADS} threads); \
          over {games} games, greedy mean {greedy:.2} (best {greedy_best}), random mean {random:.2} \
          (best {random_best}); evaluation {:.0?}",
         summary.updates,
@@ -94,6 +113,6 @@ fn dqn_learns_catch() {
 
     assert!(
         greedy >= 10.0 * random.max(1.0) && greedy >= random + 15.0,
-        "DQN did not learn Catch: greedy mean {greedy:.2}, random policy {random:.2}"
+        "DQN did not learn Catch in {precision:?}: greedy mean {greedy:.2}, random policy {random:.2}"
     );
 }

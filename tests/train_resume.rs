@@ -264,6 +264,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
+        precision: std_host::args::PrecisionArg::F32,
         json: false,
     };
     let fin = run.join("final");

@@ -1,14 +1,14 @@
 //! `std-host eval`: plays epsilon-greedy games with a trained network and reports the
 //! mean, standard deviation and best score (the paper's Table 1).
 
-use crate::args::{parse_unit, parse_unit_f32};
+use crate::args::{PrecisionArg, parse_unit, parse_unit_f32};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{self, EnvFactory, NetLearner, UpdateRule};
 use dqn_core::learn::net::safetensors::SafeTensors;
-use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Trainer};
+use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Precision, Trainer};
 use dqn_core::util::md5::md5;
 
 use crate::checkpoint;
@@ -51,6 +51,9 @@ pub struct EvalArgs {
     /// Sticky-action probability [the checkpoint's, else 0].
     #[arg(long, value_parser = parse_unit_f32)]
     pub sticky_actions: Option<f32>,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub precision: PrecisionArg,
     /// Print one JSON object instead of a sentence.
     #[arg(long)]
     pub json: bool,
@@ -118,6 +121,7 @@ pub struct Loaded {
     pub noop_max: u32,
     pub sticky: f32,
     pub max_episode_frames: u32,
+    pub precision: Precision,
 }
 
 impl Loaded {
@@ -146,10 +150,20 @@ pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
     let (bytes, path) = (&l.net_bytes, &l.net_path);
     let stats = on_big_stack(|| match l.arch {
         NetArch::Nips2013 => play::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
-            bytes, path, &factory, &config, args.seed,
+            bytes,
+            path,
+            l.precision,
+            &factory,
+            &config,
+            args.seed,
         ),
         NetArch::Nature2015 => play::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
-            bytes, path, &factory, &config, args.seed,
+            bytes,
+            path,
+            l.precision,
+            &factory,
+            &config,
+            args.seed,
         ),
     })?;
     Ok(EvalReport {
@@ -235,6 +249,7 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         noop_max,
         sticky,
         max_episode_frames: base.max_episode_frames,
+        precision: args.precision.precision(),
     })
 }
 
@@ -243,8 +258,13 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
     bytes: &[u8],
     path: &Path,
     game: dqn_core::ale::Game,
+    precision: Precision,
 ) -> Result<Box<Trainer<A, P, S>>, String> {
     let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
+    trainer
+        .workspace
+        .set_precision(precision)
+        .map_err(|e| e.to_string())?;
     checkpoint::load_network(bytes, path, &mut trainer.online)?;
     let want = game.spec().minimal_actions.len();
     if trainer.online.n_actions() != want {
@@ -261,11 +281,12 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
 fn play<A: Arch, const P: usize, const S: usize>(
     bytes: &[u8],
     path: &Path,
+    precision: Precision,
     factory: &EnvFactory<'_>,
     config: &agent::EvalConfig,
     seed: u64,
 ) -> Result<agent::EvalStats, String> {
-    let mut trainer = load_net::<A, P, S>(bytes, path, factory.game())?;
+    let mut trainer = load_net::<A, P, S>(bytes, path, factory.game(), precision)?;
     let mut learner = NetLearner {
         trainer: &mut trainer,
         rule: UpdateRule::Net,

@@ -40,6 +40,9 @@ pub struct InferArgs {
     /// Network architecture of the weights.
     #[arg(long, value_enum, default_value_t = ArchArg::Nips2013)]
     arch: ArchArg,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
+    #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
+    precision: crate::args::PrecisionArg,
 }
 
 /// Runs `f` on a thread whose stack holds the big network structures.
@@ -59,18 +62,20 @@ pub fn run(args: InferArgs) -> Result<(), String> {
         std::fs::read(&args.weights).map_err(|e| format!("{}: {e}", args.weights.display()))?;
     let states =
         std::fs::read(&args.states).map_err(|e| format!("{}: {e}", args.states.display()))?;
+    let precision = args.precision.precision();
     let q = on_big_stack(|| match args.arch {
         ArchArg::Nips2013 => q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
             &weights,
             &args.weights,
             &states,
             &args.states,
+            precision,
         ),
         ArchArg::Nature2015 => q_values::<
             Nature2015,
             { Nature2015::PARAMS },
             { Nature2015::SCRATCH },
-        >(&weights, &args.weights, &states, &args.states),
+        >(&weights, &args.weights, &states, &args.states, precision),
     })?;
     let bytes: Vec<u8> = q.iter().flat_map(|x| x.to_le_bytes()).collect();
     let tmp = args.out.with_extension("tmp");
@@ -86,6 +91,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
     weights_path: &Path,
     states: &[u8],
     states_path: &Path,
+    precision: dqn_core::learn::net::Precision,
 ) -> Result<Vec<f32>, String> {
     if states.len() % STATE_LEN != 0 {
         return Err(format!(
@@ -100,6 +106,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
         .map_err(|e| format!("{}: not {} weights: {e}", weights_path.display(), A::NAME))?;
     let a = params.n_actions();
     let mut ws = Box::new(Workspace::<A, P, S>::zeroed());
+    ws.set_precision(precision).map_err(|e| e.to_string())?;
     let n = states.len() / STATE_LEN;
     let mut q = vec![0.0f32; n * a];
     for (chunk, out) in states
@@ -136,6 +143,7 @@ mod tests {
             states: fixture("infer_states.u8"),
             out: out.clone(),
             arch: ArchArg::Nips2013,
+            precision: crate::args::PrecisionArg::F32,
         })
         .unwrap();
         let got = std::fs::read(&out).unwrap();
@@ -154,18 +162,19 @@ mod tests {
         let states = std::fs::read(fixture("infer_states.u8")).unwrap();
         let (wp, sp) = (Path::new("w.safetensors"), Path::new("s.u8"));
         let nips = q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
-        let e = nips(&weights[..1000], wp, &states, sp).unwrap_err();
+        let f32 = dqn_core::learn::net::Precision::F32;
+        let e = nips(&weights[..1000], wp, &states, sp, f32).unwrap_err();
         assert!(
             e.contains("w.safetensors") && e.contains("truncated"),
             "{e}"
         );
-        let e = nips(&weights, wp, &states[..STATE_LEN + 5], sp).unwrap_err();
+        let e = nips(&weights, wp, &states[..STATE_LEN + 5], sp, f32).unwrap_err();
         assert!(
             e.contains("s.u8") && e.contains("not a whole number"),
             "{e}"
         );
         let e = q_values::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
-            &weights, wp, &states, sp,
+            &weights, wp, &states, sp, f32,
         )
         .unwrap_err();
         assert!(e.contains("wrong shape") || e.contains("missing"), "{e}");
@@ -174,6 +183,7 @@ mod tests {
             states: fixture("infer_states.u8"),
             out,
             arch: ArchArg::Nips2013,
+            precision: crate::args::PrecisionArg::F32,
         })
         .unwrap_err();
         assert!(e.contains("absent.safetensors"), "{e}");

@@ -53,6 +53,9 @@ pub struct PlayArgs {
     /// Plot the predicted value (max Q) over the episode in a strip under the screen.
     #[arg(long)]
     pub values: bool,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
+    #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
+    pub precision: crate::args::PrecisionArg,
     /// Pixel scale of the GIF (1: ALE's 160x210 screen).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub scale: u32,
@@ -136,6 +139,7 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, String> {
         frame_skip: args.frame_skip,
         noop_max: args.noop_max,
         sticky_actions: None,
+        precision: args.precision,
         json: false,
     };
     let l = eval::load(&eval_args)?;
@@ -190,7 +194,7 @@ fn record<A: Arch, const P: usize, const S: usize>(
     factory: &EnvFactory<'_>,
     args: &PlayArgs,
 ) -> Result<Episode, String> {
-    let mut trainer = eval::load_net::<A, P, S>(&l.net_bytes, &l.net_path, l.game)?;
+    let mut trainer = eval::load_net::<A, P, S>(&l.net_bytes, &l.net_path, l.game, l.precision)?;
     let mut learner = NetLearner {
         trainer: &mut trainer,
         rule: UpdateRule::Net,

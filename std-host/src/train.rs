@@ -6,7 +6,7 @@
 //! steps and `emulator_frames`), `checkpoints/` (see [`crate::checkpoint`]) and `final/`
 //! (the state at the last step).
 
-use crate::args::{parse_unit, parse_unit_f32};
+use crate::args::{PrecisionArg, parse_unit, parse_unit_f32};
 use std::fs::{self, File, OpenOptions};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -20,7 +20,8 @@ use dqn_core::learn::agent::{
     Minibatch, PhaseTimes, UpdateRule, seeds,
 };
 use dqn_core::learn::net::{
-    Arch, Loss, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig, Trainer,
+    Arch, Loss, Nature2015, Nips2013, Optimizer, Precision, TargetMode, TdConfig, TrainConfig,
+    Trainer,
 };
 use dqn_core::learn::preprocess::{PhiMode, STATE_LEN};
 use dqn_core::learn::replay::ReplayMemory;
@@ -152,6 +153,9 @@ pub struct RunConfig {
     pub eval_epsilon: f64,
     pub q_states: usize,
     pub threads: usize,
+    /// Arithmetic of the network's matrix products (runs from before it existed are f32).
+    #[serde(default)]
+    pub precision: PrecisionArg,
     pub checkpoint_every: u64,
     pub checkpoint_replay: bool,
 }
@@ -197,6 +201,7 @@ impl RunConfig {
             eval_epsilon: 0.05,
             q_states: 500,
             threads: 1,
+            precision: PrecisionArg::F32,
             checkpoint_every: 50_000,
             checkpoint_replay: false,
         };
@@ -382,9 +387,14 @@ pub struct TrainArgs {
     /// Agent steps between checkpoints (taken at the next episode end) [50,000 / 250,000].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub checkpoint_every: Option<u64>,
-    /// Threads sharing each minibatch; the result depends on the count [1].
+    /// Threads sharing each minibatch; in f32 the result depends on the count, in bf16
+    /// they share every layer and give the same bits for any count [1].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=64))]
     pub threads: Option<u64>,
+    /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums
+    /// and f32 weights, gradients and optimizer state [f32].
+    #[arg(long, value_enum)]
+    pub precision: Option<PrecisionArg>,
     /// Network architecture [nips2013 / nature2015].
     #[arg(long, value_enum)]
     pub arch: Option<NetArch>,
@@ -548,6 +558,9 @@ impl TrainArgs {
         }
         if let Some(v) = self.threads {
             c.threads = v as usize;
+        }
+        if let Some(v) = self.precision {
+            c.precision = v;
         }
         if self.target_update_every.is_some() && self.target_network.is_none() {
             c.target_network = true;
@@ -873,7 +886,20 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
             c.train_config(),
         )
         .map_err(|e| e.to_string())?;
-    let mut extra = extra_workspaces::<A, P, S>(c.threads);
+    let precision = c.precision.precision();
+    trainer
+        .workspace
+        .set_precision(precision)
+        .map_err(|e| e.to_string())?;
+    // bf16 shares each layer over a persistent pool; f32 splits the minibatch over
+    // workspaces, one per thread.
+    let in_layer = precision == Precision::Bf16 && c.threads > 1;
+    if in_layer {
+        trainer
+            .workspace
+            .set_parallel(crate::pool::pool(c.threads)?);
+    }
+    let mut extra = extra_workspaces::<A, P, S>(if in_layer { 1 } else { c.threads });
 
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
     let mut storage = vec![0u8; ReplayMemory::bytes_for(c.replay_size)];

@@ -52,6 +52,7 @@ fn play_args(checkpoint: &Path, out: &Path) -> PlayArgs {
         seed: 0,
         max_steps: 12,
         values: true,
+        precision: std_host::args::PrecisionArg::F32,
         scale: 1,
         arch: None,
         phi: None,
@@ -134,6 +135,7 @@ fn play_shows_the_game_eval_plays_first() {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
+        precision: std_host::args::PrecisionArg::F32,
         json: false,
     })
     .unwrap();
