@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use dqn_core::ale::Rom;
-use dqn_core::learn::agent::{self, EnvFactory, NetLearner, UpdateRule};
+use dqn_core::learn::agent::{self, EnvFactory, NetLearner};
 use dqn_core::learn::net::safetensors::SafeTensors;
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Trainer};
 use dqn_core::util::md5::md5;
@@ -268,7 +268,6 @@ fn play<A: Arch, const P: usize, const S: usize>(
     let mut trainer = load_net::<A, P, S>(bytes, path, factory.game())?;
     let mut learner = NetLearner {
         trainer: &mut trainer,
-        rule: UpdateRule::Net,
     };
     agent::evaluate(factory, config, &mut learner, seed).map_err(|e| e.to_string())
 }

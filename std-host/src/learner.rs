@@ -5,14 +5,13 @@
 //! rounds differently).
 
 use dqn_core::learn::agent::learner::{greedy_with, max_q_with, slice_q_sum};
-use dqn_core::learn::agent::{QLearner, UpdateRule, UpdateStats};
+use dqn_core::learn::agent::{QLearner, UpdateStats};
 use dqn_core::learn::net::{Arch, Batch, NetError, TdConfig, Trainer, Workspace};
 
-/// A trainer, the extra workspaces of threads 2.., and the update rule.
+/// A trainer and the extra workspaces of threads 2...
 pub struct ThreadedLearner<'t, A: Arch, const P: usize, const S: usize> {
     pub trainer: &'t mut Trainer<A, P, S>,
     pub extra: &'t mut [Box<Workspace<A, P, S>>],
-    pub rule: UpdateRule,
 }
 
 impl<A: Arch, const P: usize, const S: usize> ThreadedLearner<'_, A, P, S> {
@@ -78,7 +77,7 @@ impl<A: Arch, const P: usize, const S: usize> QLearner for ThreadedLearner<'_, A
         })?;
         let others: Vec<&Workspace<A, P, S>> =
             self.extra[..threads - 1].iter().map(|w| &**w).collect();
-        self.rule.apply(self.trainer, &others);
+        self.trainer.apply(&others);
         Ok(UpdateStats {
             td_loss: loss,
             mean_q: if n > 0 { q / n as f32 } else { 0.0 },

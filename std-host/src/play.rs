@@ -16,7 +16,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use dqn_core::ale::screen::{NTSC_PALETTE, SCREEN_HEIGHT, SCREEN_RGB_BYTES, SCREEN_WIDTH};
-use dqn_core::learn::agent::{Actor, EnvFactory, NetLearner, QLearner, UpdateRule, uniform};
+use dqn_core::learn::agent::{Actor, EnvFactory, NetLearner, QLearner, uniform};
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013};
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::replay::below;
@@ -193,7 +193,6 @@ fn record<A: Arch, const P: usize, const S: usize>(
     let mut trainer = eval::load_net::<A, P, S>(&l.net_bytes, &l.net_path, l.game)?;
     let mut learner = NetLearner {
         trainer: &mut trainer,
-        rule: UpdateRule::Net,
     };
     let n = learner.n_actions() as u64;
     let (mut actor, mut rng) = start(factory, l.phi.mode(), l.frame_skip, l.noop_max, args.seed)?;

@@ -17,7 +17,7 @@ use dqn_core::ale::Game;
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{
     self, Agent, AgentConfig, AgentState, Clock, EnvFactory, EpsilonSchedule, EvalConfig,
-    Minibatch, PhaseTimes, UpdateRule, seeds,
+    Minibatch, PhaseTimes, seeds,
 };
 use dqn_core::learn::net::{
     Arch, Loss, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig, Trainer,
@@ -229,35 +229,23 @@ impl RunConfig {
         }
     }
 
-    pub fn optimizer(&self) -> (Optimizer, UpdateRule) {
+    pub fn optimizer(&self) -> Optimizer {
         let (lr, d, eps) = (self.lr, self.opt_decay, self.opt_eps);
         match self.optimizer {
-            OptimizerKind::RmspropLasagne => (
-                Optimizer::NIPS2013,
-                UpdateRule::RmsPropInsideRoot { lr, rho: d, eps },
-            ),
-            OptimizerKind::RmspropDeepmind => (
-                Optimizer::DeepMindRmsProp { lr, decay: d, eps },
-                UpdateRule::Net,
-            ),
-            OptimizerKind::Rmsprop => (
-                Optimizer::RmsProp {
-                    lr,
-                    alpha: d,
-                    eps,
-                    centered: false,
-                },
-                UpdateRule::Net,
-            ),
-            OptimizerKind::Adam => (
-                Optimizer::Adam {
-                    lr,
-                    beta1: 0.9,
-                    beta2: d,
-                    eps,
-                },
-                UpdateRule::Net,
-            ),
+            OptimizerKind::RmspropLasagne => Optimizer::LasagneRmsProp { lr, rho: d, eps },
+            OptimizerKind::RmspropDeepmind => Optimizer::DeepMindRmsProp { lr, decay: d, eps },
+            OptimizerKind::Rmsprop => Optimizer::RmsProp {
+                lr,
+                alpha: d,
+                eps,
+                centered: false,
+            },
+            OptimizerKind::Adam => Optimizer::Adam {
+                lr,
+                beta1: 0.9,
+                beta2: d,
+                eps,
+            },
         }
     }
 
@@ -275,7 +263,7 @@ impl RunConfig {
                     (false, false) => TargetMode::Online,
                 },
             },
-            optimizer: self.optimizer().0,
+            optimizer: self.optimizer(),
         }
     }
 
@@ -863,7 +851,6 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
         .map_err(|e| format!("ROM {}: {e}", rom.path))?;
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
-    let (_, rule) = c.optimizer();
 
     let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
     trainer
@@ -1017,7 +1004,6 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
         let mut learner = ThreadedLearner {
             trainer: &mut trainer,
             extra: &mut extra,
-            rule,
         };
         if start_steps == 0 {
             // The untrained network on the held-out states.

@@ -28,46 +28,6 @@ pub trait QLearner {
     fn sync_target(&mut self);
 }
 
-/// How the summed gradient moves the parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum UpdateRule {
-    /// The trainer's own optimizer ([`Trainer::apply`]).
-    Net,
-    /// Lasagne's `rmsprop`, which `deep_q_rl`'s NIPS settings use: `v = rho v + (1 - rho)
-    /// g²`, `p -= lr g / sqrt(v + eps)` (epsilon inside the root, no first moment). Kept
-    /// in the trainer's second-moment buffer.
-    RmsPropInsideRoot { lr: f32, rho: f32, eps: f32 },
-}
-
-impl UpdateRule {
-    /// Adds `others`' gradients to the trainer's workspace gradient in the order given,
-    /// then takes one step.
-    pub fn apply<A: Arch, const P: usize, const S: usize>(
-        &self,
-        trainer: &mut Trainer<A, P, S>,
-        others: &[&Workspace<A, P, S>],
-    ) {
-        match *self {
-            UpdateRule::Net => trainer.apply(others),
-            UpdateRule::RmsPropInsideRoot { lr, rho, eps } => {
-                let g = &mut trainer.workspace.grads;
-                for o in others {
-                    for (x, y) in g.iter_mut().zip(o.grads.iter()) {
-                        *x += *y;
-                    }
-                }
-                trainer.steps = trainer.steps.saturating_add(1);
-                let one_minus = 1.0 - rho;
-                let p = &mut trainer.online.flat;
-                for ((p, v), &g) in p.iter_mut().zip(trainer.v.iter_mut()).zip(g.iter()) {
-                    *v = rho * *v + one_minus * (g * g);
-                    *p -= lr * g / libm::sqrtf(*v + eps);
-                }
-            }
-        }
-    }
-}
-
 /// Sum of `Q(s, a)` over samples `range` after a [`Workspace::td_gradient`] on them (its
 /// last forward pass is the online network on the states).
 pub fn slice_q_sum<A: Arch, const P: usize, const S: usize>(
@@ -114,10 +74,9 @@ pub fn max_q_with<A: Arch, const P: usize, const S: usize>(
     Ok(())
 }
 
-/// The single-thread learner: a trainer and an update rule.
+/// The single-thread learner: a trainer (its configuration holds the optimizer).
 pub struct NetLearner<'t, A: Arch, const P: usize, const S: usize> {
     pub trainer: &'t mut Trainer<A, P, S>,
-    pub rule: UpdateRule,
 }
 
 impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, S> {
@@ -142,7 +101,7 @@ impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, 
         let td: TdConfig = *td;
         let td_loss = ws.td_gradient(online, target, batch, 0..n, &td)?;
         let q = slice_q_sum(ws, batch, 0..n, n_actions);
-        self.rule.apply(self.trainer, &[]);
+        self.trainer.apply(&[]);
         Ok(UpdateStats {
             td_loss,
             mean_q: if n > 0 { q / n as f32 } else { 0.0 },

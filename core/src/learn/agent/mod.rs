@@ -41,7 +41,7 @@ use crate::learn::preprocess::{FRAME_LEN, PhiMode, STATE_LEN};
 use crate::learn::replay::{BatchBuffers, ReplayError, ReplayMemory, Step, below};
 
 pub use actor::{Actor, EnvFactory, Outcome};
-pub use learner::{NetLearner, QLearner, UpdateRule, UpdateStats};
+pub use learner::{NetLearner, QLearner, UpdateStats};
 
 const _: () = assert!(STATE_LEN == crate::learn::net::STATE_LEN);
 

@@ -1,8 +1,10 @@
 //! Optimizers as single loops over the flat parameter, gradient and moment buffers.
-//! The arithmetic follows PyTorch's single-tensor (`foreach=False`) CPU implementations
-//! operation by operation, so results agree to the last few ulps.
+//! PyTorch's RMSprop and Adam follow its single-tensor (`foreach=False`) CPU
+//! implementations operation by operation, so results agree to the last few ulps;
+//! DeepMind's and Lasagne's RMSProp follow the formulas of their code (`NeuralQLearner.lua`,
+//! `lasagne.updates.rmsprop`) in f32.
 //!
-//! One deliberate difference: a moment that falls below `f32::MIN_POSITIVE` is stored as
+//! One deliberate difference, in every variant: a moment that falls below `f32::MIN_POSITIVE` is stored as
 //! zero. A weight whose gradient is exactly zero step after step (behind a dead ReLU)
 //! has its moments decay geometrically into the subnormal range, where they stick (a
 //! subnormal times 0.999 rounds back to itself), and x86 computes every operation on a
@@ -29,6 +31,10 @@ pub enum Optimizer {
     /// `m = decay m + (1 - decay) g`, `p -= lr g / sqrt(v - m² + eps)` — epsilon inside
     /// the square root. Moments start at zero, as in the Lua code.
     DeepMindRmsProp { lr: f32, decay: f32, eps: f32 },
+    /// Lasagne's `rmsprop` (`lasagne.updates.rmsprop`), which `deep_q_rl`'s NIPS settings
+    /// use: `v = rho v + (1 - rho) g²`, `p -= lr g / sqrt(v + eps)` — epsilon inside the
+    /// square root, no first moment (`m` is left alone).
+    LasagneRmsProp { lr: f32, rho: f32, eps: f32 },
     /// `torch.optim.Adam(lr, betas=(beta1, beta2), eps)` (no weight decay, no amsgrad).
     Adam {
         lr: f32,
@@ -103,6 +109,20 @@ impl Optimizer {
                         *v = flush(decay * *v + one_minus * (gi * gi));
                         *m = flush(decay * *m + one_minus * gi);
                         (*v - *m * *m + eps, gi)
+                    },
+                    |p, root, gi| *p -= lr * gi / root,
+                );
+            }
+            Optimizer::LasagneRmsProp { lr, rho, eps } => {
+                let one_minus = 1.0 - rho;
+                lanes(
+                    p,
+                    g,
+                    m,
+                    v,
+                    |gi, _, v| {
+                        *v = flush(rho * *v + one_minus * (gi * gi));
+                        (*v + eps, gi)
                     },
                     |p, root, gi| *p -= lr * gi / root,
                 );

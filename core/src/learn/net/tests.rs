@@ -330,6 +330,11 @@ fn moments_of_a_zero_gradient_never_become_subnormal() {
             centered: true,
         },
         Optimizer::NATURE2015,
+        Optimizer::LasagneRmsProp {
+            lr: 2e-4,
+            rho: 0.99,
+            eps: 4e-6,
+        },
         Optimizer::ADAM,
     ];
     for rule in rules {
@@ -348,15 +353,41 @@ fn moments_of_a_zero_gradient_never_become_subnormal() {
                 assert!(!x.is_subnormal(), "{rule:?} step {step}: moment {x:e}");
             }
         }
-        // Uncentered RMSProp has no first moment and leaves `m` alone.
+        // Uncentered and Lasagne's RMSProp have no first moment and leave `m` alone.
         let uses_m = !matches!(
             rule,
             Optimizer::RmsProp {
                 centered: false,
                 ..
-            }
+            } | Optimizer::LasagneRmsProp { .. }
         );
         assert!(v.iter().all(|&x| x == 0.0), "{rule:?}: {v:?}");
         assert!(!uses_m || m.iter().all(|&x| x == 0.0), "{rule:?}: {m:?}");
     }
+}
+
+#[test]
+fn lasagne_rmsprop_is_its_definition() {
+    // `lasagne.updates.rmsprop` in f32, element by element: the vectorized chunks and the
+    // scalar tail (37 = 2 * 16 + 5) give exactly these values.
+    let (lr, rho, eps) = (2e-4f32, 0.99f32, 4e-6f32);
+    let opt = Optimizer::LasagneRmsProp { lr, rho, eps };
+    let mut seed = 11u64;
+    let mut r = || (xorshift(&mut seed) >> 40) as f32 / (1u64 << 24) as f32 - 0.5;
+    let n = 37;
+    let mut p: Vec<f32> = (0..n).map(|_| r()).collect();
+    let mut v: Vec<f32> = (0..n).map(|_| r().abs() * 1e-3).collect();
+    let mut m = std::vec![0.0f32; n];
+    let (mut p_ref, mut v_ref) = (p.clone(), v.clone());
+    for step in 1..=5 {
+        let g: Vec<f32> = (0..n).map(|_| r() * 1e-2).collect();
+        opt.step(&mut p, &g, &mut m, &mut v, step);
+        for i in 0..n {
+            v_ref[i] = rho * v_ref[i] + (1.0 - rho) * (g[i] * g[i]);
+            p_ref[i] -= lr * g[i] / libm::sqrtf(v_ref[i] + eps);
+        }
+        assert_eq!(p, p_ref, "parameters after step {step}");
+        assert_eq!(v, v_ref, "second moments after step {step}");
+    }
+    assert!(m.iter().all(|&x| x == 0.0));
 }
