@@ -318,20 +318,15 @@ fn run_arch<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Repor
         }
         for (name, case, opt) in optimizers() {
             let (_, loss, mode) = CASES.iter().find(|c| c.0 == case).copied().unwrap();
-            let mut tr = Box::new(Trainer::<A, P, S>::zeroed());
-            tr.init(
-                0,
-                n_actions,
-                TrainConfig {
-                    td: TdConfig {
-                        gamma: 0.99,
-                        loss,
-                        target: mode,
-                    },
-                    optimizer: opt,
+            let mut tr = Box::new(Trainer::<A, P, S>::zeroed(TrainConfig {
+                td: TdConfig {
+                    gamma: 0.99,
+                    loss,
+                    target: mode,
                 },
-            )
-            .unwrap();
+                optimizer: opt,
+            }));
+            tr.init(0, n_actions).unwrap();
             tr.online.copy_from(&online);
             tr.target.copy_from(&target);
             tr.workspace.set_kernel(kern);

@@ -1,6 +1,7 @@
 //! `std-host bench net`: median time of one training update (minibatch 32: forward on
 //! s' for the targets, forward on s, backward, optimizer step) and of one single-state
-//! forward (acting). `fixtures/torch/bench.py` measures PyTorch the same way.
+//! forward (acting), with the TD loss and optimizer of the architecture's preset.
+//! `fixtures/torch/bench.py` measures PyTorch the same way.
 //!
 //! With `--threads N` the minibatch is split into N contiguous slices, each computed on
 //! its own thread into its own workspace, and the gradients are summed in slice order
@@ -8,9 +9,10 @@
 
 use crate::infer::{ArchArg, on_big_stack};
 use clap::Args;
+use dqn_core::ale::Game;
+use dqn_core::learn::agent::Preset;
 use dqn_core::learn::net::{
-    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, Optimizer, STATE_LEN, TdConfig, TrainConfig,
-    Trainer, Workspace,
+    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, STATE_LEN, TrainConfig, Trainer, Workspace,
 };
 use std::time::Instant;
 
@@ -35,16 +37,14 @@ pub struct NetBenchArgs {
 
 pub fn run(args: NetBenchArgs) -> Result<(), String> {
     let (update_ms, forward_us, kernel) = on_big_stack(|| match args.arch {
-        ArchArg::Nips2013 => {
-            bench::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(&args, nips_config())
-        }
+        ArchArg::Nips2013 => bench::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
+            &args,
+            Preset::Nips2013.for_game(Game::Pong).train,
+        ),
         ArchArg::Nature2015 => {
             bench::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
                 &args,
-                TrainConfig {
-                    td: TdConfig::NATURE2015,
-                    optimizer: Optimizer::NATURE2015,
-                },
+                Preset::Nature2015.for_game(Game::Pong).train,
             )
         }
     })?;
@@ -62,13 +62,6 @@ pub fn run(args: NetBenchArgs) -> Result<(), String> {
         );
     }
     Ok(())
-}
-
-fn nips_config() -> TrainConfig {
-    TrainConfig {
-        td: TdConfig::NIPS2013,
-        optimizer: Optimizer::NIPS2013,
-    }
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -105,10 +98,8 @@ fn bench<A: Arch, const P: usize, const S: usize>(
         terminals: &terminals,
         next_states: &next_states,
     };
-    let mut trainer = Box::new(Trainer::<A, P, S>::zeroed());
-    trainer
-        .init(1, N_ACTIONS, config)
-        .map_err(|e| e.to_string())?;
+    let mut trainer = Box::new(Trainer::<A, P, S>::zeroed(config));
+    trainer.init(1, N_ACTIONS).map_err(|e| e.to_string())?;
     let threads = args.threads as usize;
     let mut extra: Vec<Box<Workspace<A, P, S>>> = (1..threads)
         .map(|_| Box::new(Workspace::zeroed()))

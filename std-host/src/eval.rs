@@ -14,6 +14,7 @@ use dqn_core::util::md5::md5;
 use crate::checkpoint;
 use crate::infer::on_big_stack;
 use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
+use dqn_core::learn::agent::Preset as CorePreset;
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -244,7 +245,9 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
     path: &Path,
     game: dqn_core::ale::Game,
 ) -> Result<Box<Trainer<A, P, S>>, String> {
-    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
+    // Only the online network is used (for acting); the training settings are unused.
+    let config = CorePreset::Nips2013.for_game(game).train;
+    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed(config));
     checkpoint::load_network(bytes, path, &mut trainer.online)?;
     let want = game.spec().minimal_actions.len();
     if trainer.online.n_actions() != want {

@@ -20,7 +20,8 @@ use dqn_core::learn::agent::{
     Minibatch, PhaseTimes, seeds,
 };
 use dqn_core::learn::net::{
-    Arch, Loss, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig, Trainer,
+    Arch, ArchKind, Loss, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig,
+    Trainer,
 };
 use dqn_core::learn::preprocess::{PhiMode, STATE_LEN};
 use dqn_core::learn::replay::ReplayMemory;
@@ -48,6 +49,16 @@ pub enum Preset {
     Nature2015,
 }
 
+impl Preset {
+    /// The core's preset.
+    pub fn core(self) -> agent::Preset {
+        match self {
+            Preset::Nips2013 => agent::Preset::Nips2013,
+            Preset::Nature2015 => agent::Preset::Nature2015,
+        }
+    }
+}
+
 /// The network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -60,9 +71,24 @@ pub enum NetArch {
 
 impl NetArch {
     pub fn name(self) -> &'static str {
-        match self {
-            NetArch::Nips2013 => Nips2013::NAME,
-            NetArch::Nature2015 => Nature2015::NAME,
+        ArchKind::from(self).name()
+    }
+}
+
+impl From<NetArch> for ArchKind {
+    fn from(a: NetArch) -> ArchKind {
+        match a {
+            NetArch::Nips2013 => ArchKind::Nips2013,
+            NetArch::Nature2015 => ArchKind::Nature2015,
+        }
+    }
+}
+
+impl From<ArchKind> for NetArch {
+    fn from(a: ArchKind) -> NetArch {
+        match a {
+            ArchKind::Nips2013 => NetArch::Nips2013,
+            ArchKind::Nature2015 => NetArch::Nature2015,
         }
     }
 }
@@ -86,6 +112,15 @@ impl PhiArg {
     }
 }
 
+impl From<PhiMode> for PhiArg {
+    fn from(m: PhiMode) -> PhiArg {
+        match m {
+            PhiMode::Nips2013 => PhiArg::Nips2013,
+            PhiMode::Nature2015 => PhiArg::Nature2015,
+        }
+    }
+}
+
 /// The optimizer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -100,6 +135,23 @@ pub enum OptimizerKind {
     Adam,
 }
 
+impl OptimizerKind {
+    /// The kind, learning rate, decay and epsilon of a core optimizer (Adam's beta1 is
+    /// always 0.9, PyTorch's RMSprop never centered, as the flags build them).
+    fn of(o: Optimizer) -> (OptimizerKind, f32, f32, f32) {
+        match o {
+            Optimizer::LasagneRmsProp { lr, rho, eps } => {
+                (OptimizerKind::RmspropLasagne, lr, rho, eps)
+            }
+            Optimizer::DeepMindRmsProp { lr, decay, eps } => {
+                (OptimizerKind::RmspropDeepmind, lr, decay, eps)
+            }
+            Optimizer::RmsProp { lr, alpha, eps, .. } => (OptimizerKind::Rmsprop, lr, alpha, eps),
+            Optimizer::Adam { lr, beta2, eps, .. } => (OptimizerKind::Adam, lr, beta2, eps),
+        }
+    }
+}
+
 /// The TD loss.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -108,6 +160,15 @@ pub enum LossArg {
     Squared,
     /// Huber (error clipped to [-1, 1] in the gradient).
     Huber,
+}
+
+impl From<Loss> for LossArg {
+    fn from(l: Loss) -> LossArg {
+        match l {
+            Loss::Squared => LossArg::Squared,
+            Loss::Huber => LossArg::Huber,
+        }
+    }
 }
 
 /// Every setting of a run (`config.json`).
@@ -157,75 +218,50 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
-    /// The preset's values for `game`.
+    /// The preset's values for `game` (the core's [`Hyperparameters`]).
     pub fn preset(preset: Preset, game: Game) -> RunConfig {
-        let base = RunConfig {
+        let h = preset.core().for_game(game);
+        let (a, td) = (&h.agent, &h.train.td);
+        let (optimizer, lr, opt_decay, opt_eps) = OptimizerKind::of(h.train.optimizer);
+        RunConfig {
             preset,
             game: game.name().to_string(),
             rom_path: String::new(),
             rom_md5: String::new(),
             seed: 0,
-            steps: 10_000_000,
-            arch: NetArch::Nips2013,
-            phi: PhiArg::Nips2013,
-            optimizer: OptimizerKind::RmspropLasagne,
-            lr: 2e-4,
-            opt_decay: 0.99,
-            // deep_q_rl's 1e-6 for its loss 0.5 (Q - y)^2; the gradient of (Q - y)^2 is
-            // twice as large, and RMSProp with 4x the epsilon then takes identical steps.
-            opt_eps: 4e-6,
-            loss: LossArg::Squared,
-            gamma: 0.95,
-            target_network: false,
-            double_dqn: false,
-            target_update_every: 0,
-            batch_size: 32,
-            replay_size: 1_000_000,
-            learning_starts: 100,
-            train_every: 1,
-            epsilon_start: 1.0,
-            epsilon_end: 0.1,
-            epsilon_decay_steps: 1_000_000,
-            frame_skip: agent::paper_frame_skip(game),
-            sticky_actions: 0.0,
-            noop_max: 0,
-            terminal_on_life_loss: false,
-            clip_rewards: true,
-            max_episode_frames: 108_000,
-            epoch_steps: 50_000,
-            eval_steps: 10_000,
-            eval_epsilon: 0.05,
-            q_states: 500,
+            steps: h.steps,
+            arch: h.arch.into(),
+            phi: a.phi.into(),
+            optimizer,
+            lr,
+            opt_decay,
+            opt_eps,
+            loss: td.loss.into(),
+            gamma: td.gamma,
+            target_network: td.target != TargetMode::Online,
+            double_dqn: td.target == TargetMode::Double,
+            target_update_every: a.target_update_every,
+            batch_size: a.batch_size,
+            replay_size: h.replay_size,
+            learning_starts: a.learning_starts,
+            train_every: a.train_every,
+            epsilon_start: a.epsilon.start,
+            epsilon_end: a.epsilon.end,
+            epsilon_decay_steps: a.epsilon.decay_steps,
+            frame_skip: a.frame_skip,
+            sticky_actions: h.sticky_actions,
+            noop_max: a.noop_max,
+            terminal_on_life_loss: a.terminal_on_life_loss,
+            clip_rewards: a.clip_rewards,
+            max_episode_frames: h.max_episode_frames,
+            epoch_steps: h.epoch_steps,
+            eval_steps: h.eval_steps,
+            eval_epsilon: h.eval_epsilon,
+            q_states: h.q_states,
             threads: 1,
-            checkpoint_every: 50_000,
+            // A checkpoint per epoch.
+            checkpoint_every: h.epoch_steps,
             checkpoint_replay: false,
-        };
-        match preset {
-            Preset::Nips2013 => base,
-            Preset::Nature2015 => RunConfig {
-                steps: 50_000_000,
-                arch: NetArch::Nature2015,
-                phi: PhiArg::Nature2015,
-                optimizer: OptimizerKind::RmspropDeepmind,
-                lr: 2.5e-4,
-                opt_decay: 0.95,
-                // DeepMind's 0.01 applies to the gradient summed over the minibatch; on
-                // the mean (32x smaller) the same steps need 0.01 / 32^2.
-                opt_eps: 0.01 / (32.0 * 32.0),
-                loss: LossArg::Huber,
-                gamma: 0.99,
-                target_network: true,
-                target_update_every: 10_000,
-                learning_starts: 50_000,
-                train_every: 4,
-                frame_skip: 4,
-                noop_max: 30,
-                terminal_on_life_loss: true,
-                epoch_steps: 250_000,
-                eval_steps: 125_000,
-                checkpoint_every: 250_000,
-                ..base
-            },
         }
     }
 
@@ -779,9 +815,6 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
                 .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
                 .map_err(|e| format!("ROM {}: {e}", rom.path))?;
             let mut config = args.config(factory.game());
-            if args.frame_skip.is_none() && config.preset == Preset::Nips2013 {
-                config.frame_skip = agent::paper_frame_skip(factory.game());
-            }
             config.rom_path = rom.path.clone();
             config.rom_md5 = hex(&md5(&rom.bytes));
             config.validate()?;
@@ -852,13 +885,9 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
 
-    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
+    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed(c.train_config()));
     trainer
-        .init(
-            seeds::derive(c.seed, seeds::NETWORK, 0),
-            n_actions,
-            c.train_config(),
-        )
+        .init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)
         .map_err(|e| e.to_string())?;
     let mut extra = extra_workspaces::<A, P, S>(c.threads);
 
@@ -886,7 +915,6 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                 ));
             }
             checkpoint::load_trainer(dir, &m, &mut trainer)?;
-            trainer.config = c.train_config();
             let state: AgentState = m.agent_state()?;
             let replay = match m.replay {
                 Some(info) if info.capacity == c.replay_size => {

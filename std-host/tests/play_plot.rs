@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use dqn_core::ale::Game;
-use dqn_core::learn::agent::AgentState;
+use dqn_core::learn::agent::{AgentState, Preset};
 use dqn_core::learn::net::{Arch, Nips2013, Trainer};
 use dqn_core::util::md5::md5;
 use std_host::checkpoint::{self, SaveRequest};
@@ -26,10 +26,10 @@ fn temp_dir(name: &str) -> PathBuf {
 fn tiny_checkpoint(dir: &Path) -> PathBuf {
     on_big_stack(|| {
         type T = Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
-        let mut t: Box<T> = Box::new(Trainer::zeroed());
+        let config = Preset::Nips2013.for_game(Game::Catch).train;
+        let mut t: Box<T> = Box::new(Trainer::zeroed(config));
         let n = Game::Catch.spec().minimal_actions.len();
-        let config = t.config;
-        t.init(7, n, config).unwrap();
+        t.init(7, n).unwrap();
         let md5 = train::hex(&md5(builtin::ROM));
         let req = SaveRequest {
             arch: "nips2013",

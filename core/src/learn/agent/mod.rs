@@ -27,6 +27,7 @@
 //! network, which the host owns: a run restored there continues bit for bit.
 
 pub mod actor;
+pub mod config;
 pub mod learner;
 
 use core::fmt;
@@ -41,6 +42,7 @@ use crate::learn::preprocess::{FRAME_LEN, PhiMode, STATE_LEN};
 use crate::learn::replay::{BatchBuffers, ReplayError, ReplayMemory, Step, below};
 
 pub use actor::{Actor, EnvFactory, Outcome};
+pub use config::{Hyperparameters, Preset};
 pub use learner::{NetLearner, QLearner, UpdateStats};
 
 const _: () = assert!(STATE_LEN == crate::learn::net::STATE_LEN);
@@ -702,15 +704,6 @@ pub fn average_max_q<L: QLearner>(learner: &mut L, states: &[u8]) -> Result<f64,
         n += m;
     }
     Ok(if n == 0 { 0.0 } else { total / n as f64 })
-}
-
-/// The paper's frame skip: 4, and 3 for Space Invaders (whose lasers blink with period
-/// 4 and vanish at k = 4).
-pub fn paper_frame_skip(game: crate::ale::Game) -> u32 {
-    match game {
-        crate::ale::Game::SpaceInvaders => 3,
-        _ => 4,
-    }
 }
 
 /// The ALE configuration the agent expects: frame skip 1 (the actor repeats), sticky

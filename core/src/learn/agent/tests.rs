@@ -78,3 +78,71 @@ fn config_validation_names_the_problem() {
     };
     assert!(matches!(bad.validate(100), Err(AgentError::BadConfig(_))));
 }
+
+#[test]
+fn presets_hold_the_readme_table() {
+    use crate::ale::Game;
+    use crate::learn::net::{ArchKind, Loss, Optimizer, TargetMode};
+    let nips = Preset::Nips2013.for_game(Game::Pong);
+    assert_eq!(nips.arch, ArchKind::Nips2013);
+    assert_eq!(nips.train.td.gamma, 0.95);
+    assert_eq!(nips.train.td.loss, Loss::Squared);
+    assert_eq!(nips.train.td.target, TargetMode::Online);
+    assert_eq!(
+        nips.train.optimizer,
+        Optimizer::LasagneRmsProp {
+            lr: 2e-4,
+            rho: 0.99,
+            eps: 4e-6
+        }
+    );
+    let a = nips.agent;
+    assert_eq!(
+        (
+            a.learning_starts,
+            a.train_every,
+            a.target_update_every,
+            a.batch_size
+        ),
+        (100, 1, 0, 32)
+    );
+    assert_eq!(
+        (a.frame_skip, a.noop_max, a.terminal_on_life_loss),
+        (4, 0, false)
+    );
+    assert_eq!(
+        Preset::Nips2013
+            .for_game(Game::SpaceInvaders)
+            .agent
+            .frame_skip,
+        3
+    );
+    assert_eq!((nips.replay_size, nips.steps), (1_000_000, 10_000_000));
+
+    let nature = Preset::Nature2015.for_game(Game::SpaceInvaders);
+    assert_eq!(nature.arch, ArchKind::Nature2015);
+    assert_eq!(nature.train.td.gamma, 0.99);
+    assert_eq!(nature.train.td.target, TargetMode::Separate);
+    assert_eq!(
+        nature.train.optimizer,
+        Optimizer::DeepMindRmsProp {
+            lr: 2.5e-4,
+            decay: 0.95,
+            eps: 0.01 / 1024.0
+        }
+    );
+    let a = nature.agent;
+    assert_eq!(
+        (
+            a.learning_starts,
+            a.train_every,
+            a.target_update_every,
+            a.frame_skip
+        ),
+        (50_000, 4, 10_000, 4)
+    );
+    assert!(a.terminal_on_life_loss && a.noop_max == 30);
+    for p in [nips, nature] {
+        assert_eq!(p.agent.validate(p.replay_size), Ok(()));
+    }
+}

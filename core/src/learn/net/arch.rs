@@ -252,6 +252,50 @@ pub trait Arch: 'static + Copy + Default + Send + Sync + core::fmt::Debug {
     const SCRATCH: usize = Self::LAYOUT.scratch;
 }
 
+/// The architectures by name, for settings and files (a preset, a checkpoint's
+/// manifest); code is generic over [`Arch`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArchKind {
+    /// [`Nips2013`].
+    Nips2013,
+    /// [`Nature2015`].
+    Nature2015,
+}
+
+impl ArchKind {
+    /// Both, in order.
+    pub const ALL: [ArchKind; 2] = [ArchKind::Nips2013, ArchKind::Nature2015];
+
+    /// [`Arch::NAME`] of the architecture.
+    pub const fn name(self) -> &'static str {
+        match self {
+            ArchKind::Nips2013 => Nips2013::NAME,
+            ArchKind::Nature2015 => Nature2015::NAME,
+        }
+    }
+
+    /// The architecture named `name` ([`Arch::NAME`]).
+    pub fn from_name(name: &str) -> Option<ArchKind> {
+        ArchKind::ALL.into_iter().find(|a| a.name() == name)
+    }
+
+    /// The architecture whose first convolution has `c_out` output channels (how a bare
+    /// `state_dict` tells which network it holds).
+    pub fn from_conv1_channels(c_out: usize) -> Option<ArchKind> {
+        ArchKind::ALL
+            .into_iter()
+            .find(|a| a.layout().convs[0].c_out == c_out)
+    }
+
+    /// [`Arch::LAYOUT`] of the architecture.
+    pub const fn layout(self) -> &'static Layout {
+        match self {
+            ArchKind::Nips2013 => &Nips2013::LAYOUT,
+            ArchKind::Nature2015 => &Nature2015::LAYOUT,
+        }
+    }
+}
+
 /// The paper's network: conv 16x8x8/4, conv 32x4x4/2, fc 256, out.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Nips2013;

@@ -46,7 +46,9 @@ use core::fmt;
 use core::marker::PhantomData;
 use core::ops::Range;
 
-pub use arch::{Arch, Conv, Layout, MAX_ACTIONS, MAX_BATCH, Nature2015, Nips2013, STATE_LEN};
+pub use arch::{
+    Arch, ArchKind, Conv, Layout, MAX_ACTIONS, MAX_BATCH, Nature2015, Nips2013, STATE_LEN,
+};
 pub use gemm::{GemmScratch, Kernel};
 pub use optim::Optimizer;
 
@@ -333,21 +335,6 @@ pub struct TdConfig {
     pub gamma: f32,
     pub loss: Loss,
     pub target: TargetMode,
-}
-
-impl TdConfig {
-    /// The paper: squared error, targets from the network itself, `gamma = 0.99`.
-    pub const NIPS2013: TdConfig = TdConfig {
-        gamma: 0.99,
-        loss: Loss::Squared,
-        target: TargetMode::Online,
-    };
-    /// Nature: Huber, a separate target network.
-    pub const NATURE2015: TdConfig = TdConfig {
-        gamma: 0.99,
-        loss: Loss::Huber,
-        target: TargetMode::Separate,
-    };
 }
 
 /// A minibatch of transitions; states are `[n, 4, 84, 84]` u8 frames.
@@ -838,33 +825,25 @@ pub struct Trainer<A: Arch, const P: usize, const S: usize> {
 }
 
 impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
-    /// All zeros, the paper's configuration. Call [`Trainer::init`] before use.
-    pub const fn zeroed() -> Self {
+    /// All zeros, updating with `config`. Call [`Trainer::init`] (or load parameters)
+    /// before use.
+    pub const fn zeroed(config: TrainConfig) -> Self {
         Trainer {
             online: Params::zeroed(),
             target: Params::zeroed(),
             m: [0.0; P],
             v: [0.0; P],
             steps: 0,
-            config: TrainConfig {
-                td: TdConfig::NIPS2013,
-                optimizer: Optimizer::NIPS2013,
-            },
+            config,
             workspace: Workspace::zeroed(),
         }
     }
 
     /// Fresh PyTorch-style initialisation from `seed`, target = online, zero moments.
-    pub fn init(
-        &mut self,
-        seed: u64,
-        n_actions: usize,
-        config: TrainConfig,
-    ) -> Result<(), NetError> {
+    pub fn init(&mut self, seed: u64, n_actions: usize) -> Result<(), NetError> {
         self.online.init(seed, n_actions)?;
         self.target.copy_from(&self.online);
         self.reset_optimizer();
-        self.config = config;
         Ok(())
     }
 

@@ -45,28 +45,6 @@ pub enum Optimizer {
 }
 
 impl Optimizer {
-    /// The paper's RMSProp in PyTorch terms (learning rate 2.5e-4 as in Nature's table;
-    /// the 2013 paper gives no value), `alpha = 0.95`, `eps = 0.01`.
-    pub const NIPS2013: Optimizer = Optimizer::RmsProp {
-        lr: 2.5e-4,
-        alpha: 0.95,
-        eps: 0.01,
-        centered: false,
-    };
-    /// The Nature 2015 / Dopamine optimizer: centered, `decay = 0.95`, `eps = 0.01`.
-    pub const NATURE2015: Optimizer = Optimizer::DeepMindRmsProp {
-        lr: 2.5e-4,
-        decay: 0.95,
-        eps: 0.01,
-    };
-    /// Adam as CleanRL's DQN uses it (`lr = 1e-4`, default betas, `eps = 1e-8`).
-    pub const ADAM: Optimizer = Optimizer::Adam {
-        lr: 1e-4,
-        beta1: 0.9,
-        beta2: 0.999,
-        eps: 1e-8,
-    };
-
     /// One step over the whole flat buffers. `step` is the 1-based step count (Adam's bias
     /// correction). `m` and `v` are the first and second moments.
     pub fn step(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], step: u32) {

@@ -137,7 +137,11 @@ fn slices_sum_to_the_whole_and_kernels_agree() {
         p.init(5, 4).unwrap();
         let data = OwnedBatch::new(6, 4, 3);
         let batch = data.batch();
-        let td = TdConfig::NATURE2015;
+        let td = TdConfig {
+            gamma: 0.99,
+            loss: Loss::Huber,
+            target: TargetMode::Separate,
+        };
         let mut whole = Box::new(Nature2015Workspace::zeroed());
         whole.set_kernel(Kernel::portable());
         let l = whole.td_gradient(&p, &p, &batch, 0..6, &td).unwrap();
@@ -271,14 +275,22 @@ fn safetensors_round_trip_and_corruption() {
 #[test]
 fn bad_input_is_an_error() {
     big(|| {
-        let mut t = Box::new(Nips2013Trainer::zeroed());
         let cfg = TrainConfig {
-            td: TdConfig::NIPS2013,
-            optimizer: Optimizer::NIPS2013,
+            td: TdConfig {
+                gamma: 0.95,
+                loss: Loss::Squared,
+                target: TargetMode::Online,
+            },
+            optimizer: Optimizer::LasagneRmsProp {
+                lr: 2e-4,
+                rho: 0.99,
+                eps: 4e-6,
+            },
         };
-        assert_eq!(t.init(0, 0, cfg), Err(NetError::BadActionCount(0)));
-        assert_eq!(t.init(0, 19, cfg), Err(NetError::BadActionCount(19)));
-        t.init(0, 3, cfg).unwrap();
+        let mut t = Box::new(Nips2013Trainer::zeroed(cfg));
+        assert_eq!(t.init(0, 0), Err(NetError::BadActionCount(0)));
+        assert_eq!(t.init(0, 19), Err(NetError::BadActionCount(19)));
+        t.init(0, 3).unwrap();
         let mut data = OwnedBatch::new(2, 3, 1);
         data.a[1] = 3;
         assert_eq!(
@@ -322,20 +334,34 @@ fn documented_sizes() {
 #[test]
 fn moments_of_a_zero_gradient_never_become_subnormal() {
     let rules = [
-        Optimizer::NIPS2013,
+        Optimizer::RmsProp {
+            lr: 2.5e-4,
+            alpha: 0.95,
+            eps: 0.01,
+            centered: false,
+        },
         Optimizer::RmsProp {
             lr: 2.5e-4,
             alpha: 0.95,
             eps: 0.01,
             centered: true,
         },
-        Optimizer::NATURE2015,
+        Optimizer::DeepMindRmsProp {
+            lr: 2.5e-4,
+            decay: 0.95,
+            eps: 0.01,
+        },
         Optimizer::LasagneRmsProp {
             lr: 2e-4,
             rho: 0.99,
             eps: 4e-6,
         },
-        Optimizer::ADAM,
+        Optimizer::Adam {
+            lr: 1e-4,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        },
     ];
     for rule in rules {
         // Lane 0 decays from just above the smallest normal; lane 1 from a normal
