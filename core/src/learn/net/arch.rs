@@ -64,7 +64,10 @@ pub struct Slot {
     pub fan_in: usize,
 }
 
-/// Where everything lives: parameters and the scratch memory of a worker.
+/// Where everything lives: the parameters, and the memory of a forward pass (the
+/// inference buffers a [`super::Policy`] has) followed by what backward adds (a
+/// [`super::Workspace`] has both). Offsets and lengths are in floats; every per-sample
+/// region is sized for [`MAX_BATCH`] samples.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {
     pub convs: [Conv; MAX_CONVS],
@@ -74,32 +77,81 @@ pub struct Layout {
     pub flat: usize,
     pub hidden: usize,
     pub params: usize,
-    // Scratch offsets (floats), per worker, each region sized for MAX_BATCH samples:
-    /// Post-ReLU output of conv `i`, `[B, C, H, W]`.
-    pub act: [usize; MAX_CONVS],
-    /// Post-ReLU fc output `[B, hidden]`.
-    pub hid: usize,
-    /// Q-values `[B, MAX_ACTIONS]` (row stride MAX_ACTIONS).
-    pub q: usize,
-    /// dL/dQ `[B, MAX_ACTIONS]`.
-    pub dq: usize,
-    /// dL/d(fc output) `[B, hidden]`.
-    pub dhid: usize,
-    /// dL/d(flattened last conv output) `[B, flat]`.
-    pub dflat: usize,
-    /// Per-sample conv gradients, two ping-pong buffers of the largest conv output.
-    pub dcur: usize,
-    pub dprev: usize,
-    /// One sample's im2row `[positions, patch]` (backward) or widened conv output
-    /// `[C_out, H', H / s]` (forward); and the widened output gradient.
-    pub col: usize,
-    pub dcol: usize,
-    /// Each conv's weights regrouped for the shifted GEMMs (`layers::regroup_weights`).
-    pub wg: [usize; MAX_CONVS],
-    /// Space-to-depth copy of one sample's conv input (largest input, `[4, 84, 84]`),
-    /// plus zero padding.
-    pub s2d: usize,
+    /// The activations and scratch of a forward pass, `0..forward`.
+    pub fwd: ForwardLayout,
+    /// Floats of [`Layout::fwd`].
+    pub forward: usize,
+    /// The gradients and scratch of a backward pass, `forward..scratch`.
+    pub bwd: BackwardLayout,
+    /// Floats of a training workspace's memory (forward and backward).
     pub scratch: usize,
+}
+
+/// A region of a flat buffer: offset and length (floats).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    pub offset: usize,
+    pub len: usize,
+}
+
+impl Region {
+    const EMPTY: Region = Region { offset: 0, len: 0 };
+
+    /// `offset..offset + len`.
+    pub const fn range(&self) -> core::ops::Range<usize> {
+        self.offset..self.offset + self.len
+    }
+}
+
+/// Forward-pass memory.
+#[derive(Clone, Copy, Debug)]
+pub struct ForwardLayout {
+    /// Post-ReLU output of conv `i`, `[B, C_out, H', W']`.
+    pub conv: [Region; MAX_CONVS],
+    /// Post-ReLU fc output, `[B, hidden]`.
+    pub hidden: Region,
+    /// Q-values, `[B, MAX_ACTIONS]` (row stride MAX_ACTIONS).
+    pub q: Region,
+    /// One sample's widened conv output, `[C_out, H', H / s]` of the largest conv.
+    pub ext: Region,
+    /// Each conv's weights regrouped for the shifted GEMMs (`layers::regroup_weights`),
+    /// `[t * t, C_out, C_in * s * s]`.
+    pub wg: [Region; MAX_CONVS],
+    /// Space-to-depth copy of one sample's conv input (the largest, `[4, 84, 84]`), plus
+    /// zero padding.
+    pub s2d: Region,
+}
+
+/// Backward-pass memory.
+#[derive(Clone, Copy, Debug)]
+pub struct BackwardLayout {
+    /// dL/dQ, `[B, MAX_ACTIONS]`.
+    pub dq: Region,
+    /// dL/d(fc output), `[B, hidden]`.
+    pub dhidden: Region,
+    /// dL/d(flattened last conv output), `[B, flat]`.
+    pub dflat: Region,
+    /// One sample's conv output gradients, two ping-pong buffers of the largest conv
+    /// output `[C_out, H', W']`.
+    pub dconv: [Region; 2],
+    /// One sample's im2row matrix, `[H' * W', C_in * k * k]` of the largest conv.
+    pub row: Region,
+    /// One sample's widened output gradient, `[C_out, H', H / s]`.
+    pub dext: Region,
+}
+
+/// Hands out consecutive regions.
+struct Alloc(usize);
+
+impl Alloc {
+    const fn take(&mut self, len: usize) -> Region {
+        let r = Region {
+            offset: self.0,
+            len,
+        };
+        self.0 += len;
+        r
+    }
 }
 
 impl Layout {
@@ -172,41 +224,30 @@ impl Layout {
         off += MAX_ACTIONS * hidden + MAX_ACTIONS;
         let params = off;
 
-        let mut act = [0; MAX_CONVS];
-        let mut s = 0;
+        let mut at = Alloc(0);
+        let mut conv = [Region::EMPTY; MAX_CONVS];
         let mut i = 0;
         while i < convs.len() {
-            act[i] = s;
-            s += MAX_BATCH * convs[i].out_len();
+            conv[i] = at.take(MAX_BATCH * convs[i].out_len());
             i += 1;
         }
-        let hid = s;
-        s += MAX_BATCH * hidden;
-        let q = s;
-        s += MAX_BATCH * MAX_ACTIONS;
-        let dq = s;
-        s += MAX_BATCH * MAX_ACTIONS;
-        let dhid = s;
-        s += MAX_BATCH * hidden;
-        let dflat = s;
-        s += MAX_BATCH * flat;
-        let dcur = s;
-        s += max_out;
-        let dprev = s;
-        s += max_out;
-        let col = s;
-        s += if max_col > max_ext { max_col } else { max_ext };
-        let dcol = s;
-        s += max_ext;
-        let mut wg = [0; MAX_CONVS];
+        let hidden_r = at.take(MAX_BATCH * hidden);
+        let q = at.take(MAX_BATCH * MAX_ACTIONS);
+        let ext = at.take(max_ext);
+        let mut wg = [Region::EMPTY; MAX_CONVS];
         let mut i = 0;
         while i < convs.len() {
-            wg[i] = s;
-            s += convs[i].weights();
+            wg[i] = at.take(convs[i].weights());
             i += 1;
         }
-        let s2d = s;
-        s += STATE_LEN + S2D_PAD;
+        let s2d = at.take(STATE_LEN + S2D_PAD);
+        let forward = at.0;
+        let dq = at.take(MAX_BATCH * MAX_ACTIONS);
+        let dhidden = at.take(MAX_BATCH * hidden);
+        let dflat = at.take(MAX_BATCH * flat);
+        let dconv = [at.take(max_out), at.take(max_out)];
+        let row = at.take(max_col);
+        let dext = at.take(max_ext);
         Layout {
             convs: arr,
             n_convs: n,
@@ -214,19 +255,24 @@ impl Layout {
             flat,
             hidden,
             params,
-            act,
-            hid,
-            q,
-            dq,
-            dhid,
-            dflat,
-            dcur,
-            dprev,
-            col,
-            dcol,
-            wg,
-            s2d,
-            scratch: s,
+            fwd: ForwardLayout {
+                conv,
+                hidden: hidden_r,
+                q,
+                ext,
+                wg,
+                s2d,
+            },
+            forward,
+            bwd: BackwardLayout {
+                dq,
+                dhidden,
+                dflat,
+                dconv,
+                row,
+                dext,
+            },
+            scratch: at.0,
         }
     }
 
@@ -248,8 +294,10 @@ pub trait Arch: 'static + Copy + Default + Send + Sync + core::fmt::Debug {
     const LAYOUT: Layout;
     /// Floats in the flat parameter buffer.
     const PARAMS: usize = Self::LAYOUT.params;
-    /// Floats of scratch memory per worker.
+    /// Floats of a training workspace's memory (forward and backward).
     const SCRATCH: usize = Self::LAYOUT.scratch;
+    /// Floats of an inference workspace's memory (forward only).
+    const FORWARD: usize = Self::LAYOUT.forward;
 }
 
 /// The architectures by name, for settings and files (a preset, a checkpoint's

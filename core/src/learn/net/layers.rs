@@ -1,9 +1,68 @@
 //! Layer pairs, forward and backward, on one sample (convolutions) or a minibatch
 //! (linear). Outputs come first; every buffer's shape is in a comment. Convolutions are
-//! im2col + GEMM; the im2col matrix lives in a caller-owned buffer.
+//! space-to-depth + shifted GEMMs forward and im2row + GEMM backward, in caller-owned
+//! scratch. A layer's parameters travel as one struct ([`ConvLayer`], [`Linear`]), its
+//! gradients as another ([`LayerGrads`]), and the GEMM it runs on as a third ([`Gemm`]).
 
 use super::arch::Conv;
 use super::gemm::{GemmScratch, Kernel, View};
+
+/// What a layer multiplies with: the GEMM kernel and its packing buffers.
+pub struct Gemm<'a> {
+    pub kernel: Kernel,
+    pub scratch: &'a mut GemmScratch,
+}
+
+/// A layer's parameter gradients, accumulated or overwritten as each backward says.
+pub struct LayerGrads<'a> {
+    /// Same shape as the weights.
+    pub dw: &'a mut [f32],
+    /// `[out]`.
+    pub db: &'a mut [f32],
+}
+
+/// A convolution as its passes read it: the shape, the weights regrouped by
+/// [`regroup_weights`] and the bias.
+#[derive(Clone, Copy)]
+pub struct ConvLayer<'a> {
+    pub conv: &'a Conv,
+    /// `[t * t, C_out, C_in * s * s]`.
+    pub wg: &'a [f32],
+    /// `[C_out]`.
+    pub b: &'a [f32],
+}
+
+/// One sample's scratch of [`conv_forward`].
+pub struct ConvScratch<'a> {
+    /// The widened output `[C_out, H', q]` (`q = H / s`).
+    pub ext: &'a mut [f32],
+    /// `[C_in * s * s, q, q]` + [`S2D_PAD`].
+    pub s2d: &'a mut [f32],
+}
+
+/// One sample's scratch of [`conv_backward`].
+pub struct ConvBackScratch<'a> {
+    /// im2row `[H' * W', C_in * k * k]`.
+    pub row: &'a mut [f32],
+    /// The widened output gradient `[C_out, H', q]`.
+    pub dext: &'a mut [f32],
+    /// `[C_in * s * s, q, q]` + [`S2D_PAD`].
+    pub s2d: &'a mut [f32],
+}
+
+/// A fully connected layer on `n` samples: `out[b, o] = Σ_i inp[b, i] W[o, i] + bias[o]`,
+/// `out` rows `ld_out` apart (Q-values use rows of MAX_ACTIONS).
+#[derive(Clone, Copy)]
+pub struct Linear<'a> {
+    /// `[o, i]`.
+    pub w: &'a [f32],
+    /// `[o]`.
+    pub b: &'a [f32],
+    pub i: usize,
+    pub o: usize,
+    pub n: usize,
+    pub ld_out: usize,
+}
 
 /// A layer input: activations, or the u8 frames of a state (scaled by 1/255 on the fly).
 #[derive(Clone, Copy)]
@@ -169,18 +228,15 @@ pub fn regroup_weights(wg: &mut [f32], w: &[f32], cv: &Conv) {
 }
 
 /// Convolution of one sample: `out = W * inp + b` (no activation).
-#[allow(clippy::too_many_arguments)]
 pub fn conv_forward(
     out: &mut [f32], // [C_out, H', W']
-    ext: &mut [f32], // scratch [C_out, H', q]
-    s2d: &mut [f32], // scratch [C_in * s * s, q, q] + S2D_PAD
     inp: Input<'_>,  // [C_in, H, W]
-    wg: &[f32],      // [t * t, C_out, C_in * s * s], from regroup_weights
-    b: &[f32],       // [C_out]
-    cv: &Conv,
-    kern: Kernel,
-    gs: &mut GemmScratch,
+    layer: &ConvLayer<'_>,
+    scratch: ConvScratch<'_>,
+    g: &mut Gemm<'_>,
 ) {
+    let ConvLayer { conv: cv, wg, b } = *layer;
+    let ConvScratch { ext, s2d } = scratch;
     let (s, so, co) = (cv.stride, cv.side_out(), cv.c_out);
     let (q, t, cs) = (cv.side_in / s, cv.k / s, cv.c_in * s * s);
     let n = so * q;
@@ -190,13 +246,13 @@ pub fn conv_forward(
     for (row, &bias) in ext.chunks_exact_mut(n).zip(&b[..co]) {
         row.fill(bias);
     }
-    for g in 0..t * t {
-        let base = (g / t) * q + g % t;
-        kern.gemm(
+    for grp in 0..t * t {
+        let base = (grp / t) * q + grp % t;
+        g.kernel.gemm(
             co,
             n,
             cs,
-            View::rows(&wg[g * co * cs..(g + 1) * co * cs], cs),
+            View::rows(&wg[grp * co * cs..(grp + 1) * co * cs], cs),
             View {
                 data: &s2d[base..],
                 rs: q * q,
@@ -206,7 +262,7 @@ pub fn conv_forward(
             n,
             1,
             true,
-            gs,
+            g.scratch,
         );
     }
     for (o, e) in out[..co * so * so]
@@ -217,23 +273,20 @@ pub fn conv_forward(
     }
 }
 
-/// Backward of [`conv_forward`] for one sample: accumulates `dw`, `db`; writes `dinp`
-/// when given (the first layer's input needs no gradient).
-#[allow(clippy::too_many_arguments)]
+/// Backward of [`conv_forward`] for one sample: accumulates `dw` `[C_out, C_in, k, k]`
+/// and `db`; writes `dinp` when given (the first layer's input needs no gradient).
 pub fn conv_backward(
     dinp: Option<&mut [f32]>, // [C_in, H, W]
-    dw: &mut [f32],           // [C_out, C_in, k, k], accumulated
-    db: &mut [f32],           // [C_out], accumulated
-    dout: &[f32],             // [C_out, H', W']
-    inp: Input<'_>,           // [C_in, H, W]
-    wg: &[f32],               // [t * t, C_out, C_in * s * s], from regroup_weights
-    row: &mut [f32],          // scratch im2row [H' * W', C_in * k * k]
-    dext: &mut [f32],         // scratch [C_out, H', q]
-    s2d: &mut [f32],          // scratch [C_in * s * s, q, q] + S2D_PAD
-    cv: &Conv,
-    kern: Kernel,
-    gs: &mut GemmScratch,
+    grads: LayerGrads<'_>,
+    dout: &[f32],   // [C_out, H', W']
+    inp: Input<'_>, // [C_in, H, W]
+    layer: &ConvLayer<'_>,
+    scratch: ConvBackScratch<'_>,
+    g: &mut Gemm<'_>,
 ) {
+    let ConvLayer { conv: cv, wg, .. } = *layer;
+    let ConvBackScratch { row, dext, s2d } = scratch;
+    let LayerGrads { dw, db } = grads;
     let (p, kk, co) = (cv.positions(), cv.patch(), cv.c_out);
     let dout = &dout[..co * p];
     // Frames are scaled once (28,224 values for nips2013, not the 102,400 of its patch
@@ -250,7 +303,7 @@ pub fn conv_backward(
     };
     im2row(row, inp, cv);
     // dW[co, r] += Σ_p dout[co, p] · row[p, r]
-    kern.gemm(
+    g.kernel.gemm(
         co,
         kk,
         p,
@@ -260,7 +313,7 @@ pub fn conv_backward(
         kk,
         1,
         true,
-        gs,
+        g.scratch,
     );
     for (d, r) in db[..co].iter_mut().zip(dout.chunks_exact(p)) {
         *d += sum(r);
@@ -279,19 +332,19 @@ pub fn conv_backward(
             }
         }
         s2d[..cv.in_len() + S2D_PAD].fill(0.0);
-        for g in 0..t * t {
-            let base = (g / t) * q + g % t;
-            kern.gemm(
+        for grp in 0..t * t {
+            let base = (grp / t) * q + grp % t;
+            g.kernel.gemm(
                 cs,
                 n,
                 co,
-                View::trans(&wg[g * co * cs..(g + 1) * co * cs], cs),
+                View::trans(&wg[grp * co * cs..(grp + 1) * co * cs], cs),
                 View::rows(dext, n),
                 &mut s2d[base..],
                 q * q,
                 1,
                 true,
-                gs,
+                g.scratch,
             );
         }
         depth_to_space(dinp, s2d, cv);
@@ -318,30 +371,30 @@ fn depth_to_space(out: &mut [f32], s2d: &[f32], cv: &Conv) {
     }
 }
 
-/// Fully connected layer on `n` samples: `out[b, o] = Σ_i inp[b, i] W[o, i] + bias[o]`;
-/// `out` rows are `ld_out` apart (Q-values use a row of MAX_ACTIONS).
-#[allow(clippy::too_many_arguments)]
+/// [`Linear`] forward: `out[b, ..o] = W inp[b] + bias` for the `n` samples.
 pub fn linear_forward(
     out: &mut [f32], // [n, ld_out], first `o` columns written
     inp: &[f32],     // [n, i]
-    w: &[f32],       // [o, i]
-    b: &[f32],       // [o]
-    n: usize,
-    i: usize,
-    o: usize,
-    ld_out: usize,
-    kern: Kernel,
-    gs: &mut GemmScratch,
+    layer: &Linear<'_>,
+    g: &mut Gemm<'_>,
 ) {
+    let Linear {
+        w,
+        b,
+        i,
+        o,
+        n,
+        ld_out,
+    } = *layer;
     for row in out.chunks_mut(ld_out).take(n) {
         row[..o].copy_from_slice(&b[..o]);
     }
     if n == 1 {
-        kern.gemv(out, w, inp, o, i);
+        g.kernel.gemv(out, w, inp, o, i);
     } else {
         // out^T[o, n] = W[o, i] · inp^T[i, n]: the weights are read in place, only the
         // (small) minibatch is packed.
-        kern.gemm(
+        g.kernel.gemm(
             o,
             n,
             i,
@@ -351,31 +404,27 @@ pub fn linear_forward(
             1,
             ld_out,
             true,
-            gs,
+            g.scratch,
         );
     }
 }
 
-/// Backward of [`linear_forward`]: writes `dw`, `db` (overwritten, or added to with
-/// `accumulate`) and `dinp` when given.
-#[allow(clippy::too_many_arguments)]
+/// Backward of [`linear_forward`]: writes (overwrites) `dw` `[o, i]` and `db`, and
+/// `dinp` when given.
 pub fn linear_backward(
     dinp: Option<&mut [f32]>, // [n, i]
-    dw: &mut [f32],           // [o, i], accumulated
-    db: &mut [f32],           // [o], accumulated
-    dout: &[f32],             // [n, ld_out]
-    inp: &[f32],              // [n, i]
-    w: &[f32],                // [o, i]
-    n: usize,
-    i: usize,
-    o: usize,
-    ld_out: usize,
-    accumulate: bool,
-    kern: Kernel,
-    gs: &mut GemmScratch,
+    grads: LayerGrads<'_>,
+    dout: &[f32], // [n, ld_out]
+    inp: &[f32],  // [n, i]
+    layer: &Linear<'_>,
+    g: &mut Gemm<'_>,
 ) {
-    // dW[o, i] (+)= Σ_b dout[b, o] · inp[b, i]
-    kern.gemm(
+    let Linear {
+        w, i, o, n, ld_out, ..
+    } = *layer;
+    let LayerGrads { dw, db } = grads;
+    // dW[o, i] = Σ_b dout[b, o] · inp[b, i]
+    g.kernel.gemm(
         o,
         i,
         n,
@@ -384,19 +433,19 @@ pub fn linear_backward(
         dw,
         i,
         1,
-        accumulate,
-        gs,
+        false,
+        g.scratch,
     );
     for (j, d) in db[..o].iter_mut().enumerate() {
         let mut s = 0.0;
         for b in 0..n {
             s += dout[b * ld_out + j];
         }
-        *d = if accumulate { *d + s } else { s };
+        *d = s;
     }
     if let Some(dinp) = dinp {
         // dinp[b, i] = Σ_o dout[b, o] · W[o, i]
-        kern.gemm(
+        g.kernel.gemm(
             n,
             i,
             o,
@@ -406,7 +455,7 @@ pub fn linear_backward(
             i,
             1,
             false,
-            gs,
+            g.scratch,
         );
     }
 }

@@ -324,10 +324,10 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        assert_eq!(size_of::<Nips2013Trainer>(), 16_965_216);
-        assert_eq!(size_of::<Nips2013Workspace>(), 6_072_844);
-        assert_eq!(size_of::<Nature2015Trainer>(), 39_244_832);
-        assert_eq!(size_of::<Nature2015Workspace>(), 12_150_988);
+        assert_eq!(size_of::<Nips2013Trainer>(), 16_992_096);
+        assert_eq!(size_of::<Nips2013Workspace>(), 6_099_724);
+        assert_eq!(size_of::<Nature2015Trainer>(), 39_298_592);
+        assert_eq!(size_of::<Nature2015Workspace>(), 12_204_748);
     }
 }
 

@@ -1,0 +1,114 @@
+//! The [`Trainer`]: online and target networks, the optimizer moments and one
+//! workspace; an update is a TD-loss gradient and one optimizer step over the flat
+//! buffers.
+
+use super::optim::Optimizer;
+use super::td::{Batch, TdConfig};
+use super::{Arch, NetError, Params, Workspace};
+
+/// What the trainer does on each update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrainConfig {
+    pub td: TdConfig,
+    pub optimizer: Optimizer,
+}
+
+/// Online and target networks, optimizer state and one workspace.
+#[derive(Clone)]
+pub struct Trainer<A: Arch, const P: usize, const S: usize> {
+    pub online: Params<A, P>,
+    pub target: Params<A, P>,
+    /// First moment (RMSProp's `grad_avg`, Adam's `exp_avg`).
+    pub m: [f32; P],
+    /// Second moment (`square_avg`, `exp_avg_sq`).
+    pub v: [f32; P],
+    /// Optimizer steps taken.
+    pub steps: u32,
+    pub config: TrainConfig,
+    pub workspace: Workspace<A, P, S>,
+}
+
+impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
+    /// All zeros, updating with `config`. Call [`Trainer::init`] (or load parameters)
+    /// before use.
+    pub const fn zeroed(config: TrainConfig) -> Self {
+        Trainer {
+            online: Params::zeroed(),
+            target: Params::zeroed(),
+            m: [0.0; P],
+            v: [0.0; P],
+            steps: 0,
+            config,
+            workspace: Workspace::zeroed(),
+        }
+    }
+
+    /// Fresh PyTorch-style initialisation from `seed`, target = online, zero moments.
+    pub fn init(&mut self, seed: u64, n_actions: usize) -> Result<(), NetError> {
+        self.online.init(seed, n_actions)?;
+        self.target.copy_from(&self.online);
+        self.reset_optimizer();
+        Ok(())
+    }
+
+    /// Zeroes the moments and the step count.
+    pub fn reset_optimizer(&mut self) {
+        self.m.fill(0.0);
+        self.v.fill(0.0);
+        self.steps = 0;
+    }
+
+    /// Copies the online network into the target network.
+    pub fn sync_target(&mut self) {
+        self.target.copy_from(&self.online);
+    }
+
+    /// One training update on `batch` on this thread: gradient, then optimizer step.
+    /// Returns the loss.
+    pub fn update(&mut self, batch: &Batch<'_>) -> Result<f32, NetError> {
+        let n = batch.validate(self.online.n_actions())?;
+        let td = self.config.td;
+        let loss = self
+            .workspace
+            .td_gradient(&self.online, &self.target, batch, 0..n, &td)?;
+        self.apply(&[]);
+        Ok(loss)
+    }
+
+    /// Borrows what worker threads need: the networks (shared), the configuration and
+    /// this trainer's own workspace (the first slice's).
+    pub fn parts(
+        &mut self,
+    ) -> (
+        &Params<A, P>,
+        &Params<A, P>,
+        &TdConfig,
+        &mut Workspace<A, P, S>,
+    ) {
+        (
+            &self.online,
+            &self.target,
+            &self.config.td,
+            &mut self.workspace,
+        )
+    }
+
+    /// Adds `others`' gradients to the trainer's workspace gradient, in order, then takes
+    /// one optimizer step.
+    pub fn apply(&mut self, others: &[&Workspace<A, P, S>]) {
+        let g = &mut self.workspace.grads;
+        for o in others {
+            for (x, y) in g.iter_mut().zip(o.grads.iter()) {
+                *x += *y;
+            }
+        }
+        self.steps = self.steps.saturating_add(1);
+        self.config.optimizer.step(
+            &mut self.online.flat,
+            g,
+            &mut self.m,
+            &mut self.v,
+            self.steps,
+        );
+    }
+}
