@@ -364,20 +364,15 @@ fn run_arch<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Repor
         }
         for (name, case, opt) in optimizers() {
             let (_, loss, mode) = CASES.iter().find(|c| c.0 == case).copied().unwrap();
-            let mut tr = Box::new(Trainer::<A, P, S>::zeroed());
-            tr.init(
-                0,
-                n_actions,
-                TrainConfig {
-                    td: TdConfig {
-                        gamma: 0.99,
-                        loss,
-                        target: mode,
-                    },
-                    optimizer: opt,
+            let mut tr = Box::new(Trainer::<A, P, S>::zeroed(TrainConfig {
+                td: TdConfig {
+                    gamma: 0.99,
+                    loss,
+                    target: mode,
                 },
-            )
-            .unwrap();
+                optimizer: opt,
+            }));
+            tr.init(0, n_actions).unwrap();
             tr.online.copy_from(&online);
             tr.target.copy_from(&target);
             tr.workspace.set_kernel(kern);
@@ -445,14 +440,13 @@ fn outputs<A: Arch, const P: usize, const S: usize>(
     }
     for (name, case, opt) in optimizers() {
         let (_, loss, mode) = CASES.iter().find(|c| c.0 == case).copied().unwrap();
-        let mut tr = Box::new(Trainer::<A, P, S>::zeroed());
         let td = TdConfig {
             gamma: 0.99,
             loss,
             target: mode,
         };
-        tr.init(0, n_actions, TrainConfig { td, optimizer: opt })
-            .unwrap();
+        let mut tr = Box::new(Trainer::<A, P, S>::zeroed(TrainConfig { td, optimizer: opt }));
+        tr.init(0, n_actions).unwrap();
         tr.online.copy_from(online);
         tr.target.copy_from(target);
         setup(&mut tr.workspace);

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use dqn_core::ale::Rom;
-use dqn_core::learn::agent::{self, EnvFactory, NetLearner, UpdateRule};
+use dqn_core::learn::agent::{self, EnvFactory, NetLearner};
 use dqn_core::learn::net::safetensors::SafeTensors;
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Precision, Trainer};
 use dqn_core::util::md5::md5;
@@ -14,6 +14,7 @@ use dqn_core::util::md5::md5;
 use crate::checkpoint;
 use crate::infer::on_big_stack;
 use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
+use dqn_core::learn::agent::Preset as CorePreset;
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -260,7 +261,9 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
     game: dqn_core::ale::Game,
     precision: Precision,
 ) -> Result<Box<Trainer<A, P, S>>, String> {
-    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed());
+    // Only the online network is used (for acting); the training settings are unused.
+    let config = CorePreset::Nips2013.for_game(game).train;
+    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed(config));
     trainer
         .workspace
         .set_precision(precision)
@@ -289,7 +292,6 @@ fn play<A: Arch, const P: usize, const S: usize>(
     let mut trainer = load_net::<A, P, S>(bytes, path, factory.game(), precision)?;
     let mut learner = NetLearner {
         trainer: &mut trainer,
-        rule: UpdateRule::Net,
     };
     agent::evaluate(factory, config, &mut learner, seed).map_err(|e| e.to_string())
 }

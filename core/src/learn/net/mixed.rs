@@ -33,7 +33,7 @@ use super::bf16::{
     Bf16Kernel, Shape, Term, to_bf16, up16, up32, vnni_from_rows, vnni_from_transposed,
 };
 use super::parallel::{Parallel, for_bands};
-use super::split;
+use super::workspace::split;
 
 /// Padded action count (a tile's 16 rows, and a depth of 32 in the backward product).
 const AP: usize = 32;

@@ -1,8 +1,10 @@
 //! Optimizers as single loops over the flat parameter, gradient and moment buffers.
-//! The arithmetic follows PyTorch's single-tensor (`foreach=False`) CPU implementations
-//! operation by operation, so results agree to the last few ulps.
+//! PyTorch's RMSprop and Adam follow its single-tensor (`foreach=False`) CPU
+//! implementations operation by operation, so results agree to the last few ulps;
+//! DeepMind's and Lasagne's RMSProp follow the formulas of their code (`NeuralQLearner.lua`,
+//! `lasagne.updates.rmsprop`) in f32.
 //!
-//! One deliberate difference: a moment that falls below `f32::MIN_POSITIVE` is stored as
+//! One deliberate difference, in every variant: a moment that falls below `f32::MIN_POSITIVE` is stored as
 //! zero. A weight whose gradient is exactly zero step after step (behind a dead ReLU)
 //! has its moments decay geometrically into the subnormal range, where they stick (a
 //! subnormal times 0.999 rounds back to itself), and x86 computes every operation on a
@@ -29,6 +31,10 @@ pub enum Optimizer {
     /// `m = decay m + (1 - decay) g`, `p -= lr g / sqrt(v - m² + eps)` — epsilon inside
     /// the square root. Moments start at zero, as in the Lua code.
     DeepMindRmsProp { lr: f32, decay: f32, eps: f32 },
+    /// Lasagne's `rmsprop` (`lasagne.updates.rmsprop`), which `deep_q_rl`'s NIPS settings
+    /// use: `v = rho v + (1 - rho) g²`, `p -= lr g / sqrt(v + eps)` — epsilon inside the
+    /// square root, no first moment (`m` is left alone).
+    LasagneRmsProp { lr: f32, rho: f32, eps: f32 },
     /// `torch.optim.Adam(lr, betas=(beta1, beta2), eps)` (no weight decay, no amsgrad).
     Adam {
         lr: f32,
@@ -39,28 +45,6 @@ pub enum Optimizer {
 }
 
 impl Optimizer {
-    /// The paper's RMSProp in PyTorch terms (learning rate 2.5e-4 as in Nature's table;
-    /// the 2013 paper gives no value), `alpha = 0.95`, `eps = 0.01`.
-    pub const NIPS2013: Optimizer = Optimizer::RmsProp {
-        lr: 2.5e-4,
-        alpha: 0.95,
-        eps: 0.01,
-        centered: false,
-    };
-    /// The Nature 2015 / Dopamine optimizer: centered, `decay = 0.95`, `eps = 0.01`.
-    pub const NATURE2015: Optimizer = Optimizer::DeepMindRmsProp {
-        lr: 2.5e-4,
-        decay: 0.95,
-        eps: 0.01,
-    };
-    /// Adam as CleanRL's DQN uses it (`lr = 1e-4`, default betas, `eps = 1e-8`).
-    pub const ADAM: Optimizer = Optimizer::Adam {
-        lr: 1e-4,
-        beta1: 0.9,
-        beta2: 0.999,
-        eps: 1e-8,
-    };
-
     /// One step over the whole flat buffers. `step` is the 1-based step count (Adam's bias
     /// correction). `m` and `v` are the first and second moments.
     pub fn step(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], step: u32) {
@@ -103,6 +87,20 @@ impl Optimizer {
                         *v = flush(decay * *v + one_minus * (gi * gi));
                         *m = flush(decay * *m + one_minus * gi);
                         (*v - *m * *m + eps, gi)
+                    },
+                    |p, root, gi| *p -= lr * gi / root,
+                );
+            }
+            Optimizer::LasagneRmsProp { lr, rho, eps } => {
+                let one_minus = 1.0 - rho;
+                lanes(
+                    p,
+                    g,
+                    m,
+                    v,
+                    |gi, _, v| {
+                        *v = flush(rho * *v + one_minus * (gi * gi));
+                        (*v + eps, gi)
                     },
                     |p, root, gi| *p -= lr * gi / root,
                 );
