@@ -237,17 +237,36 @@ pub fn vnni_from_rows(dst: &mut [u16], src: &[f32], rows: usize, k: usize, n: us
     for p2 in 0..k / 2 {
         let out = &mut dst[p2 * 2 * n..(p2 + 1) * 2 * n];
         let (r0, r1) = (2 * p2, 2 * p2 + 1);
-        for (j, o) in out.chunks_exact_mut(2).enumerate() {
-            o[0] = if r0 < rows {
-                to_bf16(src[r0 * lds + j])
-            } else {
-                0
-            };
-            o[1] = if r1 < rows {
-                to_bf16(src[r1 * lds + j])
-            } else {
-                0
-            };
+        match (r0 < rows, r1 < rows) {
+            (true, true) => {
+                let (a, b) = (&src[r0 * lds..][..n], &src[r1 * lds..][..n]);
+                for ((o, x), y) in out.chunks_exact_mut(2).zip(a).zip(b) {
+                    o[0] = to_bf16(*x);
+                    o[1] = to_bf16(*y);
+                }
+            }
+            (true, false) => {
+                for (o, x) in out.chunks_exact_mut(2).zip(&src[r0 * lds..][..n]) {
+                    o[0] = to_bf16(*x);
+                    o[1] = 0;
+                }
+            }
+            _ => out.fill(0),
+        }
+    }
+}
+
+/// [`vnni_from_rows`] of a matrix already in bf16 (`src` `[k][n]`, rows `n` apart): the
+/// rows interleaved in pairs.
+pub fn vnni_from_bf16_rows(dst: &mut [u16], src: &[u16], k: usize, n: usize) {
+    for (out, pair) in dst[..k * n]
+        .chunks_exact_mut(2 * n)
+        .zip(src[..k * n].chunks_exact(2 * n))
+    {
+        let (a, b) = pair.split_at(n);
+        for ((o, x), y) in out.chunks_exact_mut(2).zip(a).zip(b) {
+            o[0] = *x;
+            o[1] = *y;
         }
     }
 }
@@ -427,6 +446,13 @@ mod tests {
                 assert_eq!(from_bf16(d[(p / 2) * 2 * n + 2 * j + p % 2]), want);
             }
         }
+        let full: Vec<f32> = (0..6 * 8).map(|i| i as f32 * 0.37).collect();
+        let src16: Vec<u16> = full.iter().map(|&x| to_bf16(x)).collect();
+        let mut d16 = std::vec![0u16; 6 * 8];
+        vnni_from_bf16_rows(&mut d16, &src16, 6, 8);
+        let mut d32 = std::vec![0u16; 6 * 8];
+        vnni_from_rows(&mut d32, &full, 6, 6, 8, 8);
+        assert_eq!(d16, d32);
         let mut t = std::vec![0u16; 6 * rows];
         vnni_from_transposed(&mut t, &src, rows, 6, 8);
         for p in 0..6 {

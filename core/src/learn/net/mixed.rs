@@ -30,7 +30,8 @@
 
 use super::arch::{Conv, Layout, MAX_ACTIONS, MAX_BATCH, MAX_CONVS, STATE_LEN};
 use super::bf16::{
-    Bf16Kernel, Shape, Term, to_bf16, up16, up32, vnni_from_rows, vnni_from_transposed,
+    Bf16Kernel, Shape, Term, to_bf16, up16, up32, vnni_from_bf16_rows, vnni_from_rows,
+    vnni_from_transposed,
 };
 use super::parallel::{Parallel, for_bands};
 use super::workspace::split;
@@ -772,14 +773,17 @@ impl Mixed<'_> {
             );
         }
         // dX = dH · W1 (W1 as VNNI over its outputs).
-        vnni_from_rows(
-            &mut bufs.h[m.h_w1v..m.h_w1v + hidden * flat],
-            &w[fc.w..fc.w + fc.w_len],
-            hidden,
-            hidden,
-            flat,
-            flat,
-        );
+        // From the bf16 copy the forward made of the same (online) weights.
+        {
+            let [w1v, w1] = split(
+                bufs.h,
+                [
+                    m.h_w1v..m.h_w1v + hidden * flat,
+                    m.h_w1..m.h_w1 + hidden * flat,
+                ],
+            );
+            vnni_from_bf16_rows(w1v, w1, hidden, flat);
+        }
         {
             let dx = &mut bufs.f[m.f_dx..m.f_dx + nb * flat];
             let t = [Term {
