@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Builds the page's two WebAssembly modules into examples/web/pkg/ (play.wasm for the
+# page, train.wasm for the training worker), with WASM SIMD (simd128) on: the core's
+# portable GEMM kernel is written for the compiler to vectorise, and with simd128 it
+# does (.cargo/config.toml). pack.py drops the zero runs rustc writes into the data.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+cd "$here/.."
+mkdir -p "$here/pkg"
+for module in play train; do
+    cargo build --release --locked --quiet -p dqn-web --target wasm32-unknown-unknown --features "$module"
+    python3 "$here/pack.py" target/wasm32-unknown-unknown/release/dqn_web.wasm "$here/pkg/$module.wasm" >/dev/null
+done
+ls -l "$here/pkg"
