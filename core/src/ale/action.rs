@@ -10,6 +10,7 @@ use core::fmt;
 /// One of ALE's 18 single-player actions; the discriminant is ALE's id.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Action {
     Noop = 0,
     Fire = 1,
@@ -33,6 +34,7 @@ pub enum Action {
 
 /// An action id that names no action.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ActionError {
     /// The id is not in 0..=17.
     OutOfRange(u8),

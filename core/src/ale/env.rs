@@ -161,6 +161,7 @@ fn seed_sequence_words(seed: u64) -> [u32; 2] {
 
 /// Why a configuration or a reset was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum EnvError {
     /// The game has no such mode (ALE: "Invalid game mode requested").
     UnsupportedMode { game: Game, mode: u32 },

@@ -19,6 +19,7 @@ use super::games::{Game, GameSpec};
 
 /// Why a ROM could not be turned into an environment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum LoadError {
     /// The cartridge image is unusable.
     Rom(RomError),

@@ -45,6 +45,7 @@ pub const NIPS_CROP_TOP: usize = 18;
 
 /// Which preprocessing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum PhiMode {
     /// The paper: grey, 110x84 area resize, rows 18..102.
     Nips2013,

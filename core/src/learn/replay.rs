@@ -38,6 +38,7 @@ const START: u8 = 2;
 
 /// What the replay memory refuses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ReplayError {
     /// Capacity below the minimum (a transition needs its frame and the next).
     CapacityTooSmall(usize),

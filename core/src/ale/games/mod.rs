@@ -179,6 +179,7 @@ pub trait GameRules {
 /// One of the seven supported ALE games, in ALE's table order (`games/Roms.cpp`), or
 /// one of our own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Game {
     BeamRider,
     Breakout,

@@ -61,6 +61,7 @@ pub use two_k::Rom2K;
 
 /// The bankswitching schemes ALE's detector can name, spelled as ALE spells them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Scheme {
     Rom2K,
     Rom4K,
@@ -136,6 +137,7 @@ impl fmt::Display for Scheme {
 
 /// Why a ROM image cannot be used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum RomError {
     /// The image has no bytes.
     Empty,

@@ -68,6 +68,7 @@ impl<'r> EnvFactory<'r> {
 
 /// What one agent step did to the game.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Outcome {
     /// The summed (unclipped) reward of the skip's frames.
     pub reward: i32,

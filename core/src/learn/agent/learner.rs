@@ -7,6 +7,7 @@ use crate::learn::net::{Arch, Batch, NetError, Params, TdConfig, Trainer, Worksp
 
 /// What one minibatch update reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct UpdateStats {
     /// The TD loss, averaged over the minibatch.
     pub td_loss: f32,

@@ -47,6 +47,7 @@ const _: () = assert!(STATE_LEN == crate::learn::net::STATE_LEN);
 
 /// What can stop the agent.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum AgentError {
     /// The ROM or the environment.
     Load(LoadError),
@@ -159,6 +160,7 @@ impl AgentConfig {
 
 /// Run counters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Counters {
     /// Agent steps (transitions stored; the paper's "frames"; CleanRL's `global_step`).
     pub steps: u64,
@@ -181,6 +183,7 @@ pub struct AgentState {
 
 /// A finished game.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EpisodeStats {
     /// Unclipped score.
     pub score: i64,
@@ -584,6 +587,7 @@ pub struct EvalConfig {
 
 /// The paper's Table 1 statistics over the games of an evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EvalStats {
     /// Games counted.
     pub episodes: u64,

@@ -70,6 +70,7 @@ pub type Nature2015Trainer = Trainer<Nature2015, { Nature2015::PARAMS }, { Natur
 
 /// What can go wrong with input handed to the network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum NetError {
     /// The action count is not in `1..=18`.
     BadActionCount(usize),
@@ -308,6 +309,7 @@ impl<A: Arch, const P: usize> Params<A, P> {
 
 /// The TD loss on the taken action's Q-value, averaged over the minibatch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Loss {
     /// `(Q - y)²` (the paper; PyTorch's `mse_loss`).
     Squared,
@@ -318,6 +320,7 @@ pub enum Loss {
 
 /// Which network gives `max_a' Q(s', a')`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum TargetMode {
     /// The network being trained (the paper).
     Online,

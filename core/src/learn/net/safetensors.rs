@@ -17,6 +17,7 @@ const MAX_DEPTH: usize = 64;
 
 /// What is wrong with a safetensors file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Error {
     /// Shorter than its 8-byte header length, or than the header it announces.
     Truncated,
