@@ -33,6 +33,7 @@ const RECORD: usize = 29;
 
 /// Why a sequence failed.
 #[derive(Clone, Copy, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Failure {
     Load(LoadError),
     Reset(EnvError),

@@ -15,6 +15,7 @@ const TORCH_Q: &[u8] = include_bytes!("../../../fixtures/torch/infer_q.f32");
 
 /// Why the Q-values failed.
 #[derive(Clone, Copy, Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Failure {
     Weights(safetensors::Error),
     Net(NetError),

@@ -47,12 +47,23 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use panic_semihosting as _;
 
-/// One line of the report, to the host's stdout through semihosting.
+/// One line of the report, to the host's stdout through semihosting: text, or with the
+/// `defmt` feature a defmt frame (`defmt-print` turns it into the same text). The format
+/// strings use only what both accept: positional `{}` and `{:016x}`.
+#[cfg(not(feature = "defmt"))]
 macro_rules! say {
     ($($arg:tt)*) => {
         cortex_m_semihosting::hprintln!($($arg)*)
     };
 }
+#[cfg(feature = "defmt")]
+macro_rules! say {
+    ($($arg:tt)*) => {
+        defmt::println!($($arg)*)
+    };
+}
+#[cfg(feature = "defmt")]
+use defmt_semihosting as _;
 #[allow(unused_imports)] // by no check when both features are off
 pub(crate) use say;
 
