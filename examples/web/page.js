@@ -66,8 +66,7 @@ function keyAction() {
   const fire = keys.has(" ");
   const v = up ? "UP" : down ? "DOWN" : "";
   const h = right ? "RIGHT" : left ? "LEFT" : "";
-  const name = (v + h + (fire ? "FIRE" : "")) || "NOOP";
-  return ACTION_NAMES.indexOf(name === "" ? "NOOP" : name);
+  return ACTION_NAMES.indexOf((v + h + (fire ? "FIRE" : "")) || "NOOP");
 }
 
 function newHumanGame() {
@@ -81,15 +80,27 @@ function newAgentGame() {
   values.length = 0;
 }
 
-let frame = 0;
-function tick() {
+// The console's 60 frames a second, whatever the display's refresh rate: each animation
+// frame emulates the frames due since the last one (at most 4, after a stall).
+const FRAME_MS = 1000 / 60;
+let frame = 0, due = 0, last = null;
+function tick(now) {
+  due = Math.min(due + (last === null ? FRAME_MS : now - last), 4 * FRAME_MS);
+  last = now;
+  for (; due >= FRAME_MS; due -= FRAME_MS) emulateFrame();
+  if (game) draw(mode === "human" ? CONSOLE : AGENT);
+  requestAnimationFrame(tick);
+}
+
+/** One 1/60 s of the game: a console frame, or a frame of the agent's frame skip. */
+function emulateFrame() {
   frame++;
   if (game && mode === "human") {
     if (!game.m.x.game_over(CONSOLE)) score += game.m.check(game.m.x.console_act(keyAction()));
-    draw(CONSOLE);
     $("score").textContent = `score ${score}, lives ${game.m.x.lives(CONSOLE)}` +
       (game.m.x.game_over(CONSOLE) ? " — game over, Enter for a new game" : "");
   } else if (game && mode === "agent" && frame % agentEvery() === 0) {
+    // The agent plays its whole frame skip at once; the screen shows the skip's last frame.
     if (game.m.x.game_over(AGENT)) newAgentGame();
     const a = game.m.check(game.m.x.agent_step(0.05));
     score += game.m.x.agent_reward();
@@ -98,10 +109,8 @@ function tick() {
     if (values.length > 300) values.shift();
     drawQ(q, a);
     chart($("value-chart"), [{ ys: values, colour: "#1a73e8" }], "agent steps", "V");
-    draw(AGENT);
     $("score").textContent = `network's score ${score}, lives ${game.m.x.lives(AGENT)}`;
   }
-  requestAnimationFrame(tick);
 }
 
 /** Display frames per agent step: the frame skip, so the game runs at its own speed. */
@@ -193,7 +202,7 @@ $("net-file").onchange = async (e) => {
   try {
     game.loadNetwork(new Uint8Array(await f.arrayBuffer()));
     setMode("agent");
-  } catch (err) { status(`${f.name}: ${err.message}`); }
+  } catch (err) { status(`${f.name}: ${err.message} (the page runs nips2013 networks)`); }
 };
 $("train").onclick = () => startTraining({});
 $("use-trained").onclick = () => worker && worker.postMessage({ cmd: "network" });
