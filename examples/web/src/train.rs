@@ -3,14 +3,14 @@
 //!
 //! The settings are `std-host train --preset nips2013` with those of
 //! `tests/catch_learns.rs`, the run that learns Catch in 10,000 agent steps: the paper's
-//! network, phi and frame skip, Lasagne's RMSProp (lr 2e-4, rho 0.99, eps 4e-6 on the
-//! squared error), gamma 0.95, one update per step from the 1,001st step, epsilon 1 to
-//! 0.1 over 5,000 steps, a replay memory of 10,000. The minibatch size is the caller's:
-//! the page uses 8 rather than the paper's 32, four times cheaper an update, so that Catch
-//! learns in minutes in one worker. On the desktop those settings
-//! (`std-host train --rom catch --batch-size 8 ...`) reach a greedy mean of 38 after
-//! 10,000 steps, the paper's 32 reaches 75; every 4th step with 32 (Nature's rhythm,
-//! the same arithmetic) does not learn in 10,000 steps.
+//! network, phi and frame skip, Lasagne's RMSProp (rho 0.99, eps 4e-6 on the squared
+//! error), gamma 0.95, one update per step from the 1,001st step, epsilon 1 to 0.1 over
+//! 5,000 steps, a replay memory of 10,000. Two differ, so that Catch learns in minutes
+//! in one worker: minibatches of 8 (the caller's choice; the paper's 32 cost four times
+//! the multiply-adds) and a learning rate of 1e-3 for 2e-4. On the desktop,
+//! `std-host train` with these settings reaches a greedy mean of 80 in 10 games after
+//! 10,000 steps, the paper's batch and rate 75; batches of 8 at 2e-4 reach 38, at 5e-4
+//! 68, and updates every 4th step with 32 do not learn in 10,000 steps.
 
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{
@@ -36,7 +36,7 @@ static MINIBATCH: Once<Minibatch> = Once::new(Minibatch::zeroed());
 static HELD_OUT: Once<[u8; Q_STATES * STATE_LEN]> = Once::new([0; Q_STATES * STATE_LEN]);
 
 const RULE: UpdateRule = UpdateRule::RmsPropInsideRoot {
-    lr: 2e-4,
+    lr: 1e-3,
     rho: 0.99,
     eps: 4e-6,
 };
