@@ -445,7 +445,10 @@ fn outputs<A: Arch, const P: usize, const S: usize>(
             loss,
             target: mode,
         };
-        let mut tr = Box::new(Trainer::<A, P, S>::zeroed(TrainConfig { td, optimizer: opt }));
+        let mut tr = Box::new(Trainer::<A, P, S>::zeroed(TrainConfig {
+            td,
+            optimizer: opt,
+        }));
         tr.init(0, n_actions).unwrap();
         tr.online.copy_from(online);
         tr.target.copy_from(target);

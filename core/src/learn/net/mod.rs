@@ -92,6 +92,7 @@ pub type Nature2015Trainer = Trainer<Nature2015, { Nature2015::PARAMS }, { Natur
 
 /// What can go wrong with input handed to the network.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum NetError {
     /// The action count is not in `1..=18`.
     BadActionCount(usize),

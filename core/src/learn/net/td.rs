@@ -9,6 +9,7 @@ use super::arch::{MAX_ACTIONS, MAX_BATCH, STATE_LEN};
 
 /// The TD loss on the taken action's Q-value, averaged over the minibatch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Loss {
     /// `(Q - y)²` (the paper; PyTorch's `mse_loss`).
     Squared,
@@ -19,6 +20,7 @@ pub enum Loss {
 
 /// Which network gives `max_a' Q(s', a')`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum TargetMode {
     /// The network being trained (the paper).
     Online,
