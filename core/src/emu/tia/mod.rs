@@ -23,10 +23,12 @@
 //! - INPT0-3 read a paddle's capacitor as charged once enough cycles have passed since
 //!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
 
+pub mod regs;
 pub mod tables;
 
 use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
 use crate::emu::event::Events;
+use regs::*;
 use tables::*;
 
 /// Colour clocks per line.
@@ -674,7 +676,8 @@ impl Tia {
         ports: &Ports,
         events: &Events,
     ) -> u8 {
-        // Only the collision latches depend on the picture drawn so far.
+        // Only the collision latches (CXM0P..=CXPPMM, A3 clear) depend on the picture
+        // drawn so far.
         if addr & 0x08 == 0 {
             self.update_frame(cycles.wrapping_mul(3) as i32);
         }
@@ -683,27 +686,27 @@ impl Tia {
         let bits = |hi: u16, lo: u16| -> u8 {
             (if c & hi != 0 { 0x80 } else { 0 }) | (if c & lo != 0 { 0x40 } else { 0 })
         };
-        match addr & 0x0f {
-            0x00 => bits(0x0001, 0x0002) | noise, // CXM0P
-            0x01 => bits(0x0004, 0x0008) | noise, // CXM1P
-            0x02 => bits(0x0010, 0x0020) | noise, // CXP0FB
-            0x03 => bits(0x0040, 0x0080) | noise, // CXP1FB
-            0x04 => bits(0x0100, 0x0200) | noise, // CXM0FB
-            0x05 => bits(0x0400, 0x0800) | noise, // CXM1FB
-            0x06 => bits(0x1000, 0) | noise,      // CXBLPF
-            0x07 => bits(0x2000, 0x4000) | noise, // CXPPMM
-            0x08 => self.pot(ports.analog(Jack::Left, AnalogPin::Nine, events), cycles) | noise,
-            0x09 => self.pot(ports.analog(Jack::Left, AnalogPin::Five, events), cycles) | noise,
-            0x0a => self.pot(ports.analog(Jack::Right, AnalogPin::Nine, events), cycles) | noise,
-            0x0b => self.pot(ports.analog(Jack::Right, AnalogPin::Five, events), cycles) | noise,
-            0x0c => {
+        match usize::from(addr & 0x0f) {
+            CXM0P => bits(0x0001, 0x0002) | noise,
+            CXM1P => bits(0x0004, 0x0008) | noise,
+            CXP0FB => bits(0x0010, 0x0020) | noise,
+            CXP1FB => bits(0x0040, 0x0080) | noise,
+            CXM0FB => bits(0x0100, 0x0200) | noise,
+            CXM1FB => bits(0x0400, 0x0800) | noise,
+            CXBLPF => bits(0x1000, 0) | noise,
+            CXPPMM => bits(0x2000, 0x4000) | noise,
+            INPT0 => self.pot(ports.analog(Jack::Left, AnalogPin::Nine, events), cycles) | noise,
+            INPT1 => self.pot(ports.analog(Jack::Left, AnalogPin::Five, events), cycles) | noise,
+            INPT2 => self.pot(ports.analog(Jack::Right, AnalogPin::Nine, events), cycles) | noise,
+            INPT3 => self.pot(ports.analog(Jack::Right, AnalogPin::Five, events), cycles) | noise,
+            INPT4 => {
                 (if ports.digital(Jack::Left, DigitalPin::Six, events) {
                     0x80
                 } else {
                     0
                 }) | noise
             }
-            0x0d => {
+            INPT5 => {
                 (if ports.digital(Jack::Right, DigitalPin::Six, events) {
                     0x80
                 } else {
@@ -763,7 +766,7 @@ impl Tia {
         cycles: u32,
         last_access_was_read: bool,
     ) -> WriteEffect {
-        if REPEATABLE[addr] && !(self.display.pal && (0x06..=0x09).contains(&addr)) {
+        if REPEATABLE[addr] && !(self.display.pal && (COLUP0..=COLUBK).contains(&addr)) {
             // (A PAL colour also depends on the frame's parity.)
             self.last_written[addr] = u16::from(value);
         }
@@ -787,7 +790,7 @@ impl Tia {
             self.partial_frame = false;
         }
         match addr {
-            0x00 => {
+            VSYNC => {
                 // VSYNC: the frame ends when it is cleared at least a line after being set.
                 self.vsync = value;
                 if value & 0x02 != 0 {
@@ -798,7 +801,7 @@ impl Tia {
                     self.partial_frame = false;
                 }
             }
-            0x01 => {
+            VBLANK => {
                 // VBLANK; bit 7 grounds the paddle capacitors.
                 if self.vblank & 0x80 == 0 && value & 0x80 != 0 {
                     self.dump_enabled = true;
@@ -811,7 +814,7 @@ impl Tia {
             }
             // WSYNC: the 6507 halts only on a read cycle, so a write that follows a write
             // does not wait.
-            0x02 if last_access_was_read => {
+            WSYNC if last_access_was_read => {
                 let into_line =
                     cycles.wrapping_sub((self.clock_when_frame_started / 3) as u32) % 76;
                 let to_end = 76 - into_line;
@@ -819,20 +822,20 @@ impl Tia {
                     effect.extra_cycles = to_end;
                 }
             }
-            0x02 => {}
-            0x03 => {} // RSYNC: not emulated by ALE
-            0x04 => {
+            WSYNC => {}
+            RSYNC => {} // RSYNC: not emulated by ALE
+            NUSIZ0 => {
                 self.nusiz0 = value;
                 self.p0_mask = Mask::player(self.posp0, false, value);
                 self.m0_mask = Mask::missile(self.posm0, value, (value & 0x30) >> 4);
             }
-            0x05 => {
+            NUSIZ1 => {
                 self.nusiz1 = value;
                 self.p1_mask = Mask::player(self.posp1, false, value);
                 self.m1_mask = Mask::missile(self.posm1, value, (value & 0x30) >> 4);
             }
-            0x06..=0x09 => self.color[COLOR_SLOT[addr - 0x06]] = self.color_value(value),
-            0x0a => {
+            COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
+            CTRLPF => {
                 self.ctrlpf = value;
                 self.priority_score = (value & 0x06) << 5;
                 // Reflection switches immediately only on the left half of the line.
@@ -841,25 +844,25 @@ impl Tia {
                 }
                 self.bl_mask = Mask::ball(self.posbl, value);
             }
-            0x0b => {
+            REFP0 => {
                 let reflect = value & 0x08 != 0;
                 if reflect != self.refp0 {
                     self.refp0 = reflect;
                     self.current_grp0 = REVERSED[usize::from(self.current_grp0)];
                 }
             }
-            0x0c => {
+            REFP1 => {
                 let reflect = value & 0x08 != 0;
                 if reflect != self.refp1 {
                     self.refp1 = reflect;
                     self.current_grp1 = REVERSED[usize::from(self.current_grp1)];
                 }
             }
-            0x0d => self.set_pf((self.pf & 0x000f_fff0) | u32::from((value >> 4) & 0x0f)),
-            0x0e => self.set_pf((self.pf & 0x000f_f00f) | (u32::from(value) << 4)),
-            0x0f => self.set_pf((self.pf & 0x0000_0fff) | (u32::from(value) << 12)),
-            0x10 | 0x11 => {
-                let p1 = addr == 0x11;
+            PF0 => self.set_pf((self.pf & 0x000f_fff0) | u32::from((value >> 4) & 0x0f)),
+            PF1 => self.set_pf((self.pf & 0x000f_f00f) | (u32::from(value) << 4)),
+            PF2 => self.set_pf((self.pf & 0x0000_0fff) | (u32::from(value) << 12)),
+            RESP0 | RESP1 => {
+                let p1 = addr == RESP1;
                 let newx = if hpos < HBLANK {
                     3
                 } else {
@@ -884,7 +887,7 @@ impl Tia {
                     self.p0_mask = mask;
                 }
             }
-            0x12 => {
+            RESM0 => {
                 self.posm0 = if hpos < HBLANK {
                     2
                 } else {
@@ -896,7 +899,7 @@ impl Tia {
                 }
                 self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
             }
-            0x13 => {
+            RESM1 => {
                 self.posm1 = if hpos < HBLANK {
                     2
                 } else {
@@ -908,7 +911,7 @@ impl Tia {
                 }
                 self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
             }
-            0x14 => {
+            RESBL => {
                 self.posbl = if hpos < HBLANK {
                     2
                 } else {
@@ -928,34 +931,34 @@ impl Tia {
                 }
                 self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
             }
-            0x15..=0x1a => {} // audio: accepted, not emulated
-            0x1b => {
+            AUDC0..=AUDV1 => {} // audio: accepted, not emulated
+            GRP0 => {
                 self.grp0 = value;
                 self.dgrp1 = self.grp1;
                 self.refresh_players();
             }
-            0x1c => {
+            GRP1 => {
                 self.grp1 = value;
                 self.dgrp0 = self.grp0;
                 self.denabl = self.enabl;
                 self.refresh_players();
                 self.refresh_ball();
             }
-            0x1d => {
+            ENAM0 => {
                 self.enam0 = value & 0x02 != 0;
                 self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
             }
-            0x1e => {
+            ENAM1 => {
                 self.enam1 = value & 0x02 != 0;
                 self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
             }
-            0x1f => {
+            ENABL => {
                 self.enabl = value & 0x02 != 0;
                 self.refresh_ball();
             }
-            0x20 => self.hmp0 = value >> 4,
-            0x21 => self.hmp1 = value >> 4,
-            0x22 => {
+            HMP0 => self.hmp0 = value >> 4,
+            HMP1 => self.hmp1 = value >> 4,
+            HMM0 => {
                 let nibble = value >> 4;
                 // ALE enables its Cosmic Ark star model on this exact HMM0 sequence.
                 if clock == self.last_hmove_clock + 21 * 3 && self.hmm0 == 7 && nibble == 6 {
@@ -964,21 +967,21 @@ impl Tia {
                 }
                 self.hmm0 = nibble;
             }
-            0x23 => self.hmm1 = value >> 4,
-            0x24 => self.hmbl = value >> 4,
-            0x25 => {
+            HMM1 => self.hmm1 = value >> 4,
+            HMBL => self.hmbl = value >> 4,
+            VDELP0 => {
                 self.vdelp0 = value & 0x01 != 0;
                 self.refresh_players();
             }
-            0x26 => {
+            VDELP1 => {
                 self.vdelp1 = value & 0x01 != 0;
                 self.refresh_players();
             }
-            0x27 => {
+            VDELBL => {
                 self.vdelbl = value & 0x01 != 0;
                 self.refresh_ball();
             }
-            0x28 => {
+            RESMP0 => {
                 if self.resmp0 && value & 0x02 == 0 {
                     self.posm0 = (self.posp0 + player_middle(self.nusiz0)) % 160;
                     self.m0_mask =
@@ -987,7 +990,7 @@ impl Tia {
                 self.resmp0 = value & 0x02 != 0;
                 self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
             }
-            0x29 => {
+            RESMP1 => {
                 if self.resmp1 && value & 0x02 == 0 {
                     self.posm1 = (self.posp1 + player_middle(self.nusiz1)) % 160;
                     self.m1_mask =
@@ -996,16 +999,16 @@ impl Tia {
                 self.resmp1 = value & 0x02 != 0;
                 self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
             }
-            0x2a => self.hmove(clock),
-            0x2b => {
-                self.last_written[0x20..=0x24].fill(NOT_WRITTEN);
+            HMOVE => self.hmove(clock),
+            HMCLR => {
+                self.last_written[HMP0..=HMBL].fill(NOT_WRITTEN);
                 self.hmp0 = 0;
                 self.hmp1 = 0;
                 self.hmm0 = 0;
                 self.hmm1 = 0;
                 self.hmbl = 0;
             }
-            0x2c => self.collision = 0,
+            CXCLR => self.collision = 0,
             _ => {}
         }
         effect
@@ -1081,25 +1084,25 @@ impl Tia {
         let ball_on = self.enabled & BL_BIT != 0;
         match addr {
             // WSYNC, RSYNC, audio, HMxx, HMCLR.
-            0x02 | 0x03 | 0x15..=0x1a | 0x20..=0x24 | 0x2b => false,
-            0x01 => (value ^ self.vblank) & 0x02 != 0,
-            0x06..=0x09 => self.color[COLOR_SLOT[addr - 0x06]] != self.color_value(value),
-            0x0d => self.pf & 0x0f != u32::from(value >> 4),
-            0x0e => (self.pf >> 4) & 0xff != u32::from(value),
-            0x0f => self.pf >> 12 != u32::from(value),
+            WSYNC | RSYNC | AUDC0..=AUDV1 | HMP0..=HMBL | HMCLR => false,
+            VBLANK => (value ^ self.vblank) & 0x02 != 0,
+            COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] != self.color_value(value),
+            PF0 => self.pf & 0x0f != u32::from(value >> 4),
+            PF1 => (self.pf >> 4) & 0xff != u32::from(value),
+            PF2 => self.pf >> 12 != u32::from(value),
             // GRP0 sets the shown GRP0 unless delayed, and the delayed GRP1 to GRP1.
-            0x1b => {
+            GRP0 => {
                 (!self.vdelp0 && value != self.grp0) || (self.vdelp1 && self.dgrp1 != self.grp1)
             }
             // GRP1 sets the shown GRP1 unless delayed, and the delayed GRP0 and ENABL.
-            0x1c => {
+            GRP1 => {
                 (self.vdelp0 && self.dgrp0 != self.grp0)
                     || (!self.vdelp1 && value != self.grp1)
                     || self.enabl != ball_on
             }
-            0x1d => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
-            0x1e => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
-            0x1f => {
+            ENAM0 => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
+            ENAM1 => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
+            ENABL => {
                 (if self.vdelbl {
                     self.denabl
                 } else {
@@ -1136,7 +1139,7 @@ const REPEATABLE: [bool; 64] = {
     let mut t = [false; 64];
     let mut a = 0;
     while a < 64 {
-        t[a] = matches!(a, 0x06..=0x09 | 0x0d..=0x0f | 0x1d..=0x1f | 0x20..=0x24);
+        t[a] = matches!(a, COLUP0..=COLUBK | PF0..=PF2 | ENAM0..=ENABL | HMP0..=HMBL);
         a += 1;
     }
     t

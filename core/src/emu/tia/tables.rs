@@ -4,6 +4,8 @@
 //! column `hpos` from `mask[(160 - (pos & !3)) + hpos]` of the table for `pos & 3`,
 //! so one table per two-bit alignment covers every position and the wrap at 160.
 
+use super::regs::*;
+
 /// Playfield bit (in the 20-bit `PF` image: PF2 in 19..12, PF1 in 11..4, PF0 in 3..0) that
 /// each visible column shows, for the non-reflected `[0]` and reflected `[1]` right half.
 pub static PLAYFIELD: [[u32; 160]; 2] = playfield_table();
@@ -93,18 +95,18 @@ pub const PRIORITY_BIT: u8 = 0x80;
 /// `-1` marks PF0-PF2, whose delay depends on the position within the CPU cycle.
 pub const WRITE_DELAY: [i8; 64] = {
     let mut d = [0i8; 64];
-    d[0x01] = 1; // VBLANK
-    d[0x04] = 8; // NUSIZ0
-    d[0x05] = 8; // NUSIZ1
-    d[0x0b] = 1; // REFP0
-    d[0x0c] = 1; // REFP1
-    d[0x0d] = -1; // PF0
-    d[0x0e] = -1; // PF1
-    d[0x0f] = -1; // PF2
-    d[0x12] = 8; // RESM0
-    d[0x13] = 8; // RESM1
-    d[0x1b] = 1; // GRP0
-    d[0x1c] = 1; // GRP1
+    d[VBLANK] = 1;
+    d[NUSIZ0] = 8;
+    d[NUSIZ1] = 8;
+    d[REFP0] = 1;
+    d[REFP1] = 1;
+    d[PF0] = -1;
+    d[PF1] = -1;
+    d[PF2] = -1;
+    d[RESM0] = 8;
+    d[RESM1] = 8;
+    d[GRP0] = 1;
+    d[GRP1] = 1;
     d
 };
 
