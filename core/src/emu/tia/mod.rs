@@ -23,11 +23,13 @@
 //! - INPT0-3 read a paddle's capacitor as charged once enough cycles have passed since
 //!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
 
+pub mod playfield;
 pub mod regs;
 pub mod tables;
 
 use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
 use crate::emu::event::Events;
+use playfield::Playfield;
 use regs::*;
 use tables::*;
 
@@ -165,13 +167,13 @@ pub struct Tia {
     vblank: u8,
     nusiz0: u8,
     nusiz1: u8,
-    priority_score: u8,
     /// COLUBK, COLUPF, COLUP0, COLUP1 (value & $FE).
     color: [u8; 4],
+    /// CTRLPF, for the ball's size.
     ctrlpf: u8,
     refp0: bool,
     refp1: bool,
-    pf: u32,
+    playfield: Playfield,
     grp0: u8,
     grp1: u8,
     dgrp0: u8,
@@ -204,7 +206,6 @@ pub struct Tia {
     m1_mask: Mask,
     p0_mask: Mask,
     p1_mask: Mask,
-    pf_mask: &'static [u32; 160],
 
     dump_disabled_cycle: i32,
     dump_enabled: bool,
@@ -243,12 +244,11 @@ impl Tia {
             vblank: 0,
             nusiz0: 0,
             nusiz1: 0,
-            priority_score: 0,
             color: [0; 4],
             ctrlpf: 0,
             refp0: false,
             refp1: false,
-            pf: 0,
+            playfield: Playfield::new(),
             grp0: 0,
             grp1: 0,
             dgrp0: 0,
@@ -280,7 +280,6 @@ impl Tia {
             m1_mask: Mask::missile(0, 0, 0),
             p0_mask: Mask::player(0, false, 0),
             p1_mask: Mask::player(0, false, 0),
-            pf_mask: &PLAYFIELD[0],
             dump_disabled_cycle: 0,
             dump_enabled: false,
             last_hmove_clock: 0,
@@ -301,11 +300,10 @@ impl Tia {
         self.nusiz0 = 0;
         self.nusiz1 = 0;
         self.color = [0; 4];
-        self.priority_score = 0;
         self.ctrlpf = 0;
         self.refp0 = false;
         self.refp1 = false;
-        self.pf = 0;
+        self.playfield = Playfield::new();
         self.grp0 = 0;
         self.grp1 = 0;
         self.dgrp0 = 0;
@@ -337,7 +335,6 @@ impl Tia {
         self.m1_mask = Mask::missile(0, 0, 0);
         self.p0_mask = Mask::player(0, false, 0);
         self.p1_mask = Mask::player(0, false, 0);
-        self.pf_mask = &PLAYFIELD[0];
         self.last_hmove_clock = 0;
         self.hmove_blank_enabled = false;
         self.m0_cosmic_ark = false;
@@ -543,7 +540,7 @@ impl Tia {
     }
 
     fn end_of_line(&mut self) {
-        self.pf_mask = &PLAYFIELD[(self.ctrlpf & 1) as usize];
+        self.playfield.end_of_line();
         self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
         self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
         if self.m0_cosmic_ark {
@@ -581,24 +578,24 @@ impl Tia {
             PF_BIT => {
                 // With only the playfield on, ALE colours it by half in score mode even
                 // when playfield priority is set.
-                let (left, right) = if self.priority_score & SCORE_BIT != 0 {
+                let (left, right) = if self.playfield.priority & SCORE_BIT != 0 {
                     (p0_color, p1_color)
                 } else {
                     (pf_color, pf_color)
                 };
-                paint_playfield(px, &self.pf_mask[hpos..], self.pf, hpos, [left, right], bk);
+                self.playfield.paint(px, hpos, [left, right], bk);
             }
             objects => {
                 // Playfield and background first. Other colours and every collision need
                 // a movable object, so only the pixels some object's mask covers are then
                 // recomputed from all objects, with the full priority rules.
-                let prio = self.priority_score;
-                let pf = self.pf;
-                let pf_mask = self.pf_mask;
+                let prio = self.playfield.priority;
+                let pf = self.playfield.bits;
+                let pf_mask = self.playfield.mask;
                 if objects & PF_BIT != 0 {
                     let left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
                     let right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
-                    paint_playfield(px, &pf_mask[hpos..], pf, hpos, [left, right], bk);
+                    self.playfield.paint(px, hpos, [left, right], bk);
                 } else {
                     px.fill(bk);
                 }
@@ -837,11 +834,7 @@ impl Tia {
             COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
             CTRLPF => {
                 self.ctrlpf = value;
-                self.priority_score = (value & 0x06) << 5;
-                // Reflection switches immediately only on the left half of the line.
-                if hpos < 68 + 79 {
-                    self.pf_mask = &PLAYFIELD[(value & 1) as usize];
-                }
+                self.playfield.ctrlpf(value, hpos);
                 self.bl_mask = Mask::ball(self.posbl, value);
             }
             REFP0 => {
@@ -858,9 +851,18 @@ impl Tia {
                     self.current_grp1 = REVERSED[usize::from(self.current_grp1)];
                 }
             }
-            PF0 => self.set_pf((self.pf & 0x000f_fff0) | u32::from((value >> 4) & 0x0f)),
-            PF1 => self.set_pf((self.pf & 0x000f_f00f) | (u32::from(value) << 4)),
-            PF2 => self.set_pf((self.pf & 0x0000_0fff) | (u32::from(value) << 12)),
+            PF0 => {
+                self.playfield.pf0(value);
+                self.set_enabled(PF_BIT, self.playfield.on());
+            }
+            PF1 => {
+                self.playfield.pf1(value);
+                self.set_enabled(PF_BIT, self.playfield.on());
+            }
+            PF2 => {
+                self.playfield.pf2(value);
+                self.set_enabled(PF_BIT, self.playfield.on());
+            }
             RESP0 | RESP1 => {
                 let p1 = addr == RESP1;
                 let newx = if hpos < HBLANK {
@@ -1052,11 +1054,6 @@ impl Tia {
         }
     }
 
-    fn set_pf(&mut self, pf: u32) {
-        self.pf = pf;
-        self.set_enabled(PF_BIT, pf != 0);
-    }
-
     /// Recomputes the shown GRP0/GRP1 from the delay and reflect state.
     fn refresh_players(&mut self) {
         self.current_grp0 = shown_graphics(self.grp0, self.dgrp0, self.vdelp0, self.refp0);
@@ -1087,9 +1084,9 @@ impl Tia {
             WSYNC | RSYNC | AUDC0..=AUDV1 | HMP0..=HMBL | HMCLR => false,
             VBLANK => (value ^ self.vblank) & 0x02 != 0,
             COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] != self.color_value(value),
-            PF0 => self.pf & 0x0f != u32::from(value >> 4),
-            PF1 => (self.pf >> 4) & 0xff != u32::from(value),
-            PF2 => self.pf >> 12 != u32::from(value),
+            PF0 => self.playfield.pf0_changes(value),
+            PF1 => self.playfield.pf1_changes(value),
+            PF2 => self.playfield.pf2_changes(value),
             // GRP0 sets the shown GRP0 unless delayed, and the delayed GRP1 to GRP1.
             GRP0 => {
                 (!self.vdelp0 && value != self.grp0) || (self.vdelp1 && self.dgrp1 != self.grp1)
@@ -1110,24 +1107,6 @@ impl Tia {
                 }) != ball_on
             }
             _ => true,
-        }
-    }
-}
-
-/// Fills `px` (starting at visible column `hpos`) with the playfield colour of each half
-/// where the playfield shows and `bk` elsewhere; `mask` is the playfield mask from `hpos`.
-#[inline]
-fn paint_playfield(px: &mut [u8], mask: &[u32], pf: u32, hpos: usize, colors: [u8; 2], bk: u8) {
-    let split = 80usize.saturating_sub(hpos).min(px.len());
-    let (left, right) = px.split_at_mut(split);
-    let (mask_left, mask_right) = mask.split_at(split);
-    for (half, (px, mask)) in [(left, mask_left), (right, mask_right)]
-        .into_iter()
-        .enumerate()
-    {
-        let fg = colors[half];
-        for (p, m) in px.iter_mut().zip(mask) {
-            *p = if pf & m != 0 { fg } else { bk };
         }
     }
 }
