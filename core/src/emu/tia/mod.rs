@@ -23,12 +23,14 @@
 //! - INPT0-3 read a paddle's capacitor as charged once enough cycles have passed since
 //!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
 
+pub mod collision;
 pub mod playfield;
 pub mod regs;
 pub mod tables;
 
 use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
 use crate::emu::event::Events;
+use collision::{Collision, LATCHES};
 use playfield::Playfield;
 use regs::*;
 use tables::*;
@@ -192,7 +194,7 @@ pub struct Tia {
     vdelbl: bool,
     resmp0: bool,
     resmp1: bool,
-    collision: u16,
+    collision: Collision,
     posp0: i16,
     posp1: i16,
     posm0: i16,
@@ -267,7 +269,7 @@ impl Tia {
             vdelbl: false,
             resmp0: false,
             resmp1: false,
-            collision: 0,
+            collision: Collision::new(),
             posp0: 0,
             posp1: 0,
             posm0: 0,
@@ -322,7 +324,7 @@ impl Tia {
         self.vdelbl = false;
         self.resmp0 = false;
         self.resmp1 = false;
-        self.collision = 0;
+        self.collision = Collision::new();
         self.posp0 = 0;
         self.posp1 = 0;
         self.posm0 = 0;
@@ -629,7 +631,7 @@ impl Tia {
                     if objects & M0_BIT != 0 && m0.at(x) != 0 {
                         on |= M0_BIT;
                     }
-                    collision |= COLLISION[on as usize];
+                    collision |= LATCHES[on as usize];
                     colors[PRIORITY[(x >= 80) as usize][(on | prio) as usize] as usize]
                 };
                 // The union of what the enabled movers may cover in this span.
@@ -656,7 +658,7 @@ impl Tia {
                         word &= word - 1;
                     }
                 }
-                self.collision |= collision;
+                self.collision.latch(collision);
             }
         }
     }
@@ -679,19 +681,16 @@ impl Tia {
             self.update_frame(cycles.wrapping_mul(3) as i32);
         }
         let noise = data_bus & 0x3f;
-        let c = self.collision;
-        let bits = |hi: u16, lo: u16| -> u8 {
-            (if c & hi != 0 { 0x80 } else { 0 }) | (if c & lo != 0 { 0x40 } else { 0 })
-        };
         match usize::from(addr & 0x0f) {
-            CXM0P => bits(0x0001, 0x0002) | noise,
-            CXM1P => bits(0x0004, 0x0008) | noise,
-            CXP0FB => bits(0x0010, 0x0020) | noise,
-            CXP1FB => bits(0x0040, 0x0080) | noise,
-            CXM0FB => bits(0x0100, 0x0200) | noise,
-            CXM1FB => bits(0x0400, 0x0800) | noise,
-            CXBLPF => bits(0x1000, 0) | noise,
-            CXPPMM => bits(0x2000, 0x4000) | noise,
+            // One arm per register keeps the dispatch a single jump table.
+            CXM0P => self.collision.read(CXM0P) | noise,
+            CXM1P => self.collision.read(CXM1P) | noise,
+            CXP0FB => self.collision.read(CXP0FB) | noise,
+            CXP1FB => self.collision.read(CXP1FB) | noise,
+            CXM0FB => self.collision.read(CXM0FB) | noise,
+            CXM1FB => self.collision.read(CXM1FB) | noise,
+            CXBLPF => self.collision.read(CXBLPF) | noise,
+            CXPPMM => self.collision.read(CXPPMM) | noise,
             INPT0 => self.pot(ports.analog(Jack::Left, AnalogPin::Nine, events), cycles) | noise,
             INPT1 => self.pot(ports.analog(Jack::Left, AnalogPin::Five, events), cycles) | noise,
             INPT2 => self.pot(ports.analog(Jack::Right, AnalogPin::Nine, events), cycles) | noise,
@@ -1010,7 +1009,7 @@ impl Tia {
                 self.hmm1 = 0;
                 self.hmbl = 0;
             }
-            CXCLR => self.collision = 0,
+            CXCLR => self.collision.cxclr(),
             _ => {}
         }
         effect

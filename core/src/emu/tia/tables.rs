@@ -75,9 +75,6 @@ pub fn cover_window(bits: &CoverBits, start: usize, len: usize) -> [u64; 3] {
     out
 }
 
-/// Collision latch bits (CXxx layout, see `Tia::read`) for a set of object bits.
-pub static COLLISION: [u16; 64] = collision_table();
-
 /// `[right half][objects | score | priority]`: which colour register a pixel shows
 /// (0 = COLUBK, 1 = COLUPF, 2 = COLUP0, 3 = COLUP1).
 pub static PRIORITY: [[u8; 256]; 2] = priority_table();
@@ -374,41 +371,6 @@ pub fn reset_when(number: u8, old: i16, new: i16) -> i8 {
         }
     }
     0
-}
-
-const fn collision_table() -> [u16; 64] {
-    // (pair, latch bit) in the order the CXxx registers report them.
-    const PAIRS: [(u8, u8, u16); 15] = [
-        (M0_BIT, P1_BIT, 0x0001),
-        (M0_BIT, P0_BIT, 0x0002),
-        (M1_BIT, P0_BIT, 0x0004),
-        (M1_BIT, P1_BIT, 0x0008),
-        (P0_BIT, PF_BIT, 0x0010),
-        (P0_BIT, BL_BIT, 0x0020),
-        (P1_BIT, PF_BIT, 0x0040),
-        (P1_BIT, BL_BIT, 0x0080),
-        (M0_BIT, PF_BIT, 0x0100),
-        (M0_BIT, BL_BIT, 0x0200),
-        (M1_BIT, PF_BIT, 0x0400),
-        (M1_BIT, BL_BIT, 0x0800),
-        (BL_BIT, PF_BIT, 0x1000),
-        (P0_BIT, P1_BIT, 0x2000),
-        (M0_BIT, M1_BIT, 0x4000),
-    ];
-    let mut t = [0u16; 64];
-    let mut i = 0;
-    while i < 64 {
-        let mut p = 0;
-        while p < PAIRS.len() {
-            let (a, b, bit) = PAIRS[p];
-            if i as u8 & a != 0 && i as u8 & b != 0 {
-                t[i] |= bit;
-            }
-            p += 1;
-        }
-        i += 1;
-    }
-    t
 }
 
 const fn priority_table() -> [[u8; 256]; 2] {
