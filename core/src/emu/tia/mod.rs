@@ -24,13 +24,15 @@
 //!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
 
 pub mod collision;
+pub mod paddles;
 pub mod playfield;
 pub mod regs;
 pub mod tables;
 
-use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
+use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, Ports};
 use crate::emu::event::Events;
 use collision::{Collision, LATCHES};
+use paddles::Paddles;
 use playfield::Playfield;
 use regs::*;
 use tables::*;
@@ -209,8 +211,7 @@ pub struct Tia {
     p0_mask: Mask,
     p1_mask: Mask,
 
-    dump_disabled_cycle: i32,
-    dump_enabled: bool,
+    paddles: Paddles,
     last_hmove_clock: i32,
     hmove_blank_enabled: bool,
     m0_cosmic_ark: bool,
@@ -282,8 +283,7 @@ impl Tia {
             m1_mask: Mask::missile(0, 0, 0),
             p0_mask: Mask::player(0, false, 0),
             p1_mask: Mask::player(0, false, 0),
-            dump_disabled_cycle: 0,
-            dump_enabled: false,
+            paddles: Paddles::new(),
             last_hmove_clock: 0,
             hmove_blank_enabled: false,
             m0_cosmic_ark: false,
@@ -341,8 +341,7 @@ impl Tia {
         self.hmove_blank_enabled = false;
         self.m0_cosmic_ark = false;
         self.m0_cosmic_counter = 0;
-        self.dump_enabled = false;
-        self.dump_disabled_cycle = 0;
+        self.paddles = Paddles::new();
         self.max_lines = if self.display.pal {
             MAX_LINES_PAL
         } else {
@@ -374,7 +373,7 @@ impl Tia {
 
     /// The system clock is about to go back to 0 from `cycles`: shift remembered clocks.
     pub fn system_cycles_reset(&mut self, cycles: u32) {
-        self.dump_disabled_cycle = self.dump_disabled_cycle.wrapping_sub(cycles as i32);
+        self.paddles.system_cycles_reset(cycles);
         let clocks = cycles.wrapping_mul(3) as i32;
         self.clock_when_frame_started -= clocks;
         self.clock_start_display -= clocks;
@@ -691,10 +690,22 @@ impl Tia {
             CXM1FB => self.collision.read(CXM1FB) | noise,
             CXBLPF => self.collision.read(CXBLPF) | noise,
             CXPPMM => self.collision.read(CXPPMM) | noise,
-            INPT0 => self.pot(ports.analog(Jack::Left, AnalogPin::Nine, events), cycles) | noise,
-            INPT1 => self.pot(ports.analog(Jack::Left, AnalogPin::Five, events), cycles) | noise,
-            INPT2 => self.pot(ports.analog(Jack::Right, AnalogPin::Nine, events), cycles) | noise,
-            INPT3 => self.pot(ports.analog(Jack::Right, AnalogPin::Five, events), cycles) | noise,
+            INPT0 => {
+                let resistance = ports.analog(Jack::Left, AnalogPin::Nine, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT1 => {
+                let resistance = ports.analog(Jack::Left, AnalogPin::Five, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT2 => {
+                let resistance = ports.analog(Jack::Right, AnalogPin::Nine, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT3 => {
+                let resistance = ports.analog(Jack::Right, AnalogPin::Five, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
             INPT4 => {
                 (if ports.digital(Jack::Left, DigitalPin::Six, events) {
                     0x80
@@ -710,24 +721,6 @@ impl Tia {
                 }) | noise
             }
             _ => noise,
-        }
-    }
-
-    /// Bit 7 of INPT0-3: whether the paddle capacitor has charged.
-    fn pot(&self, resistance: i32, cycles: u32) -> u8 {
-        if resistance == 0 {
-            return 0x80;
-        }
-        if resistance == MAX_RESISTANCE || self.dump_enabled {
-            return 0;
-        }
-        // ALE's RC model: t = 1.6 * R * 0.01 uF, at 1.19 MHz; compared in u32 arithmetic.
-        let t = 1.6 * f64::from(resistance) * 0.01e-6;
-        let needed = (t * 1.19e6) as u32;
-        if cycles > (self.dump_disabled_cycle as u32).wrapping_add(needed) {
-            0x80
-        } else {
-            0
         }
     }
 
@@ -798,14 +791,7 @@ impl Tia {
                 }
             }
             VBLANK => {
-                // VBLANK; bit 7 grounds the paddle capacitors.
-                if self.vblank & 0x80 == 0 && value & 0x80 != 0 {
-                    self.dump_enabled = true;
-                }
-                if self.vblank & 0x80 != 0 && value & 0x80 == 0 {
-                    self.dump_enabled = false;
-                    self.dump_disabled_cycle = cycles as i32;
-                }
+                self.paddles.vblank(self.vblank, value, cycles);
                 self.vblank = value;
             }
             // WSYNC: the 6507 halts only on a read cycle, so a write that follows a write
