@@ -23,6 +23,7 @@
 //! - INPT0-3 read a paddle's capacitor as charged once enough cycles have passed since
 //!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
 
+pub mod ball;
 pub mod collision;
 pub mod paddles;
 pub mod playfield;
@@ -31,6 +32,7 @@ pub mod tables;
 
 use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, Ports};
 use crate::emu::event::Events;
+use ball::Ball;
 use collision::{Collision, LATCHES};
 use paddles::Paddles;
 use playfield::Playfield;
@@ -56,52 +58,20 @@ const BUFFER_SIZE: usize = WIDTH * BUFFER_LINES;
 const MAX_LINES_NTSC: i32 = 290;
 const MAX_LINES_PAL: i32 = 342;
 
-/// Which part of a 320-entry mask table an object draws from.
-#[derive(Clone, Copy, Debug)]
-struct Mask {
-    row: &'static MaskRow,
-    base: usize,
-}
-
-static NO_PIXELS: MaskRow = MaskRow::EMPTY;
-
+// Until players and missiles are objects of their own.
 impl Mask {
-    const EMPTY: Mask = Mask {
-        row: &NO_PIXELS,
-        base: 0,
-    };
-
-    #[inline(always)]
-    fn at(&self, hpos: usize) -> u8 {
-        self.row.px[self.base + hpos]
-    }
-
     fn player(pos: i16, suppress_first: bool, nusiz: u8) -> Mask {
         let (a, e, n) = (
             (pos & 3) as usize,
             suppress_first as usize,
             (nusiz & 7) as usize,
         );
-        Mask {
-            row: &PLAYER_MASK[a][e][n],
-            base: 160 - (pos & 0xfc) as usize,
-        }
+        Mask::new(&PLAYER_MASK[a][e][n], pos)
     }
 
     fn missile(pos: i16, nusiz: u8, size: u8) -> Mask {
         let (a, n, s) = ((pos & 3) as usize, (nusiz & 7) as usize, size as usize);
-        Mask {
-            row: &MISSILE_MASK[a][n][s],
-            base: 160 - (pos & 0xfc) as usize,
-        }
-    }
-
-    fn ball(pos: i16, ctrlpf: u8) -> Mask {
-        let (a, s) = ((pos & 3) as usize, ((ctrlpf & 0x30) >> 4) as usize);
-        Mask {
-            row: &BALL_MASK[a][s],
-            base: 160 - (pos & 0xfc) as usize,
-        }
+        Mask::new(&MISSILE_MASK[a][n][s], pos)
     }
 }
 
@@ -173,8 +143,6 @@ pub struct Tia {
     nusiz1: u8,
     /// COLUBK, COLUPF, COLUP0, COLUP1 (value & $FE).
     color: [u8; 4],
-    /// CTRLPF, for the ball's size.
-    ctrlpf: u8,
     refp0: bool,
     refp1: bool,
     playfield: Playfield,
@@ -184,16 +152,12 @@ pub struct Tia {
     dgrp1: u8,
     enam0: bool,
     enam1: bool,
-    enabl: bool,
-    denabl: bool,
     hmp0: u8,
     hmp1: u8,
     hmm0: u8,
     hmm1: u8,
-    hmbl: u8,
     vdelp0: bool,
     vdelp1: bool,
-    vdelbl: bool,
     resmp0: bool,
     resmp1: bool,
     collision: Collision,
@@ -201,11 +165,10 @@ pub struct Tia {
     posp1: i16,
     posm0: i16,
     posm1: i16,
-    posbl: i16,
 
     current_grp0: u8,
     current_grp1: u8,
-    bl_mask: Mask,
+    ball: Ball,
     m0_mask: Mask,
     m1_mask: Mask,
     p0_mask: Mask,
@@ -248,7 +211,6 @@ impl Tia {
             nusiz0: 0,
             nusiz1: 0,
             color: [0; 4],
-            ctrlpf: 0,
             refp0: false,
             refp1: false,
             playfield: Playfield::new(),
@@ -258,16 +220,12 @@ impl Tia {
             dgrp1: 0,
             enam0: false,
             enam1: false,
-            enabl: false,
-            denabl: false,
             hmp0: 0,
             hmp1: 0,
             hmm0: 0,
             hmm1: 0,
-            hmbl: 0,
             vdelp0: false,
             vdelp1: false,
-            vdelbl: false,
             resmp0: false,
             resmp1: false,
             collision: Collision::new(),
@@ -275,10 +233,9 @@ impl Tia {
             posp1: 0,
             posm0: 0,
             posm1: 0,
-            posbl: 0,
             current_grp0: 0,
             current_grp1: 0,
-            bl_mask: Mask::ball(0, 0),
+            ball: Ball::new(),
             m0_mask: Mask::missile(0, 0, 0),
             m1_mask: Mask::missile(0, 0, 0),
             p0_mask: Mask::player(0, false, 0),
@@ -302,7 +259,6 @@ impl Tia {
         self.nusiz0 = 0;
         self.nusiz1 = 0;
         self.color = [0; 4];
-        self.ctrlpf = 0;
         self.refp0 = false;
         self.refp1 = false;
         self.playfield = Playfield::new();
@@ -312,16 +268,12 @@ impl Tia {
         self.dgrp1 = 0;
         self.enam0 = false;
         self.enam1 = false;
-        self.enabl = false;
-        self.denabl = false;
         self.hmp0 = 0;
         self.hmp1 = 0;
         self.hmm0 = 0;
         self.hmm1 = 0;
-        self.hmbl = 0;
         self.vdelp0 = false;
         self.vdelp1 = false;
-        self.vdelbl = false;
         self.resmp0 = false;
         self.resmp1 = false;
         self.collision = Collision::new();
@@ -329,10 +281,9 @@ impl Tia {
         self.posp1 = 0;
         self.posm0 = 0;
         self.posm1 = 0;
-        self.posbl = 0;
         self.current_grp0 = 0;
         self.current_grp1 = 0;
-        self.bl_mask = Mask::ball(0, 0);
+        self.ball = Ball::new();
         self.m0_mask = Mask::missile(0, 0, 0);
         self.m1_mask = Mask::missile(0, 0, 0);
         self.p0_mask = Mask::player(0, false, 0);
@@ -540,6 +491,10 @@ impl Tia {
         }
     }
 
+    /// Re-selects the masks a line starts from. Once a line, out of line: inlined, it lets
+    /// the compiler carry every object's mask in registers through `draw_until`'s loop,
+    /// which costs more than it saves when most calls draw one span.
+    #[inline(never)]
     fn end_of_line(&mut self) {
         self.playfield.end_of_line();
         self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
@@ -607,7 +562,7 @@ impl Tia {
                     self.p1_mask,
                     self.m0_mask,
                     self.m1_mask,
-                    self.bl_mask,
+                    self.ball.mask,
                 );
                 let mut collision = 0u16;
                 let mut pixel = |x: usize| -> u8 {
@@ -644,7 +599,7 @@ impl Tia {
                 let mut cover = [0u64; 3];
                 for (bit, mask) in movers {
                     if objects & bit != 0 {
-                        let w = cover_window(&mask.row.cover, mask.base + hpos, px.len());
+                        let w = mask.cover(hpos, px.len());
                         for (c, w) in cover.iter_mut().zip(w) {
                             *c |= w;
                         }
@@ -818,9 +773,8 @@ impl Tia {
             }
             COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
             CTRLPF => {
-                self.ctrlpf = value;
                 self.playfield.ctrlpf(value, hpos);
-                self.bl_mask = Mask::ball(self.posbl, value);
+                self.ball.ctrlpf(value);
             }
             REFP0 => {
                 let reflect = value & 0x08 != 0;
@@ -898,26 +852,7 @@ impl Tia {
                 }
                 self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
             }
-            RESBL => {
-                self.posbl = if hpos < HBLANK {
-                    2
-                } else {
-                    (((hpos - HBLANK) + 4) % 160) as i16
-                };
-                // ALE's special cases for RESBL shortly after HMOVE (Escape from the
-                // Mindmaster, Decathlon, Robot Tank, Hole Hunter).
-                let since = clock - self.last_hmove_clock;
-                if since == 18 * 3 && (hpos == 60 || hpos == 69) {
-                    self.posbl = 10;
-                } else if since == 3 * 3 && hpos == 18 {
-                    self.posbl = 3;
-                } else if since == 7 * 3 && hpos == 30 {
-                    self.posbl = 6;
-                } else if since == 6 * 3 && hpos == 27 {
-                    self.posbl = 5;
-                }
-                self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
-            }
+            RESBL => self.resbl(hpos, clock),
             AUDC0..=AUDV1 => {} // audio: accepted, not emulated
             GRP0 => {
                 self.grp0 = value;
@@ -927,7 +862,7 @@ impl Tia {
             GRP1 => {
                 self.grp1 = value;
                 self.dgrp0 = self.grp0;
-                self.denabl = self.enabl;
+                self.ball.latch_delayed();
                 self.refresh_players();
                 self.refresh_ball();
             }
@@ -940,7 +875,7 @@ impl Tia {
                 self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
             }
             ENABL => {
-                self.enabl = value & 0x02 != 0;
+                self.ball.enabl(value);
                 self.refresh_ball();
             }
             HMP0 => self.hmp0 = value >> 4,
@@ -955,7 +890,7 @@ impl Tia {
                 self.hmm0 = nibble;
             }
             HMM1 => self.hmm1 = value >> 4,
-            HMBL => self.hmbl = value >> 4,
+            HMBL => self.ball.hmbl(value),
             VDELP0 => {
                 self.vdelp0 = value & 0x01 != 0;
                 self.refresh_players();
@@ -965,7 +900,7 @@ impl Tia {
                 self.refresh_players();
             }
             VDELBL => {
-                self.vdelbl = value & 0x01 != 0;
+                self.ball.vdelbl(value);
                 self.refresh_ball();
             }
             RESMP0 => {
@@ -993,7 +928,7 @@ impl Tia {
                 self.hmp1 = 0;
                 self.hmm0 = 0;
                 self.hmm1 = 0;
-                self.hmbl = 0;
+                self.ball.hmclr();
             }
             CXCLR => self.collision.cxclr(),
             _ => {}
@@ -1007,21 +942,11 @@ impl Tia {
             self.hmove_blank_enabled = true;
         }
         let motion = &MOTION[cycle];
-        let wrap = |p: i16| -> i16 {
-            if p >= 160 {
-                p - 160
-            } else if p < 0 {
-                p + 160
-            } else {
-                p
-            }
-        };
-        self.posp0 = wrap(self.posp0 + i16::from(motion[self.hmp0 as usize]));
-        self.posp1 = wrap(self.posp1 + i16::from(motion[self.hmp1 as usize]));
-        self.posm0 = wrap(self.posm0 + i16::from(motion[self.hmm0 as usize]));
-        self.posm1 = wrap(self.posm1 + i16::from(motion[self.hmm1 as usize]));
-        self.posbl = wrap(self.posbl + i16::from(motion[self.hmbl as usize]));
-        self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
+        self.posp0 = moved(self.posp0, i16::from(motion[self.hmp0 as usize]));
+        self.posp1 = moved(self.posp1, i16::from(motion[self.hmp1 as usize]));
+        self.posm0 = moved(self.posm0, i16::from(motion[self.hmm0 as usize]));
+        self.posm1 = moved(self.posm1, i16::from(motion[self.hmm1 as usize]));
+        self.ball.hmove(motion);
         self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
         self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
         self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
@@ -1048,8 +973,24 @@ impl Tia {
     }
 
     fn refresh_ball(&mut self) {
-        let on = if self.vdelbl { self.denabl } else { self.enabl };
-        self.set_enabled(BL_BIT, on);
+        self.set_enabled(BL_BIT, self.ball.on());
+    }
+
+    fn resbl(&mut self, hpos: i32, clock: i32) {
+        // ALE's special cases for RESBL shortly after HMOVE (Escape from the Mindmaster,
+        // Decathlon, Robot Tank, Hole Hunter), by CPU cycles since HMOVE and colour clock.
+        let since = clock - self.last_hmove_clock;
+        if since == 18 * 3 && (hpos == 60 || hpos == 69) {
+            self.ball.move_to(10);
+        } else if since == 3 * 3 && hpos == 18 {
+            self.ball.move_to(3);
+        } else if since == 7 * 3 && hpos == 30 {
+            self.ball.move_to(6);
+        } else if since == 6 * 3 && hpos == 27 {
+            self.ball.move_to(5);
+        } else {
+            self.ball.resbl(hpos);
+        }
     }
 
     /// What a colour register holds after `value` is written to it.
@@ -1063,7 +1004,6 @@ impl Tia {
     /// VBLANK's blanking bit) or ends the frame. Most of the writes of a typical kernel
     /// store what the register already holds.
     fn changes_picture(&self, addr: usize, value: u8) -> bool {
-        let ball_on = self.enabled & BL_BIT != 0;
         match addr {
             // WSYNC, RSYNC, audio, HMxx, HMCLR.
             WSYNC | RSYNC | AUDC0..=AUDV1 | HMP0..=HMBL | HMCLR => false,
@@ -1080,19 +1020,37 @@ impl Tia {
             GRP1 => {
                 (self.vdelp0 && self.dgrp0 != self.grp0)
                     || (!self.vdelp1 && value != self.grp1)
-                    || self.enabl != ball_on
+                    || self.ball.latch_changes()
             }
             ENAM0 => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
             ENAM1 => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
-            ENABL => {
-                (if self.vdelbl {
-                    self.denabl
-                } else {
-                    value & 0x02 != 0
-                }) != ball_on
-            }
+            ENABL => self.ball.enabl_changes(value),
             _ => true,
         }
+    }
+}
+
+/// The column an object reset (RESPx, RESMx, RESBL) at colour clock `hpos` of the line
+/// starts at: `delay` pixels past the beam, or `delay - 2` during horizontal blank.
+#[inline]
+fn reset_column(hpos: i32, delay: i32) -> i16 {
+    (if hpos < HBLANK {
+        delay - 2
+    } else {
+        (hpos - HBLANK + delay) % 160
+    }) as i16
+}
+
+/// Column `pos` moved `by` pixels right (left if negative), wrapping at the line's ends.
+#[inline]
+fn moved(pos: i16, by: i16) -> i16 {
+    let p = pos + by;
+    if p >= 160 {
+        p - 160
+    } else if p < 0 {
+        p + 160
+    } else {
+        p
     }
 }
 

@@ -54,6 +54,45 @@ const fn cover_bits(row: &[u8; 320]) -> CoverBits {
     bits
 }
 
+/// Which part of a mask table an object draws from: the row for its position's alignment,
+/// and the offset that puts the position at visible column 0.
+#[derive(Clone, Copy, Debug)]
+pub struct Mask {
+    row: &'static MaskRow,
+    base: usize,
+}
+
+static NO_PIXELS: MaskRow = MaskRow::EMPTY;
+
+impl Mask {
+    /// Draws nothing.
+    pub const EMPTY: Mask = Mask {
+        row: &NO_PIXELS,
+        base: 0,
+    };
+
+    /// `row` (from the table for alignment `pos & 3`) placed at column `pos` (0..160).
+    #[inline(always)]
+    pub fn new(row: &'static MaskRow, pos: i16) -> Mask {
+        Mask {
+            row,
+            base: 160 - (pos & 0xfc) as usize,
+        }
+    }
+
+    /// The entry for visible column `hpos` (0..160).
+    #[inline(always)]
+    pub fn at(&self, hpos: usize) -> u8 {
+        self.row.px[self.base + hpos]
+    }
+
+    /// The columns `hpos..hpos + len` that may draw, as a bitmap from bit 0.
+    #[inline(always)]
+    pub fn cover(&self, hpos: usize, len: usize) -> [u64; 3] {
+        cover_window(&self.row.cover, self.base + hpos, len)
+    }
+}
+
 /// Bits `start..start + len` (`len` <= 160) of a cover bitmap, from bit 0 of the result.
 #[inline]
 pub fn cover_window(bits: &CoverBits, start: usize, len: usize) -> [u64; 3] {
