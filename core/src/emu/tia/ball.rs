@@ -122,13 +122,16 @@ impl Ball {
     /// HMOVE, with `motion` the pixels each motion nibble moves by at this time.
     #[inline]
     pub fn hmove(&mut self, motion: &[i8; 16]) {
-        self.move_to(moved(self.pos, i16::from(motion[usize::from(self.motion)])));
+        self.move_to(moved(
+            self.pos,
+            i16::from(motion[usize::from(self.motion & 15)]),
+        ));
     }
 }
 
 #[inline]
 fn ball_mask(pos: i16, size: u8) -> Mask {
-    Mask::new(&BALL_MASK[(pos & 3) as usize][usize::from(size)], pos)
+    Mask::new(&BALL_MASK[(pos & 3) as usize][usize::from(size & 3)], pos)
 }
 
 #[cfg(test)]

@@ -26,6 +26,7 @@
 pub mod ball;
 pub mod collision;
 pub mod paddles;
+pub mod player;
 pub mod playfield;
 pub mod regs;
 pub mod tables;
@@ -35,6 +36,7 @@ use crate::emu::event::Events;
 use ball::Ball;
 use collision::{Collision, LATCHES};
 use paddles::Paddles;
+use player::Player;
 use playfield::Playfield;
 use regs::*;
 use tables::*;
@@ -58,17 +60,8 @@ const BUFFER_SIZE: usize = WIDTH * BUFFER_LINES;
 const MAX_LINES_NTSC: i32 = 290;
 const MAX_LINES_PAL: i32 = 342;
 
-// Until players and missiles are objects of their own.
+// Until missiles are objects of their own.
 impl Mask {
-    fn player(pos: i16, suppress_first: bool, nusiz: u8) -> Mask {
-        let (a, e, n) = (
-            (pos & 3) as usize,
-            suppress_first as usize,
-            (nusiz & 7) as usize,
-        );
-        Mask::new(&PLAYER_MASK[a][e][n], pos)
-    }
-
     fn missile(pos: i16, nusiz: u8, size: u8) -> Mask {
         let (a, n, s) = ((pos & 3) as usize, (nusiz & 7) as usize, size as usize);
         Mask::new(&MISSILE_MASK[a][n][s], pos)
@@ -143,36 +136,22 @@ pub struct Tia {
     nusiz1: u8,
     /// COLUBK, COLUPF, COLUP0, COLUP1 (value & $FE).
     color: [u8; 4],
-    refp0: bool,
-    refp1: bool,
     playfield: Playfield,
-    grp0: u8,
-    grp1: u8,
-    dgrp0: u8,
-    dgrp1: u8,
     enam0: bool,
     enam1: bool,
-    hmp0: u8,
-    hmp1: u8,
     hmm0: u8,
     hmm1: u8,
-    vdelp0: bool,
-    vdelp1: bool,
     resmp0: bool,
     resmp1: bool,
     collision: Collision,
-    posp0: i16,
-    posp1: i16,
     posm0: i16,
     posm1: i16,
 
-    current_grp0: u8,
-    current_grp1: u8,
+    p0: Player,
+    p1: Player,
     ball: Ball,
     m0_mask: Mask,
     m1_mask: Mask,
-    p0_mask: Mask,
-    p1_mask: Mask,
 
     paddles: Paddles,
     last_hmove_clock: i32,
@@ -211,35 +190,21 @@ impl Tia {
             nusiz0: 0,
             nusiz1: 0,
             color: [0; 4],
-            refp0: false,
-            refp1: false,
             playfield: Playfield::new(),
-            grp0: 0,
-            grp1: 0,
-            dgrp0: 0,
-            dgrp1: 0,
             enam0: false,
             enam1: false,
-            hmp0: 0,
-            hmp1: 0,
             hmm0: 0,
             hmm1: 0,
-            vdelp0: false,
-            vdelp1: false,
             resmp0: false,
             resmp1: false,
             collision: Collision::new(),
-            posp0: 0,
-            posp1: 0,
             posm0: 0,
             posm1: 0,
-            current_grp0: 0,
-            current_grp1: 0,
+            p0: Player::new(),
+            p1: Player::new(),
             ball: Ball::new(),
             m0_mask: Mask::missile(0, 0, 0),
             m1_mask: Mask::missile(0, 0, 0),
-            p0_mask: Mask::player(0, false, 0),
-            p1_mask: Mask::player(0, false, 0),
             paddles: Paddles::new(),
             last_hmove_clock: 0,
             hmove_blank_enabled: false,
@@ -259,35 +224,21 @@ impl Tia {
         self.nusiz0 = 0;
         self.nusiz1 = 0;
         self.color = [0; 4];
-        self.refp0 = false;
-        self.refp1 = false;
         self.playfield = Playfield::new();
-        self.grp0 = 0;
-        self.grp1 = 0;
-        self.dgrp0 = 0;
-        self.dgrp1 = 0;
         self.enam0 = false;
         self.enam1 = false;
-        self.hmp0 = 0;
-        self.hmp1 = 0;
         self.hmm0 = 0;
         self.hmm1 = 0;
-        self.vdelp0 = false;
-        self.vdelp1 = false;
         self.resmp0 = false;
         self.resmp1 = false;
         self.collision = Collision::new();
-        self.posp0 = 0;
-        self.posp1 = 0;
         self.posm0 = 0;
         self.posm1 = 0;
-        self.current_grp0 = 0;
-        self.current_grp1 = 0;
+        self.p0 = Player::new();
+        self.p1 = Player::new();
         self.ball = Ball::new();
         self.m0_mask = Mask::missile(0, 0, 0);
         self.m1_mask = Mask::missile(0, 0, 0);
-        self.p0_mask = Mask::player(0, false, 0);
-        self.p1_mask = Mask::player(0, false, 0);
         self.last_hmove_clock = 0;
         self.hmove_blank_enabled = false;
         self.m0_cosmic_ark = false;
@@ -497,8 +448,8 @@ impl Tia {
     #[inline(never)]
     fn end_of_line(&mut self) {
         self.playfield.end_of_line();
-        self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
-        self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
+        self.p0.end_of_line();
+        self.p1.end_of_line();
         if self.m0_cosmic_ark {
             // ALE's model of the missile-0 HMOVE bug Cosmic Ark's stars use.
             const STEP: [i16; 4] = [18, 33, 0, 17];
@@ -556,10 +507,10 @@ impl Tia {
                     px.fill(bk);
                 }
                 let colors = self.color;
-                let (grp0, grp1) = (self.current_grp0, self.current_grp1);
+                let (grp0, grp1) = (self.p0.shown, self.p1.shown);
                 let (p0, p1, m0, m1, bl) = (
-                    self.p0_mask,
-                    self.p1_mask,
+                    self.p0.mask,
+                    self.p1.mask,
                     self.m0_mask,
                     self.m1_mask,
                     self.ball.mask,
@@ -763,12 +714,12 @@ impl Tia {
             RSYNC => {} // RSYNC: not emulated by ALE
             NUSIZ0 => {
                 self.nusiz0 = value;
-                self.p0_mask = Mask::player(self.posp0, false, value);
+                self.p0.nusiz(value);
                 self.m0_mask = Mask::missile(self.posm0, value, (value & 0x30) >> 4);
             }
             NUSIZ1 => {
                 self.nusiz1 = value;
-                self.p1_mask = Mask::player(self.posp1, false, value);
+                self.p1.nusiz(value);
                 self.m1_mask = Mask::missile(self.posm1, value, (value & 0x30) >> 4);
             }
             COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
@@ -776,20 +727,8 @@ impl Tia {
                 self.playfield.ctrlpf(value, hpos);
                 self.ball.ctrlpf(value);
             }
-            REFP0 => {
-                let reflect = value & 0x08 != 0;
-                if reflect != self.refp0 {
-                    self.refp0 = reflect;
-                    self.current_grp0 = REVERSED[usize::from(self.current_grp0)];
-                }
-            }
-            REFP1 => {
-                let reflect = value & 0x08 != 0;
-                if reflect != self.refp1 {
-                    self.refp1 = reflect;
-                    self.current_grp1 = REVERSED[usize::from(self.current_grp1)];
-                }
-            }
+            REFP0 => self.p0.refp(value),
+            REFP1 => self.p1.refp(value),
             PF0 => {
                 self.playfield.pf0(value);
                 self.set_enabled(PF_BIT, self.playfield.on());
@@ -802,32 +741,8 @@ impl Tia {
                 self.playfield.pf2(value);
                 self.set_enabled(PF_BIT, self.playfield.on());
             }
-            RESP0 | RESP1 => {
-                let p1 = addr == RESP1;
-                let newx = if hpos < HBLANK {
-                    3
-                } else {
-                    ((hpos - HBLANK) + 5) % 160
-                } as i16;
-                let (nusiz, old) = if p1 {
-                    (self.nusiz1, self.posp1)
-                } else {
-                    (self.nusiz0, self.posp0)
-                };
-                let when = reset_when(nusiz, old, newx);
-                if when == 1 {
-                    // Reset during a copy: that copy finishes at the old position first.
-                    self.update_frame(clock + 11);
-                }
-                let mask = Mask::player(newx, when != -1, nusiz);
-                if p1 {
-                    self.posp1 = newx;
-                    self.p1_mask = mask;
-                } else {
-                    self.posp0 = newx;
-                    self.p0_mask = mask;
-                }
-            }
+            RESP0 => self.resp0(hpos, clock),
+            RESP1 => self.resp1(hpos, clock),
             RESM0 => {
                 self.posm0 = if hpos < HBLANK {
                     2
@@ -855,13 +770,13 @@ impl Tia {
             RESBL => self.resbl(hpos, clock),
             AUDC0..=AUDV1 => {} // audio: accepted, not emulated
             GRP0 => {
-                self.grp0 = value;
-                self.dgrp1 = self.grp1;
+                self.p0.grp(value);
+                self.p1.latch_delayed();
                 self.refresh_players();
             }
             GRP1 => {
-                self.grp1 = value;
-                self.dgrp0 = self.grp0;
+                self.p1.grp(value);
+                self.p0.latch_delayed();
                 self.ball.latch_delayed();
                 self.refresh_players();
                 self.refresh_ball();
@@ -878,8 +793,8 @@ impl Tia {
                 self.ball.enabl(value);
                 self.refresh_ball();
             }
-            HMP0 => self.hmp0 = value >> 4,
-            HMP1 => self.hmp1 = value >> 4,
+            HMP0 => self.p0.hmp(value),
+            HMP1 => self.p1.hmp(value),
             HMM0 => {
                 let nibble = value >> 4;
                 // ALE enables its Cosmic Ark star model on this exact HMM0 sequence.
@@ -892,12 +807,12 @@ impl Tia {
             HMM1 => self.hmm1 = value >> 4,
             HMBL => self.ball.hmbl(value),
             VDELP0 => {
-                self.vdelp0 = value & 0x01 != 0;
-                self.refresh_players();
+                self.p0.vdelp(value);
+                self.set_enabled(P0_BIT, self.p0.on());
             }
             VDELP1 => {
-                self.vdelp1 = value & 0x01 != 0;
-                self.refresh_players();
+                self.p1.vdelp(value);
+                self.set_enabled(P1_BIT, self.p1.on());
             }
             VDELBL => {
                 self.ball.vdelbl(value);
@@ -905,7 +820,7 @@ impl Tia {
             }
             RESMP0 => {
                 if self.resmp0 && value & 0x02 == 0 {
-                    self.posm0 = (self.posp0 + player_middle(self.nusiz0)) % 160;
+                    self.posm0 = self.p0.middle();
                     self.m0_mask =
                         Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
                 }
@@ -914,7 +829,7 @@ impl Tia {
             }
             RESMP1 => {
                 if self.resmp1 && value & 0x02 == 0 {
-                    self.posm1 = (self.posp1 + player_middle(self.nusiz1)) % 160;
+                    self.posm1 = self.p1.middle();
                     self.m1_mask =
                         Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
                 }
@@ -924,8 +839,8 @@ impl Tia {
             HMOVE => self.hmove(clock),
             HMCLR => {
                 self.last_written[HMP0..=HMBL].fill(NOT_WRITTEN);
-                self.hmp0 = 0;
-                self.hmp1 = 0;
+                self.p0.hmclr();
+                self.p1.hmclr();
                 self.hmm0 = 0;
                 self.hmm1 = 0;
                 self.ball.hmclr();
@@ -942,13 +857,11 @@ impl Tia {
             self.hmove_blank_enabled = true;
         }
         let motion = &MOTION[cycle];
-        self.posp0 = moved(self.posp0, i16::from(motion[self.hmp0 as usize]));
-        self.posp1 = moved(self.posp1, i16::from(motion[self.hmp1 as usize]));
+        self.p0.hmove(motion);
+        self.p1.hmove(motion);
         self.posm0 = moved(self.posm0, i16::from(motion[self.hmm0 as usize]));
         self.posm1 = moved(self.posm1, i16::from(motion[self.hmm1 as usize]));
         self.ball.hmove(motion);
-        self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
-        self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
         self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
         self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
         self.last_hmove_clock = clock;
@@ -964,12 +877,25 @@ impl Tia {
         }
     }
 
-    /// Recomputes the shown GRP0/GRP1 from the delay and reflect state.
     fn refresh_players(&mut self) {
-        self.current_grp0 = shown_graphics(self.grp0, self.dgrp0, self.vdelp0, self.refp0);
-        self.current_grp1 = shown_graphics(self.grp1, self.dgrp1, self.vdelp1, self.refp1);
-        self.set_enabled(P0_BIT, self.current_grp0 != 0);
-        self.set_enabled(P1_BIT, self.current_grp1 != 0);
+        self.set_enabled(P0_BIT, self.p0.on());
+        self.set_enabled(P1_BIT, self.p1.on());
+    }
+
+    fn resp0(&mut self, hpos: i32, clock: i32) {
+        let reset = self.p0.reset_at(hpos);
+        if reset.in_copy() {
+            self.update_frame(clock + 11);
+        }
+        self.p0.resp(reset);
+    }
+
+    fn resp1(&mut self, hpos: i32, clock: i32) {
+        let reset = self.p1.reset_at(hpos);
+        if reset.in_copy() {
+            self.update_frame(clock + 11);
+        }
+        self.p1.resp(reset);
     }
 
     fn refresh_ball(&mut self) {
@@ -1013,14 +939,10 @@ impl Tia {
             PF1 => self.playfield.pf1_changes(value),
             PF2 => self.playfield.pf2_changes(value),
             // GRP0 sets the shown GRP0 unless delayed, and the delayed GRP1 to GRP1.
-            GRP0 => {
-                (!self.vdelp0 && value != self.grp0) || (self.vdelp1 && self.dgrp1 != self.grp1)
-            }
+            GRP0 => self.p0.grp_changes(value) || self.p1.latch_changes(),
             // GRP1 sets the shown GRP1 unless delayed, and the delayed GRP0 and ENABL.
             GRP1 => {
-                (self.vdelp0 && self.dgrp0 != self.grp0)
-                    || (!self.vdelp1 && value != self.grp1)
-                    || self.ball.latch_changes()
+                self.p0.latch_changes() || self.p1.grp_changes(value) || self.ball.latch_changes()
             }
             ENAM0 => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
             ENAM1 => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
@@ -1072,18 +994,3 @@ const NOT_WRITTEN: u16 = 0x100;
 
 /// The slot in `Tia::color` of COLUP0, COLUP1, COLUPF, COLUBK.
 const COLOR_SLOT: [usize; 4] = [2, 3, 1, 0];
-
-/// The graphics a player shows: the vertically delayed copy if VDELPx, mirrored if REFPx.
-fn shown_graphics(grp: u8, delayed: u8, vdel: bool, reflect: bool) -> u8 {
-    let g = if vdel { delayed } else { grp };
-    if reflect { REVERSED[usize::from(g)] } else { g }
-}
-
-/// Offset of a player's centre, where RESMPx leaves the missile.
-fn player_middle(nusiz: u8) -> i16 {
-    match nusiz & 7 {
-        5 => 8,
-        7 => 16,
-        _ => 4,
-    }
-}
