@@ -25,6 +25,7 @@
 
 pub mod ball;
 pub mod collision;
+pub mod missile;
 pub mod paddles;
 pub mod player;
 pub mod playfield;
@@ -35,6 +36,7 @@ use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, Ports};
 use crate::emu::event::Events;
 use ball::Ball;
 use collision::{Collision, LATCHES};
+use missile::Missile;
 use paddles::Paddles;
 use player::Player;
 use playfield::Playfield;
@@ -59,14 +61,6 @@ const BUFFER_SIZE: usize = WIDTH * BUFFER_LINES;
 /// Lines after which a frame is forced to end.
 const MAX_LINES_NTSC: i32 = 290;
 const MAX_LINES_PAL: i32 = 342;
-
-// Until missiles are objects of their own.
-impl Mask {
-    fn missile(pos: i16, nusiz: u8, size: u8) -> Mask {
-        let (a, n, s) = ((pos & 3) as usize, (nusiz & 7) as usize, size as usize);
-        Mask::new(&MISSILE_MASK[a][n][s], pos)
-    }
-}
 
 /// Display settings of a cartridge (ALE's `Display.*` and `Emulation.*` properties).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -132,32 +126,20 @@ pub struct Tia {
     enabled: u8,
     vsync: u8,
     vblank: u8,
-    nusiz0: u8,
-    nusiz1: u8,
     /// COLUBK, COLUPF, COLUP0, COLUP1 (value & $FE).
     color: [u8; 4],
     playfield: Playfield,
-    enam0: bool,
-    enam1: bool,
-    hmm0: u8,
-    hmm1: u8,
-    resmp0: bool,
-    resmp1: bool,
     collision: Collision,
-    posm0: i16,
-    posm1: i16,
 
     p0: Player,
     p1: Player,
     ball: Ball,
-    m0_mask: Mask,
-    m1_mask: Mask,
+    m0: Missile,
+    m1: Missile,
 
     paddles: Paddles,
     last_hmove_clock: i32,
     hmove_blank_enabled: bool,
-    m0_cosmic_ark: bool,
-    m0_cosmic_counter: u32,
 }
 
 impl Tia {
@@ -187,29 +169,17 @@ impl Tia {
             enabled: 0,
             vsync: 0,
             vblank: 0,
-            nusiz0: 0,
-            nusiz1: 0,
             color: [0; 4],
             playfield: Playfield::new(),
-            enam0: false,
-            enam1: false,
-            hmm0: 0,
-            hmm1: 0,
-            resmp0: false,
-            resmp1: false,
             collision: Collision::new(),
-            posm0: 0,
-            posm1: 0,
             p0: Player::new(),
             p1: Player::new(),
             ball: Ball::new(),
-            m0_mask: Mask::missile(0, 0, 0),
-            m1_mask: Mask::missile(0, 0, 0),
+            m0: Missile::new(),
+            m1: Missile::new(),
             paddles: Paddles::new(),
             last_hmove_clock: 0,
             hmove_blank_enabled: false,
-            m0_cosmic_ark: false,
-            m0_cosmic_counter: 0,
         };
         tia.reset(0);
         tia
@@ -221,28 +191,16 @@ impl Tia {
         self.enabled = 0;
         self.vsync = 0;
         self.vblank = 0;
-        self.nusiz0 = 0;
-        self.nusiz1 = 0;
         self.color = [0; 4];
         self.playfield = Playfield::new();
-        self.enam0 = false;
-        self.enam1 = false;
-        self.hmm0 = 0;
-        self.hmm1 = 0;
-        self.resmp0 = false;
-        self.resmp1 = false;
         self.collision = Collision::new();
-        self.posm0 = 0;
-        self.posm1 = 0;
         self.p0 = Player::new();
         self.p1 = Player::new();
         self.ball = Ball::new();
-        self.m0_mask = Mask::missile(0, 0, 0);
-        self.m1_mask = Mask::missile(0, 0, 0);
+        self.m0 = Missile::new();
+        self.m1 = Missile::new();
         self.last_hmove_clock = 0;
         self.hmove_blank_enabled = false;
-        self.m0_cosmic_ark = false;
-        self.m0_cosmic_counter = 0;
         self.paddles = Paddles::new();
         self.max_lines = if self.display.pal {
             MAX_LINES_PAL
@@ -450,23 +408,8 @@ impl Tia {
         self.playfield.end_of_line();
         self.p0.end_of_line();
         self.p1.end_of_line();
-        if self.m0_cosmic_ark {
-            // ALE's model of the missile-0 HMOVE bug Cosmic Ark's stars use.
-            const STEP: [i16; 4] = [18, 33, 0, 17];
-            self.m0_cosmic_counter = (self.m0_cosmic_counter + 1) & 3;
-            self.posm0 -= STEP[self.m0_cosmic_counter as usize];
-            if self.posm0 >= 160 {
-                self.posm0 -= 160;
-            } else if self.posm0 < 0 {
-                self.posm0 += 160;
-            }
-            let size = (self.nusiz0 & 0x30) >> 4;
-            self.m0_mask = match self.m0_cosmic_counter {
-                1 => Mask::missile(self.posm0, self.nusiz0, size | 1),
-                2 => Mask::EMPTY,
-                _ => Mask::missile(self.posm0, self.nusiz0, size),
-            };
-        }
+        // Only HMM0 starts ALE's Cosmic Ark motion.
+        self.m0.end_of_line();
     }
 
     /// Draws `count` pixels of the current line from visible column `hpos`.
@@ -511,8 +454,8 @@ impl Tia {
                 let (p0, p1, m0, m1, bl) = (
                     self.p0.mask,
                     self.p1.mask,
-                    self.m0_mask,
-                    self.m1_mask,
+                    self.m0.mask,
+                    self.m1.mask,
                     self.ball.mask,
                 );
                 let mut collision = 0u16;
@@ -713,14 +656,12 @@ impl Tia {
             WSYNC => {}
             RSYNC => {} // RSYNC: not emulated by ALE
             NUSIZ0 => {
-                self.nusiz0 = value;
                 self.p0.nusiz(value);
-                self.m0_mask = Mask::missile(self.posm0, value, (value & 0x30) >> 4);
+                self.m0.nusiz(value);
             }
             NUSIZ1 => {
-                self.nusiz1 = value;
                 self.p1.nusiz(value);
-                self.m1_mask = Mask::missile(self.posm1, value, (value & 0x30) >> 4);
+                self.m1.nusiz(value);
             }
             COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
             CTRLPF => {
@@ -743,30 +684,8 @@ impl Tia {
             }
             RESP0 => self.resp0(hpos, clock),
             RESP1 => self.resp1(hpos, clock),
-            RESM0 => {
-                self.posm0 = if hpos < HBLANK {
-                    2
-                } else {
-                    (((hpos - HBLANK) + 4) % 160) as i16
-                };
-                // ALE's special case for a RESM0 20 cycles after HMOVE (Dolphin).
-                if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
-                    self.posm0 = 8;
-                }
-                self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
-            }
-            RESM1 => {
-                self.posm1 = if hpos < HBLANK {
-                    2
-                } else {
-                    (((hpos - HBLANK) + 4) % 160) as i16
-                };
-                // ALE's special case for a RESM1 3 cycles after HMOVE (Pitfall II).
-                if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
-                    self.posm1 = 3;
-                }
-                self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
-            }
+            RESM0 => self.resm0(hpos, clock),
+            RESM1 => self.resm1(hpos, clock),
             RESBL => self.resbl(hpos, clock),
             AUDC0..=AUDV1 => {} // audio: accepted, not emulated
             GRP0 => {
@@ -782,12 +701,12 @@ impl Tia {
                 self.refresh_ball();
             }
             ENAM0 => {
-                self.enam0 = value & 0x02 != 0;
-                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+                self.m0.enam(value);
+                self.set_enabled(M0_BIT, self.m0.on());
             }
             ENAM1 => {
-                self.enam1 = value & 0x02 != 0;
-                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+                self.m1.enam(value);
+                self.set_enabled(M1_BIT, self.m1.on());
             }
             ENABL => {
                 self.ball.enabl(value);
@@ -795,16 +714,8 @@ impl Tia {
             }
             HMP0 => self.p0.hmp(value),
             HMP1 => self.p1.hmp(value),
-            HMM0 => {
-                let nibble = value >> 4;
-                // ALE enables its Cosmic Ark star model on this exact HMM0 sequence.
-                if clock == self.last_hmove_clock + 21 * 3 && self.hmm0 == 7 && nibble == 6 {
-                    self.m0_cosmic_ark = true;
-                    self.m0_cosmic_counter = 0;
-                }
-                self.hmm0 = nibble;
-            }
-            HMM1 => self.hmm1 = value >> 4,
+            HMM0 => self.hmm0(value, clock),
+            HMM1 => self.m1.hmm(value),
             HMBL => self.ball.hmbl(value),
             VDELP0 => {
                 self.p0.vdelp(value);
@@ -819,30 +730,20 @@ impl Tia {
                 self.refresh_ball();
             }
             RESMP0 => {
-                if self.resmp0 && value & 0x02 == 0 {
-                    self.posm0 = self.p0.middle();
-                    self.m0_mask =
-                        Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
-                }
-                self.resmp0 = value & 0x02 != 0;
-                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+                self.m0.resmp(value, &self.p0);
+                self.set_enabled(M0_BIT, self.m0.on());
             }
             RESMP1 => {
-                if self.resmp1 && value & 0x02 == 0 {
-                    self.posm1 = self.p1.middle();
-                    self.m1_mask =
-                        Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
-                }
-                self.resmp1 = value & 0x02 != 0;
-                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+                self.m1.resmp(value, &self.p1);
+                self.set_enabled(M1_BIT, self.m1.on());
             }
             HMOVE => self.hmove(clock),
             HMCLR => {
                 self.last_written[HMP0..=HMBL].fill(NOT_WRITTEN);
                 self.p0.hmclr();
                 self.p1.hmclr();
-                self.hmm0 = 0;
-                self.hmm1 = 0;
+                self.m0.hmclr();
+                self.m1.hmclr();
                 self.ball.hmclr();
             }
             CXCLR => self.collision.cxclr(),
@@ -859,13 +760,10 @@ impl Tia {
         let motion = &MOTION[cycle];
         self.p0.hmove(motion);
         self.p1.hmove(motion);
-        self.posm0 = moved(self.posm0, i16::from(motion[self.hmm0 as usize]));
-        self.posm1 = moved(self.posm1, i16::from(motion[self.hmm1 as usize]));
+        self.m0.hmove(motion);
+        self.m1.hmove(motion);
         self.ball.hmove(motion);
-        self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
-        self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
         self.last_hmove_clock = clock;
-        self.m0_cosmic_ark = false;
     }
 
     #[inline]
@@ -900,6 +798,32 @@ impl Tia {
 
     fn refresh_ball(&mut self) {
         self.set_enabled(BL_BIT, self.ball.on());
+    }
+
+    fn resm0(&mut self, hpos: i32, clock: i32) {
+        // ALE's special case for a RESM0 20 cycles after HMOVE (Dolphin).
+        if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
+            self.m0.move_to(8);
+        } else {
+            self.m0.resm(hpos);
+        }
+    }
+
+    fn resm1(&mut self, hpos: i32, clock: i32) {
+        // ALE's special case for a RESM1 3 cycles after HMOVE (Pitfall II).
+        if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
+            self.m1.move_to(3);
+        } else {
+            self.m1.resm(hpos);
+        }
+    }
+
+    fn hmm0(&mut self, value: u8, clock: i32) {
+        // ALE starts its Cosmic Ark motion on this exact HMM0 sequence.
+        if clock == self.last_hmove_clock + 21 * 3 && self.m0.motion() == 7 && value >> 4 == 6 {
+            self.m0.start_cosmic_ark();
+        }
+        self.m0.hmm(value);
     }
 
     fn resbl(&mut self, hpos: i32, clock: i32) {
@@ -944,8 +868,8 @@ impl Tia {
             GRP1 => {
                 self.p0.latch_changes() || self.p1.grp_changes(value) || self.ball.latch_changes()
             }
-            ENAM0 => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
-            ENAM1 => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
+            ENAM0 => self.m0.enam_changes(value),
+            ENAM1 => self.m1.enam_changes(value),
             ENABL => self.ball.enabl_changes(value),
             _ => true,
         }
