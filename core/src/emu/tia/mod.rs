@@ -23,10 +23,24 @@
 //! - INPT0-3 read a paddle's capacitor as charged once enough cycles have passed since
 //!   VBLANK bit 7 released the dump, computed from the resistance as ALE does.
 
+pub mod ball;
+pub mod collision;
+pub mod missile;
+pub mod paddles;
+pub mod player;
+pub mod playfield;
+pub mod regs;
 pub mod tables;
 
-use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, MAX_RESISTANCE, Ports};
+use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, Ports};
 use crate::emu::event::Events;
+use ball::Ball;
+use collision::{Collision, LATCHES};
+use missile::Missile;
+use paddles::Paddles;
+use player::Player;
+use playfield::Playfield;
+use regs::*;
 use tables::*;
 
 /// Colour clocks per line.
@@ -47,55 +61,6 @@ const BUFFER_SIZE: usize = WIDTH * BUFFER_LINES;
 /// Lines after which a frame is forced to end.
 const MAX_LINES_NTSC: i32 = 290;
 const MAX_LINES_PAL: i32 = 342;
-
-/// Which part of a 320-entry mask table an object draws from.
-#[derive(Clone, Copy, Debug)]
-struct Mask {
-    row: &'static MaskRow,
-    base: usize,
-}
-
-static NO_PIXELS: MaskRow = MaskRow::EMPTY;
-
-impl Mask {
-    const EMPTY: Mask = Mask {
-        row: &NO_PIXELS,
-        base: 0,
-    };
-
-    #[inline(always)]
-    fn at(&self, hpos: usize) -> u8 {
-        self.row.px[self.base + hpos]
-    }
-
-    fn player(pos: i16, suppress_first: bool, nusiz: u8) -> Mask {
-        let (a, e, n) = (
-            (pos & 3) as usize,
-            suppress_first as usize,
-            (nusiz & 7) as usize,
-        );
-        Mask {
-            row: &PLAYER_MASK[a][e][n],
-            base: 160 - (pos & 0xfc) as usize,
-        }
-    }
-
-    fn missile(pos: i16, nusiz: u8, size: u8) -> Mask {
-        let (a, n, s) = ((pos & 3) as usize, (nusiz & 7) as usize, size as usize);
-        Mask {
-            row: &MISSILE_MASK[a][n][s],
-            base: 160 - (pos & 0xfc) as usize,
-        }
-    }
-
-    fn ball(pos: i16, ctrlpf: u8) -> Mask {
-        let (a, s) = ((pos & 3) as usize, ((ctrlpf & 0x30) >> 4) as usize);
-        Mask {
-            row: &BALL_MASK[a][s],
-            base: 160 - (pos & 0xfc) as usize,
-        }
-    }
-}
 
 /// Display settings of a cartridge (ALE's `Display.*` and `Emulation.*` properties).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -161,55 +126,20 @@ pub struct Tia {
     enabled: u8,
     vsync: u8,
     vblank: u8,
-    nusiz0: u8,
-    nusiz1: u8,
-    priority_score: u8,
     /// COLUBK, COLUPF, COLUP0, COLUP1 (value & $FE).
     color: [u8; 4],
-    ctrlpf: u8,
-    refp0: bool,
-    refp1: bool,
-    pf: u32,
-    grp0: u8,
-    grp1: u8,
-    dgrp0: u8,
-    dgrp1: u8,
-    enam0: bool,
-    enam1: bool,
-    enabl: bool,
-    denabl: bool,
-    hmp0: u8,
-    hmp1: u8,
-    hmm0: u8,
-    hmm1: u8,
-    hmbl: u8,
-    vdelp0: bool,
-    vdelp1: bool,
-    vdelbl: bool,
-    resmp0: bool,
-    resmp1: bool,
-    collision: u16,
-    posp0: i16,
-    posp1: i16,
-    posm0: i16,
-    posm1: i16,
-    posbl: i16,
+    playfield: Playfield,
+    collision: Collision,
 
-    current_grp0: u8,
-    current_grp1: u8,
-    bl_mask: Mask,
-    m0_mask: Mask,
-    m1_mask: Mask,
-    p0_mask: Mask,
-    p1_mask: Mask,
-    pf_mask: &'static [u32; 160],
+    p0: Player,
+    p1: Player,
+    ball: Ball,
+    m0: Missile,
+    m1: Missile,
 
-    dump_disabled_cycle: i32,
-    dump_enabled: bool,
+    paddles: Paddles,
     last_hmove_clock: i32,
     hmove_blank_enabled: bool,
-    m0_cosmic_ark: bool,
-    m0_cosmic_counter: u32,
 }
 
 impl Tia {
@@ -239,52 +169,17 @@ impl Tia {
             enabled: 0,
             vsync: 0,
             vblank: 0,
-            nusiz0: 0,
-            nusiz1: 0,
-            priority_score: 0,
             color: [0; 4],
-            ctrlpf: 0,
-            refp0: false,
-            refp1: false,
-            pf: 0,
-            grp0: 0,
-            grp1: 0,
-            dgrp0: 0,
-            dgrp1: 0,
-            enam0: false,
-            enam1: false,
-            enabl: false,
-            denabl: false,
-            hmp0: 0,
-            hmp1: 0,
-            hmm0: 0,
-            hmm1: 0,
-            hmbl: 0,
-            vdelp0: false,
-            vdelp1: false,
-            vdelbl: false,
-            resmp0: false,
-            resmp1: false,
-            collision: 0,
-            posp0: 0,
-            posp1: 0,
-            posm0: 0,
-            posm1: 0,
-            posbl: 0,
-            current_grp0: 0,
-            current_grp1: 0,
-            bl_mask: Mask::ball(0, 0),
-            m0_mask: Mask::missile(0, 0, 0),
-            m1_mask: Mask::missile(0, 0, 0),
-            p0_mask: Mask::player(0, false, 0),
-            p1_mask: Mask::player(0, false, 0),
-            pf_mask: &PLAYFIELD[0],
-            dump_disabled_cycle: 0,
-            dump_enabled: false,
+            playfield: Playfield::new(),
+            collision: Collision::new(),
+            p0: Player::new(),
+            p1: Player::new(),
+            ball: Ball::new(),
+            m0: Missile::new(),
+            m1: Missile::new(),
+            paddles: Paddles::new(),
             last_hmove_clock: 0,
             hmove_blank_enabled: false,
-            m0_cosmic_ark: false,
-            m0_cosmic_counter: 0,
         };
         tia.reset(0);
         tia
@@ -296,52 +191,17 @@ impl Tia {
         self.enabled = 0;
         self.vsync = 0;
         self.vblank = 0;
-        self.nusiz0 = 0;
-        self.nusiz1 = 0;
         self.color = [0; 4];
-        self.priority_score = 0;
-        self.ctrlpf = 0;
-        self.refp0 = false;
-        self.refp1 = false;
-        self.pf = 0;
-        self.grp0 = 0;
-        self.grp1 = 0;
-        self.dgrp0 = 0;
-        self.dgrp1 = 0;
-        self.enam0 = false;
-        self.enam1 = false;
-        self.enabl = false;
-        self.denabl = false;
-        self.hmp0 = 0;
-        self.hmp1 = 0;
-        self.hmm0 = 0;
-        self.hmm1 = 0;
-        self.hmbl = 0;
-        self.vdelp0 = false;
-        self.vdelp1 = false;
-        self.vdelbl = false;
-        self.resmp0 = false;
-        self.resmp1 = false;
-        self.collision = 0;
-        self.posp0 = 0;
-        self.posp1 = 0;
-        self.posm0 = 0;
-        self.posm1 = 0;
-        self.posbl = 0;
-        self.current_grp0 = 0;
-        self.current_grp1 = 0;
-        self.bl_mask = Mask::ball(0, 0);
-        self.m0_mask = Mask::missile(0, 0, 0);
-        self.m1_mask = Mask::missile(0, 0, 0);
-        self.p0_mask = Mask::player(0, false, 0);
-        self.p1_mask = Mask::player(0, false, 0);
-        self.pf_mask = &PLAYFIELD[0];
+        self.playfield = Playfield::new();
+        self.collision = Collision::new();
+        self.p0 = Player::new();
+        self.p1 = Player::new();
+        self.ball = Ball::new();
+        self.m0 = Missile::new();
+        self.m1 = Missile::new();
         self.last_hmove_clock = 0;
         self.hmove_blank_enabled = false;
-        self.m0_cosmic_ark = false;
-        self.m0_cosmic_counter = 0;
-        self.dump_enabled = false;
-        self.dump_disabled_cycle = 0;
+        self.paddles = Paddles::new();
         self.max_lines = if self.display.pal {
             MAX_LINES_PAL
         } else {
@@ -373,7 +233,7 @@ impl Tia {
 
     /// The system clock is about to go back to 0 from `cycles`: shift remembered clocks.
     pub fn system_cycles_reset(&mut self, cycles: u32) {
-        self.dump_disabled_cycle = self.dump_disabled_cycle.wrapping_sub(cycles as i32);
+        self.paddles.system_cycles_reset(cycles);
         let clocks = cycles.wrapping_mul(3) as i32;
         self.clock_when_frame_started -= clocks;
         self.clock_start_display -= clocks;
@@ -540,27 +400,16 @@ impl Tia {
         }
     }
 
+    /// Re-selects the masks a line starts from. Once a line, out of line: inlined, it lets
+    /// the compiler carry every object's mask in registers through `draw_until`'s loop,
+    /// which costs more than it saves when most calls draw one span.
+    #[inline(never)]
     fn end_of_line(&mut self) {
-        self.pf_mask = &PLAYFIELD[(self.ctrlpf & 1) as usize];
-        self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
-        self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
-        if self.m0_cosmic_ark {
-            // ALE's model of the missile-0 HMOVE bug Cosmic Ark's stars use.
-            const STEP: [i16; 4] = [18, 33, 0, 17];
-            self.m0_cosmic_counter = (self.m0_cosmic_counter + 1) & 3;
-            self.posm0 -= STEP[self.m0_cosmic_counter as usize];
-            if self.posm0 >= 160 {
-                self.posm0 -= 160;
-            } else if self.posm0 < 0 {
-                self.posm0 += 160;
-            }
-            let size = (self.nusiz0 & 0x30) >> 4;
-            self.m0_mask = match self.m0_cosmic_counter {
-                1 => Mask::missile(self.posm0, self.nusiz0, size | 1),
-                2 => Mask::EMPTY,
-                _ => Mask::missile(self.posm0, self.nusiz0, size),
-            };
-        }
+        self.playfield.end_of_line();
+        self.p0.end_of_line();
+        self.p1.end_of_line();
+        // Only HMM0 starts ALE's Cosmic Ark motion.
+        self.m0.end_of_line();
     }
 
     /// Draws `count` pixels of the current line from visible column `hpos`.
@@ -579,35 +428,35 @@ impl Tia {
             PF_BIT => {
                 // With only the playfield on, ALE colours it by half in score mode even
                 // when playfield priority is set.
-                let (left, right) = if self.priority_score & SCORE_BIT != 0 {
+                let (left, right) = if self.playfield.priority & SCORE_BIT != 0 {
                     (p0_color, p1_color)
                 } else {
                     (pf_color, pf_color)
                 };
-                paint_playfield(px, &self.pf_mask[hpos..], self.pf, hpos, [left, right], bk);
+                self.playfield.paint(px, hpos, [left, right], bk);
             }
             objects => {
                 // Playfield and background first. Other colours and every collision need
                 // a movable object, so only the pixels some object's mask covers are then
                 // recomputed from all objects, with the full priority rules.
-                let prio = self.priority_score;
-                let pf = self.pf;
-                let pf_mask = self.pf_mask;
+                let prio = self.playfield.priority;
+                let pf = self.playfield.bits;
+                let pf_mask = self.playfield.mask;
                 if objects & PF_BIT != 0 {
                     let left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
                     let right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
-                    paint_playfield(px, &pf_mask[hpos..], pf, hpos, [left, right], bk);
+                    self.playfield.paint(px, hpos, [left, right], bk);
                 } else {
                     px.fill(bk);
                 }
                 let colors = self.color;
-                let (grp0, grp1) = (self.current_grp0, self.current_grp1);
+                let (grp0, grp1) = (self.p0.shown, self.p1.shown);
                 let (p0, p1, m0, m1, bl) = (
-                    self.p0_mask,
-                    self.p1_mask,
-                    self.m0_mask,
-                    self.m1_mask,
-                    self.bl_mask,
+                    self.p0.mask,
+                    self.p1.mask,
+                    self.m0.mask,
+                    self.m1.mask,
+                    self.ball.mask,
                 );
                 let mut collision = 0u16;
                 let mut pixel = |x: usize| -> u8 {
@@ -630,7 +479,7 @@ impl Tia {
                     if objects & M0_BIT != 0 && m0.at(x) != 0 {
                         on |= M0_BIT;
                     }
-                    collision |= COLLISION[on as usize];
+                    collision |= LATCHES[on as usize];
                     colors[PRIORITY[(x >= 80) as usize][(on | prio) as usize] as usize]
                 };
                 // The union of what the enabled movers may cover in this span.
@@ -644,7 +493,7 @@ impl Tia {
                 let mut cover = [0u64; 3];
                 for (bit, mask) in movers {
                     if objects & bit != 0 {
-                        let w = cover_window(&mask.row.cover, mask.base + hpos, px.len());
+                        let w = mask.cover(hpos, px.len());
                         for (c, w) in cover.iter_mut().zip(w) {
                             *c |= w;
                         }
@@ -657,7 +506,7 @@ impl Tia {
                         word &= word - 1;
                     }
                 }
-                self.collision |= collision;
+                self.collision.latch(collision);
             }
         }
     }
@@ -674,36 +523,46 @@ impl Tia {
         ports: &Ports,
         events: &Events,
     ) -> u8 {
-        // Only the collision latches depend on the picture drawn so far.
+        // Only the collision latches (CXM0P..=CXPPMM, A3 clear) depend on the picture
+        // drawn so far.
         if addr & 0x08 == 0 {
             self.update_frame(cycles.wrapping_mul(3) as i32);
         }
         let noise = data_bus & 0x3f;
-        let c = self.collision;
-        let bits = |hi: u16, lo: u16| -> u8 {
-            (if c & hi != 0 { 0x80 } else { 0 }) | (if c & lo != 0 { 0x40 } else { 0 })
-        };
-        match addr & 0x0f {
-            0x00 => bits(0x0001, 0x0002) | noise, // CXM0P
-            0x01 => bits(0x0004, 0x0008) | noise, // CXM1P
-            0x02 => bits(0x0010, 0x0020) | noise, // CXP0FB
-            0x03 => bits(0x0040, 0x0080) | noise, // CXP1FB
-            0x04 => bits(0x0100, 0x0200) | noise, // CXM0FB
-            0x05 => bits(0x0400, 0x0800) | noise, // CXM1FB
-            0x06 => bits(0x1000, 0) | noise,      // CXBLPF
-            0x07 => bits(0x2000, 0x4000) | noise, // CXPPMM
-            0x08 => self.pot(ports.analog(Jack::Left, AnalogPin::Nine, events), cycles) | noise,
-            0x09 => self.pot(ports.analog(Jack::Left, AnalogPin::Five, events), cycles) | noise,
-            0x0a => self.pot(ports.analog(Jack::Right, AnalogPin::Nine, events), cycles) | noise,
-            0x0b => self.pot(ports.analog(Jack::Right, AnalogPin::Five, events), cycles) | noise,
-            0x0c => {
+        match usize::from(addr & 0x0f) {
+            // One arm per register keeps the dispatch a single jump table.
+            CXM0P => self.collision.read(CXM0P) | noise,
+            CXM1P => self.collision.read(CXM1P) | noise,
+            CXP0FB => self.collision.read(CXP0FB) | noise,
+            CXP1FB => self.collision.read(CXP1FB) | noise,
+            CXM0FB => self.collision.read(CXM0FB) | noise,
+            CXM1FB => self.collision.read(CXM1FB) | noise,
+            CXBLPF => self.collision.read(CXBLPF) | noise,
+            CXPPMM => self.collision.read(CXPPMM) | noise,
+            INPT0 => {
+                let resistance = ports.analog(Jack::Left, AnalogPin::Nine, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT1 => {
+                let resistance = ports.analog(Jack::Left, AnalogPin::Five, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT2 => {
+                let resistance = ports.analog(Jack::Right, AnalogPin::Nine, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT3 => {
+                let resistance = ports.analog(Jack::Right, AnalogPin::Five, events);
+                self.paddles.inpt(resistance, cycles) | noise
+            }
+            INPT4 => {
                 (if ports.digital(Jack::Left, DigitalPin::Six, events) {
                     0x80
                 } else {
                     0
                 }) | noise
             }
-            0x0d => {
+            INPT5 => {
                 (if ports.digital(Jack::Right, DigitalPin::Six, events) {
                     0x80
                 } else {
@@ -711,24 +570,6 @@ impl Tia {
                 }) | noise
             }
             _ => noise,
-        }
-    }
-
-    /// Bit 7 of INPT0-3: whether the paddle capacitor has charged.
-    fn pot(&self, resistance: i32, cycles: u32) -> u8 {
-        if resistance == 0 {
-            return 0x80;
-        }
-        if resistance == MAX_RESISTANCE || self.dump_enabled {
-            return 0;
-        }
-        // ALE's RC model: t = 1.6 * R * 0.01 uF, at 1.19 MHz; compared in u32 arithmetic.
-        let t = 1.6 * f64::from(resistance) * 0.01e-6;
-        let needed = (t * 1.19e6) as u32;
-        if cycles > (self.dump_disabled_cycle as u32).wrapping_add(needed) {
-            0x80
-        } else {
-            0
         }
     }
 
@@ -763,7 +604,7 @@ impl Tia {
         cycles: u32,
         last_access_was_read: bool,
     ) -> WriteEffect {
-        if REPEATABLE[addr] && !(self.display.pal && (0x06..=0x09).contains(&addr)) {
+        if REPEATABLE[addr] && !(self.display.pal && (COLUP0..=COLUBK).contains(&addr)) {
             // (A PAL colour also depends on the frame's parity.)
             self.last_written[addr] = u16::from(value);
         }
@@ -787,7 +628,7 @@ impl Tia {
             self.partial_frame = false;
         }
         match addr {
-            0x00 => {
+            VSYNC => {
                 // VSYNC: the frame ends when it is cleared at least a line after being set.
                 self.vsync = value;
                 if value & 0x02 != 0 {
@@ -798,20 +639,13 @@ impl Tia {
                     self.partial_frame = false;
                 }
             }
-            0x01 => {
-                // VBLANK; bit 7 grounds the paddle capacitors.
-                if self.vblank & 0x80 == 0 && value & 0x80 != 0 {
-                    self.dump_enabled = true;
-                }
-                if self.vblank & 0x80 != 0 && value & 0x80 == 0 {
-                    self.dump_enabled = false;
-                    self.dump_disabled_cycle = cycles as i32;
-                }
+            VBLANK => {
+                self.paddles.vblank(self.vblank, value, cycles);
                 self.vblank = value;
             }
             // WSYNC: the 6507 halts only on a read cycle, so a write that follows a write
             // does not wait.
-            0x02 if last_access_was_read => {
+            WSYNC if last_access_was_read => {
                 let into_line =
                     cycles.wrapping_sub((self.clock_when_frame_started / 3) as u32) % 76;
                 let to_end = 76 - into_line;
@@ -819,193 +653,100 @@ impl Tia {
                     effect.extra_cycles = to_end;
                 }
             }
-            0x02 => {}
-            0x03 => {} // RSYNC: not emulated by ALE
-            0x04 => {
-                self.nusiz0 = value;
-                self.p0_mask = Mask::player(self.posp0, false, value);
-                self.m0_mask = Mask::missile(self.posm0, value, (value & 0x30) >> 4);
+            WSYNC => {}
+            RSYNC => {} // RSYNC: not emulated by ALE
+            NUSIZ0 => {
+                self.p0.nusiz(value);
+                self.m0.nusiz(value);
             }
-            0x05 => {
-                self.nusiz1 = value;
-                self.p1_mask = Mask::player(self.posp1, false, value);
-                self.m1_mask = Mask::missile(self.posm1, value, (value & 0x30) >> 4);
+            NUSIZ1 => {
+                self.p1.nusiz(value);
+                self.m1.nusiz(value);
             }
-            0x06..=0x09 => self.color[COLOR_SLOT[addr - 0x06]] = self.color_value(value),
-            0x0a => {
-                self.ctrlpf = value;
-                self.priority_score = (value & 0x06) << 5;
-                // Reflection switches immediately only on the left half of the line.
-                if hpos < 68 + 79 {
-                    self.pf_mask = &PLAYFIELD[(value & 1) as usize];
-                }
-                self.bl_mask = Mask::ball(self.posbl, value);
+            COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
+            CTRLPF => {
+                self.playfield.ctrlpf(value, hpos);
+                self.ball.ctrlpf(value);
             }
-            0x0b => {
-                let reflect = value & 0x08 != 0;
-                if reflect != self.refp0 {
-                    self.refp0 = reflect;
-                    self.current_grp0 = REVERSED[usize::from(self.current_grp0)];
-                }
+            REFP0 => self.p0.refp(value),
+            REFP1 => self.p1.refp(value),
+            PF0 => {
+                self.playfield.pf0(value);
+                self.set_enabled(PF_BIT, self.playfield.on());
             }
-            0x0c => {
-                let reflect = value & 0x08 != 0;
-                if reflect != self.refp1 {
-                    self.refp1 = reflect;
-                    self.current_grp1 = REVERSED[usize::from(self.current_grp1)];
-                }
+            PF1 => {
+                self.playfield.pf1(value);
+                self.set_enabled(PF_BIT, self.playfield.on());
             }
-            0x0d => self.set_pf((self.pf & 0x000f_fff0) | u32::from((value >> 4) & 0x0f)),
-            0x0e => self.set_pf((self.pf & 0x000f_f00f) | (u32::from(value) << 4)),
-            0x0f => self.set_pf((self.pf & 0x0000_0fff) | (u32::from(value) << 12)),
-            0x10 | 0x11 => {
-                let p1 = addr == 0x11;
-                let newx = if hpos < HBLANK {
-                    3
-                } else {
-                    ((hpos - HBLANK) + 5) % 160
-                } as i16;
-                let (nusiz, old) = if p1 {
-                    (self.nusiz1, self.posp1)
-                } else {
-                    (self.nusiz0, self.posp0)
-                };
-                let when = reset_when(nusiz, old, newx);
-                if when == 1 {
-                    // Reset during a copy: that copy finishes at the old position first.
-                    self.update_frame(clock + 11);
-                }
-                let mask = Mask::player(newx, when != -1, nusiz);
-                if p1 {
-                    self.posp1 = newx;
-                    self.p1_mask = mask;
-                } else {
-                    self.posp0 = newx;
-                    self.p0_mask = mask;
-                }
+            PF2 => {
+                self.playfield.pf2(value);
+                self.set_enabled(PF_BIT, self.playfield.on());
             }
-            0x12 => {
-                self.posm0 = if hpos < HBLANK {
-                    2
-                } else {
-                    (((hpos - HBLANK) + 4) % 160) as i16
-                };
-                // ALE's special case for a RESM0 20 cycles after HMOVE (Dolphin).
-                if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
-                    self.posm0 = 8;
-                }
-                self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
-            }
-            0x13 => {
-                self.posm1 = if hpos < HBLANK {
-                    2
-                } else {
-                    (((hpos - HBLANK) + 4) % 160) as i16
-                };
-                // ALE's special case for a RESM1 3 cycles after HMOVE (Pitfall II).
-                if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
-                    self.posm1 = 3;
-                }
-                self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
-            }
-            0x14 => {
-                self.posbl = if hpos < HBLANK {
-                    2
-                } else {
-                    (((hpos - HBLANK) + 4) % 160) as i16
-                };
-                // ALE's special cases for RESBL shortly after HMOVE (Escape from the
-                // Mindmaster, Decathlon, Robot Tank, Hole Hunter).
-                let since = clock - self.last_hmove_clock;
-                if since == 18 * 3 && (hpos == 60 || hpos == 69) {
-                    self.posbl = 10;
-                } else if since == 3 * 3 && hpos == 18 {
-                    self.posbl = 3;
-                } else if since == 7 * 3 && hpos == 30 {
-                    self.posbl = 6;
-                } else if since == 6 * 3 && hpos == 27 {
-                    self.posbl = 5;
-                }
-                self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
-            }
-            0x15..=0x1a => {} // audio: accepted, not emulated
-            0x1b => {
-                self.grp0 = value;
-                self.dgrp1 = self.grp1;
+            RESP0 => self.resp0(hpos, clock),
+            RESP1 => self.resp1(hpos, clock),
+            RESM0 => self.resm0(hpos, clock),
+            RESM1 => self.resm1(hpos, clock),
+            RESBL => self.resbl(hpos, clock),
+            AUDC0..=AUDV1 => {} // audio: accepted, not emulated
+            GRP0 => {
+                self.p0.grp(value);
+                self.p1.latch_delayed();
                 self.refresh_players();
             }
-            0x1c => {
-                self.grp1 = value;
-                self.dgrp0 = self.grp0;
-                self.denabl = self.enabl;
+            GRP1 => {
+                self.p1.grp(value);
+                self.p0.latch_delayed();
+                self.ball.latch_delayed();
                 self.refresh_players();
                 self.refresh_ball();
             }
-            0x1d => {
-                self.enam0 = value & 0x02 != 0;
-                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+            ENAM0 => {
+                self.m0.enam(value);
+                self.set_enabled(M0_BIT, self.m0.on());
             }
-            0x1e => {
-                self.enam1 = value & 0x02 != 0;
-                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+            ENAM1 => {
+                self.m1.enam(value);
+                self.set_enabled(M1_BIT, self.m1.on());
             }
-            0x1f => {
-                self.enabl = value & 0x02 != 0;
+            ENABL => {
+                self.ball.enabl(value);
                 self.refresh_ball();
             }
-            0x20 => self.hmp0 = value >> 4,
-            0x21 => self.hmp1 = value >> 4,
-            0x22 => {
-                let nibble = value >> 4;
-                // ALE enables its Cosmic Ark star model on this exact HMM0 sequence.
-                if clock == self.last_hmove_clock + 21 * 3 && self.hmm0 == 7 && nibble == 6 {
-                    self.m0_cosmic_ark = true;
-                    self.m0_cosmic_counter = 0;
-                }
-                self.hmm0 = nibble;
+            HMP0 => self.p0.hmp(value),
+            HMP1 => self.p1.hmp(value),
+            HMM0 => self.hmm0(value, clock),
+            HMM1 => self.m1.hmm(value),
+            HMBL => self.ball.hmbl(value),
+            VDELP0 => {
+                self.p0.vdelp(value);
+                self.set_enabled(P0_BIT, self.p0.on());
             }
-            0x23 => self.hmm1 = value >> 4,
-            0x24 => self.hmbl = value >> 4,
-            0x25 => {
-                self.vdelp0 = value & 0x01 != 0;
-                self.refresh_players();
+            VDELP1 => {
+                self.p1.vdelp(value);
+                self.set_enabled(P1_BIT, self.p1.on());
             }
-            0x26 => {
-                self.vdelp1 = value & 0x01 != 0;
-                self.refresh_players();
-            }
-            0x27 => {
-                self.vdelbl = value & 0x01 != 0;
+            VDELBL => {
+                self.ball.vdelbl(value);
                 self.refresh_ball();
             }
-            0x28 => {
-                if self.resmp0 && value & 0x02 == 0 {
-                    self.posm0 = (self.posp0 + player_middle(self.nusiz0)) % 160;
-                    self.m0_mask =
-                        Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
-                }
-                self.resmp0 = value & 0x02 != 0;
-                self.set_enabled(M0_BIT, self.enam0 && !self.resmp0);
+            RESMP0 => {
+                self.m0.resmp(value, &self.p0);
+                self.set_enabled(M0_BIT, self.m0.on());
             }
-            0x29 => {
-                if self.resmp1 && value & 0x02 == 0 {
-                    self.posm1 = (self.posp1 + player_middle(self.nusiz1)) % 160;
-                    self.m1_mask =
-                        Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
-                }
-                self.resmp1 = value & 0x02 != 0;
-                self.set_enabled(M1_BIT, self.enam1 && !self.resmp1);
+            RESMP1 => {
+                self.m1.resmp(value, &self.p1);
+                self.set_enabled(M1_BIT, self.m1.on());
             }
-            0x2a => self.hmove(clock),
-            0x2b => {
-                self.last_written[0x20..=0x24].fill(NOT_WRITTEN);
-                self.hmp0 = 0;
-                self.hmp1 = 0;
-                self.hmm0 = 0;
-                self.hmm1 = 0;
-                self.hmbl = 0;
+            HMOVE => self.hmove(clock),
+            HMCLR => {
+                self.last_written[HMP0..=HMBL].fill(NOT_WRITTEN);
+                self.p0.hmclr();
+                self.p1.hmclr();
+                self.m0.hmclr();
+                self.m1.hmclr();
+                self.ball.hmclr();
             }
-            0x2c => self.collision = 0,
+            CXCLR => self.collision.cxclr(),
             _ => {}
         }
         effect
@@ -1017,27 +758,12 @@ impl Tia {
             self.hmove_blank_enabled = true;
         }
         let motion = &MOTION[cycle];
-        let wrap = |p: i16| -> i16 {
-            if p >= 160 {
-                p - 160
-            } else if p < 0 {
-                p + 160
-            } else {
-                p
-            }
-        };
-        self.posp0 = wrap(self.posp0 + i16::from(motion[self.hmp0 as usize]));
-        self.posp1 = wrap(self.posp1 + i16::from(motion[self.hmp1 as usize]));
-        self.posm0 = wrap(self.posm0 + i16::from(motion[self.hmm0 as usize]));
-        self.posm1 = wrap(self.posm1 + i16::from(motion[self.hmm1 as usize]));
-        self.posbl = wrap(self.posbl + i16::from(motion[self.hmbl as usize]));
-        self.bl_mask = Mask::ball(self.posbl, self.ctrlpf);
-        self.p0_mask = Mask::player(self.posp0, false, self.nusiz0);
-        self.p1_mask = Mask::player(self.posp1, false, self.nusiz1);
-        self.m0_mask = Mask::missile(self.posm0, self.nusiz0, (self.nusiz0 & 0x30) >> 4);
-        self.m1_mask = Mask::missile(self.posm1, self.nusiz1, (self.nusiz1 & 0x30) >> 4);
+        self.p0.hmove(motion);
+        self.p1.hmove(motion);
+        self.m0.hmove(motion);
+        self.m1.hmove(motion);
+        self.ball.hmove(motion);
         self.last_hmove_clock = clock;
-        self.m0_cosmic_ark = false;
     }
 
     #[inline]
@@ -1049,22 +775,72 @@ impl Tia {
         }
     }
 
-    fn set_pf(&mut self, pf: u32) {
-        self.pf = pf;
-        self.set_enabled(PF_BIT, pf != 0);
+    fn refresh_players(&mut self) {
+        self.set_enabled(P0_BIT, self.p0.on());
+        self.set_enabled(P1_BIT, self.p1.on());
     }
 
-    /// Recomputes the shown GRP0/GRP1 from the delay and reflect state.
-    fn refresh_players(&mut self) {
-        self.current_grp0 = shown_graphics(self.grp0, self.dgrp0, self.vdelp0, self.refp0);
-        self.current_grp1 = shown_graphics(self.grp1, self.dgrp1, self.vdelp1, self.refp1);
-        self.set_enabled(P0_BIT, self.current_grp0 != 0);
-        self.set_enabled(P1_BIT, self.current_grp1 != 0);
+    fn resp0(&mut self, hpos: i32, clock: i32) {
+        let reset = self.p0.reset_at(hpos);
+        if reset.in_copy() {
+            self.update_frame(clock + 11);
+        }
+        self.p0.resp(reset);
+    }
+
+    fn resp1(&mut self, hpos: i32, clock: i32) {
+        let reset = self.p1.reset_at(hpos);
+        if reset.in_copy() {
+            self.update_frame(clock + 11);
+        }
+        self.p1.resp(reset);
     }
 
     fn refresh_ball(&mut self) {
-        let on = if self.vdelbl { self.denabl } else { self.enabl };
-        self.set_enabled(BL_BIT, on);
+        self.set_enabled(BL_BIT, self.ball.on());
+    }
+
+    fn resm0(&mut self, hpos: i32, clock: i32) {
+        // ALE's special case for a RESM0 20 cycles after HMOVE (Dolphin).
+        if clock - self.last_hmove_clock == 20 * 3 && hpos == 69 {
+            self.m0.move_to(8);
+        } else {
+            self.m0.resm(hpos);
+        }
+    }
+
+    fn resm1(&mut self, hpos: i32, clock: i32) {
+        // ALE's special case for a RESM1 3 cycles after HMOVE (Pitfall II).
+        if clock - self.last_hmove_clock == 3 * 3 && hpos == 18 {
+            self.m1.move_to(3);
+        } else {
+            self.m1.resm(hpos);
+        }
+    }
+
+    fn hmm0(&mut self, value: u8, clock: i32) {
+        // ALE starts its Cosmic Ark motion on this exact HMM0 sequence.
+        if clock == self.last_hmove_clock + 21 * 3 && self.m0.motion() == 7 && value >> 4 == 6 {
+            self.m0.start_cosmic_ark();
+        }
+        self.m0.hmm(value);
+    }
+
+    fn resbl(&mut self, hpos: i32, clock: i32) {
+        // ALE's special cases for RESBL shortly after HMOVE (Escape from the Mindmaster,
+        // Decathlon, Robot Tank, Hole Hunter), by CPU cycles since HMOVE and colour clock.
+        let since = clock - self.last_hmove_clock;
+        if since == 18 * 3 && (hpos == 60 || hpos == 69) {
+            self.ball.move_to(10);
+        } else if since == 3 * 3 && hpos == 18 {
+            self.ball.move_to(3);
+        } else if since == 7 * 3 && hpos == 30 {
+            self.ball.move_to(6);
+        } else if since == 6 * 3 && hpos == 27 {
+            self.ball.move_to(5);
+        } else {
+            self.ball.resbl(hpos);
+        }
     }
 
     /// What a colour register holds after `value` is written to it.
@@ -1078,54 +854,49 @@ impl Tia {
     /// VBLANK's blanking bit) or ends the frame. Most of the writes of a typical kernel
     /// store what the register already holds.
     fn changes_picture(&self, addr: usize, value: u8) -> bool {
-        let ball_on = self.enabled & BL_BIT != 0;
         match addr {
             // WSYNC, RSYNC, audio, HMxx, HMCLR.
-            0x02 | 0x03 | 0x15..=0x1a | 0x20..=0x24 | 0x2b => false,
-            0x01 => (value ^ self.vblank) & 0x02 != 0,
-            0x06..=0x09 => self.color[COLOR_SLOT[addr - 0x06]] != self.color_value(value),
-            0x0d => self.pf & 0x0f != u32::from(value >> 4),
-            0x0e => (self.pf >> 4) & 0xff != u32::from(value),
-            0x0f => self.pf >> 12 != u32::from(value),
+            WSYNC | RSYNC | AUDC0..=AUDV1 | HMP0..=HMBL | HMCLR => false,
+            VBLANK => (value ^ self.vblank) & 0x02 != 0,
+            COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] != self.color_value(value),
+            PF0 => self.playfield.pf0_changes(value),
+            PF1 => self.playfield.pf1_changes(value),
+            PF2 => self.playfield.pf2_changes(value),
             // GRP0 sets the shown GRP0 unless delayed, and the delayed GRP1 to GRP1.
-            0x1b => {
-                (!self.vdelp0 && value != self.grp0) || (self.vdelp1 && self.dgrp1 != self.grp1)
-            }
+            GRP0 => self.p0.grp_changes(value) || self.p1.latch_changes(),
             // GRP1 sets the shown GRP1 unless delayed, and the delayed GRP0 and ENABL.
-            0x1c => {
-                (self.vdelp0 && self.dgrp0 != self.grp0)
-                    || (!self.vdelp1 && value != self.grp1)
-                    || self.enabl != ball_on
+            GRP1 => {
+                self.p0.latch_changes() || self.p1.grp_changes(value) || self.ball.latch_changes()
             }
-            0x1d => (value & 0x02 != 0 && !self.resmp0) != (self.enabled & M0_BIT != 0),
-            0x1e => (value & 0x02 != 0 && !self.resmp1) != (self.enabled & M1_BIT != 0),
-            0x1f => {
-                (if self.vdelbl {
-                    self.denabl
-                } else {
-                    value & 0x02 != 0
-                }) != ball_on
-            }
+            ENAM0 => self.m0.enam_changes(value),
+            ENAM1 => self.m1.enam_changes(value),
+            ENABL => self.ball.enabl_changes(value),
             _ => true,
         }
     }
 }
 
-/// Fills `px` (starting at visible column `hpos`) with the playfield colour of each half
-/// where the playfield shows and `bk` elsewhere; `mask` is the playfield mask from `hpos`.
+/// The column an object reset (RESPx, RESMx, RESBL) at colour clock `hpos` of the line
+/// starts at: `delay` pixels past the beam, or `delay - 2` during horizontal blank.
 #[inline]
-fn paint_playfield(px: &mut [u8], mask: &[u32], pf: u32, hpos: usize, colors: [u8; 2], bk: u8) {
-    let split = 80usize.saturating_sub(hpos).min(px.len());
-    let (left, right) = px.split_at_mut(split);
-    let (mask_left, mask_right) = mask.split_at(split);
-    for (half, (px, mask)) in [(left, mask_left), (right, mask_right)]
-        .into_iter()
-        .enumerate()
-    {
-        let fg = colors[half];
-        for (p, m) in px.iter_mut().zip(mask) {
-            *p = if pf & m != 0 { fg } else { bk };
-        }
+fn reset_column(hpos: i32, delay: i32) -> i16 {
+    (if hpos < HBLANK {
+        delay - 2
+    } else {
+        (hpos - HBLANK + delay) % 160
+    }) as i16
+}
+
+/// Column `pos` moved `by` pixels right (left if negative), wrapping at the line's ends.
+#[inline]
+fn moved(pos: i16, by: i16) -> i16 {
+    let p = pos + by;
+    if p >= 160 {
+        p - 160
+    } else if p < 0 {
+        p + 160
+    } else {
+        p
     }
 }
 
@@ -1136,7 +907,7 @@ const REPEATABLE: [bool; 64] = {
     let mut t = [false; 64];
     let mut a = 0;
     while a < 64 {
-        t[a] = matches!(a, 0x06..=0x09 | 0x0d..=0x0f | 0x1d..=0x1f | 0x20..=0x24);
+        t[a] = matches!(a, COLUP0..=COLUBK | PF0..=PF2 | ENAM0..=ENABL | HMP0..=HMBL);
         a += 1;
     }
     t
@@ -1147,18 +918,3 @@ const NOT_WRITTEN: u16 = 0x100;
 
 /// The slot in `Tia::color` of COLUP0, COLUP1, COLUPF, COLUBK.
 const COLOR_SLOT: [usize; 4] = [2, 3, 1, 0];
-
-/// The graphics a player shows: the vertically delayed copy if VDELPx, mirrored if REFPx.
-fn shown_graphics(grp: u8, delayed: u8, vdel: bool, reflect: bool) -> u8 {
-    let g = if vdel { delayed } else { grp };
-    if reflect { REVERSED[usize::from(g)] } else { g }
-}
-
-/// Offset of a player's centre, where RESMPx leaves the missile.
-fn player_middle(nusiz: u8) -> i16 {
-    match nusiz & 7 {
-        5 => 8,
-        7 => 16,
-        _ => 4,
-    }
-}

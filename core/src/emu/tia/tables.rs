@@ -4,6 +4,8 @@
 //! column `hpos` from `mask[(160 - (pos & !3)) + hpos]` of the table for `pos & 3`,
 //! so one table per two-bit alignment covers every position and the wrap at 160.
 
+use super::regs::*;
+
 /// Playfield bit (in the 20-bit `PF` image: PF2 in 19..12, PF1 in 11..4, PF0 in 3..0) that
 /// each visible column shows, for the non-reflected `[0]` and reflected `[1]` right half.
 pub static PLAYFIELD: [[u32; 160]; 2] = playfield_table();
@@ -52,6 +54,45 @@ const fn cover_bits(row: &[u8; 320]) -> CoverBits {
     bits
 }
 
+/// Which part of a mask table an object draws from: the row for its position's alignment,
+/// and the offset that puts the position at visible column 0.
+#[derive(Clone, Copy, Debug)]
+pub struct Mask {
+    row: &'static MaskRow,
+    base: usize,
+}
+
+static NO_PIXELS: MaskRow = MaskRow::EMPTY;
+
+impl Mask {
+    /// Draws nothing.
+    pub const EMPTY: Mask = Mask {
+        row: &NO_PIXELS,
+        base: 0,
+    };
+
+    /// `row` (from the table for alignment `pos & 3`) placed at column `pos` (0..160).
+    #[inline(always)]
+    pub fn new(row: &'static MaskRow, pos: i16) -> Mask {
+        Mask {
+            row,
+            base: 160 - (pos & 0xfc) as usize,
+        }
+    }
+
+    /// The entry for visible column `hpos` (0..160).
+    #[inline(always)]
+    pub fn at(&self, hpos: usize) -> u8 {
+        self.row.px[self.base + hpos]
+    }
+
+    /// The columns `hpos..hpos + len` that may draw, as a bitmap from bit 0.
+    #[inline(always)]
+    pub fn cover(&self, hpos: usize, len: usize) -> [u64; 3] {
+        cover_window(&self.row.cover, self.base + hpos, len)
+    }
+}
+
 /// Bits `start..start + len` (`len` <= 160) of a cover bitmap, from bit 0 of the result.
 #[inline]
 pub fn cover_window(bits: &CoverBits, start: usize, len: usize) -> [u64; 3] {
@@ -73,9 +114,6 @@ pub fn cover_window(bits: &CoverBits, start: usize, len: usize) -> [u64; 3] {
     out
 }
 
-/// Collision latch bits (CXxx layout, see `Tia::read`) for a set of object bits.
-pub static COLLISION: [u16; 64] = collision_table();
-
 /// `[right half][objects | score | priority]`: which colour register a pixel shows
 /// (0 = COLUBK, 1 = COLUPF, 2 = COLUP0, 3 = COLUP1).
 pub static PRIORITY: [[u8; 256]; 2] = priority_table();
@@ -93,18 +131,18 @@ pub const PRIORITY_BIT: u8 = 0x80;
 /// `-1` marks PF0-PF2, whose delay depends on the position within the CPU cycle.
 pub const WRITE_DELAY: [i8; 64] = {
     let mut d = [0i8; 64];
-    d[0x01] = 1; // VBLANK
-    d[0x04] = 8; // NUSIZ0
-    d[0x05] = 8; // NUSIZ1
-    d[0x0b] = 1; // REFP0
-    d[0x0c] = 1; // REFP1
-    d[0x0d] = -1; // PF0
-    d[0x0e] = -1; // PF1
-    d[0x0f] = -1; // PF2
-    d[0x12] = 8; // RESM0
-    d[0x13] = 8; // RESM1
-    d[0x1b] = 1; // GRP0
-    d[0x1c] = 1; // GRP1
+    d[VBLANK] = 1;
+    d[NUSIZ0] = 8;
+    d[NUSIZ1] = 8;
+    d[REFP0] = 1;
+    d[REFP1] = 1;
+    d[PF0] = -1;
+    d[PF1] = -1;
+    d[PF2] = -1;
+    d[RESM0] = 8;
+    d[RESM1] = 8;
+    d[GRP0] = 1;
+    d[GRP1] = 1;
     d
 };
 
@@ -372,41 +410,6 @@ pub fn reset_when(number: u8, old: i16, new: i16) -> i8 {
         }
     }
     0
-}
-
-const fn collision_table() -> [u16; 64] {
-    // (pair, latch bit) in the order the CXxx registers report them.
-    const PAIRS: [(u8, u8, u16); 15] = [
-        (M0_BIT, P1_BIT, 0x0001),
-        (M0_BIT, P0_BIT, 0x0002),
-        (M1_BIT, P0_BIT, 0x0004),
-        (M1_BIT, P1_BIT, 0x0008),
-        (P0_BIT, PF_BIT, 0x0010),
-        (P0_BIT, BL_BIT, 0x0020),
-        (P1_BIT, PF_BIT, 0x0040),
-        (P1_BIT, BL_BIT, 0x0080),
-        (M0_BIT, PF_BIT, 0x0100),
-        (M0_BIT, BL_BIT, 0x0200),
-        (M1_BIT, PF_BIT, 0x0400),
-        (M1_BIT, BL_BIT, 0x0800),
-        (BL_BIT, PF_BIT, 0x1000),
-        (P0_BIT, P1_BIT, 0x2000),
-        (M0_BIT, M1_BIT, 0x4000),
-    ];
-    let mut t = [0u16; 64];
-    let mut i = 0;
-    while i < 64 {
-        let mut p = 0;
-        while p < PAIRS.len() {
-            let (a, b, bit) = PAIRS[p];
-            if i as u8 & a != 0 && i as u8 & b != 0 {
-                t[i] |= bit;
-            }
-            p += 1;
-        }
-        i += 1;
-    }
-    t
 }
 
 const fn priority_table() -> [[u8; 256]; 2] {
