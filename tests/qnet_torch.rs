@@ -177,6 +177,19 @@ impl Report {
     }
 }
 
+/// The fixture minibatch's actions, rewards and terminal flags (`b` samples).
+fn minibatch_fields(st: &SafeTensors, b: usize) -> (Vec<u8>, Vec<f32>, Vec<bool>) {
+    let field = |key: &str| -> Vec<f64> {
+        let t = get(st, key);
+        (0..b).map(|i| t.get_f64(i).unwrap()).collect()
+    };
+    (
+        field("actions").iter().map(|&a| a as u8).collect(),
+        field("rewards").iter().map(|&r| r as f32).collect(),
+        field("terminals").iter().map(|&t| t != 0.0).collect(),
+    )
+}
+
 fn get<'a>(st: &SafeTensors<'a>, key: &str) -> TensorView<'a> {
     match st.find(key) {
         Ok(Some(t)) => t,
@@ -283,15 +296,7 @@ fn run_arch<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Repor
     for (i, &x) in s[..64].iter().enumerate() {
         assert_eq!(x as f64, sh.get_f64(i).unwrap(), "state generator differs");
     }
-    let actions: Vec<u8> = (0..b)
-        .map(|i| get(&st, "actions").get_f64(i).unwrap() as u8)
-        .collect();
-    let rewards: Vec<f32> = (0..b)
-        .map(|i| get(&st, "rewards").get_f64(i).unwrap() as f32)
-        .collect();
-    let terminals: Vec<bool> = (0..b)
-        .map(|i| get(&st, "terminals").get_f64(i).unwrap() != 0.0)
-        .collect();
+    let (actions, rewards, terminals) = minibatch_fields(&st, b);
     let batch = Batch {
         states: &s,
         actions: &actions,
@@ -495,15 +500,7 @@ fn run_arch_bf16<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut 
     set_weights(&mut online, seed, n_actions);
     set_weights(&mut target, seed + 1, n_actions);
     let (s, s2) = (states(seed * 10 + 1, b), states(seed * 10 + 2, b));
-    let actions: Vec<u8> = (0..b)
-        .map(|i| get(&exact, "actions").get_f64(i).unwrap() as u8)
-        .collect();
-    let rewards: Vec<f32> = (0..b)
-        .map(|i| get(&exact, "rewards").get_f64(i).unwrap() as f32)
-        .collect();
-    let terminals: Vec<bool> = (0..b)
-        .map(|i| get(&exact, "terminals").get_f64(i).unwrap() != 0.0)
-        .collect();
+    let (actions, rewards, terminals) = minibatch_fields(&exact, b);
     let batch = Batch {
         states: &s,
         actions: &actions,
