@@ -34,6 +34,7 @@ use super::bf16::{
     vnni_from_transposed,
 };
 use super::parallel::{Parallel, for_bands};
+use super::simd;
 use super::workspace::split;
 
 /// Padded action count (a tile's 16 rows, and a depth of 32 in the backward product).
@@ -314,28 +315,35 @@ fn pixel(v: u8) -> u16 {
 
 /// The first layer's `S` from u8 states: `S[b q² + y q + x][c s² + dy s + dx] =
 /// state[b][c][y s + dy][x s + dx]`, as bf16 integers; rows past `n` samples zero.
+/// Each frame line is converted once (in vector code), then cut into its `q` runs of `s`.
 #[inline(never)]
 fn s2d_frames(sbuf: &mut [u16], states: &[u8], n: usize, g: &ConvGeo) {
     let (s, q, cp) = (g.s, g.q, g.cp);
     let side = q * s;
+    let mut line16 = [0u16; 128];
+    assert!(side <= line16.len());
     for b in 0..n {
         let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
-        let base = b * q * q;
-        for c in 0..g.ci {
-            for yy in 0..side {
-                let (y, dy) = (yy / s, yy % s);
-                let line = &state[(c * side + yy) * side..][..side];
-                let at = |x: usize| (base + y * q + x) * cp + c * s * s + dy * s;
-                if s == 4 {
-                    // Fixed-size moves of 4 pixels (the stride of both architectures).
-                    for (x, run) in line.chunks_exact(4).enumerate() {
-                        let v: [u16; 4] = core::array::from_fn(|i| pixel(run[i]));
-                        sbuf[at(x)..at(x) + 4].copy_from_slice(&v);
+        for y in 0..q {
+            let rows = &mut sbuf[(b * q * q + y * q) * cp..][..q * cp];
+            for c in 0..g.ci {
+                for dy in 0..s {
+                    let line = &state[(c * side + y * s + dy) * side..][..side];
+                    for (d, &v) in line16[..side].iter_mut().zip(line) {
+                        *d = pixel(v);
                     }
-                } else {
-                    for (x, run) in line.chunks_exact(s).enumerate() {
-                        for (d, &v) in sbuf[at(x)..at(x) + s].iter_mut().zip(run) {
-                            *d = pixel(v);
+                    let col = c * s * s + dy * s;
+                    if s == 4 {
+                        // Fixed-size moves of 4 pixels (the stride of both architectures).
+                        for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(4)) {
+                            let run: &[u16; 4] = run.try_into().expect("chunks of 4");
+                            let dst: &mut [u16; 4] =
+                                (&mut row[col..col + 4]).try_into().expect("4 elements");
+                            *dst = *run;
+                        }
+                    } else {
+                        for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(s)) {
+                            row[col..col + s].copy_from_slice(run);
                         }
                     }
                 }
@@ -371,20 +379,29 @@ fn s2d_activations(sbuf: &mut [u16], y: &[f32], n: usize, g: &ConvGeo, qp: usize
 }
 
 /// `dst[c][r] = src[r][c]` for `r < rows`, `c < cols` (rows of `dst` `ldd` apart, of
-/// `src` `lds` apart), in 32 x 32 blocks that stay in the L1 cache.
+/// `src` `lds` apart): 16 x 16 blocks in vector registers where the CPU has them, the
+/// edges (and every block elsewhere) element by element.
 #[inline(never)]
 fn transpose(dst: &mut [u16], ldd: usize, src: &[u16], lds: usize, rows: usize, cols: usize) {
-    const B: usize = 32;
-    for r0 in (0..rows).step_by(B) {
-        for c0 in (0..cols).step_by(B) {
-            for c in c0..(c0 + B).min(cols) {
-                let d = &mut dst[c * ldd + r0..c * ldd + (r0 + B).min(rows)];
-                for (k, x) in d.iter_mut().enumerate() {
-                    *x = src[(r0 + k) * lds + c];
-                }
+    const B: usize = 16;
+    let scalar = |dst: &mut [u16], r0: usize, r1: usize, c0: usize, c1: usize| {
+        for c in c0..c1 {
+            for (k, x) in dst[c * ldd + r0..c * ldd + r1].iter_mut().enumerate() {
+                *x = src[(r0 + k) * lds + c];
+            }
+        }
+    };
+    let (rf, cf) = (rows / B * B, cols / B * B);
+    for r0 in (0..rf).step_by(B) {
+        for c0 in (0..cf).step_by(B) {
+            let (d, s) = (&mut dst[c0 * ldd + r0..], &src[r0 * lds + c0..]);
+            if !simd::transpose16_u16(d, ldd, s, lds) {
+                scalar(dst, r0, r0 + B, c0, c0 + B);
             }
         }
     }
+    scalar(dst, 0, rows, cf, cols);
+    scalar(dst, rf, rows, 0, cf);
 }
 
 /// Whether grid position `p` (of rows `q` wide) is a real output of side `so`.
@@ -979,5 +996,28 @@ impl Mixed<'_> {
             }
         }
         debug_assert!((0..jp).all(|r| valid(r, qp, p.so) || dyp_f[r * ci] == 0.0));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::vec::Vec;
+
+    #[test]
+    fn transpose_holds_its_definition_at_every_edge() {
+        for &(rows, cols) in &[(16, 16), (37, 64), (5, 3), (48, 33), (64, 256)] {
+            let (lds, ldd) = (cols + 3, rows + 5);
+            let src: Vec<u16> = (0..rows * lds).map(|i| (i * 7919 % 65521) as u16).collect();
+            let mut dst = std::vec![0xffffu16; cols * ldd];
+            transpose(&mut dst, ldd, &src, lds, rows, cols);
+            for c in 0..cols {
+                for r in 0..ldd {
+                    let want = if r < rows { src[r * lds + c] } else { 0xffff };
+                    assert_eq!(dst[c * ldd + r], want, "{rows}x{cols}: ({c}, {r})");
+                }
+            }
+        }
     }
 }

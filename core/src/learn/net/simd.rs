@@ -37,6 +37,12 @@ pub(super) fn sqrt4(x: &mut [f32; 4]) {
     }
 }
 
+/// Without x86_64 there is no vector transpose: the caller's scalar loop does it.
+#[cfg(not(target_arch = "x86_64"))]
+pub(super) fn transpose16_u16(_: &mut [u16], _: usize, _: &[u16], _: usize) -> bool {
+    false
+}
+
 /// A float buffer as bf16 storage (two per float), so that one caller-owned `[f32]`
 /// scratch array holds both kinds of buffers.
 pub(super) fn as_bf16_mut(x: &mut [f32]) -> &mut [u16] {
@@ -689,6 +695,61 @@ mod x86 {
                 }
             }
             true
+        }
+    }
+
+    /// `dst[c][r] = src[r][c]` for the 16 x 16 block of `u16` at `src` (rows `lds`
+    /// apart) into `dst` (rows `ldd` apart), in AVX2 registers: interleaving 16-, 32-
+    /// and 64-bit units of row pairs, then swapping 128-bit halves. Returns false (and
+    /// writes nothing) without AVX2.
+    pub fn transpose16_u16(dst: &mut [u16], ldd: usize, src: &[u16], lds: usize) -> bool {
+        if detect() < Level::Avx2 {
+            return false;
+        }
+        assert!(src.len() >= 15 * lds + 16 && dst.len() >= 15 * ldd + 16);
+        // SAFETY: the 16 rows of 16 elements read and written lie inside the slices
+        // (checked above); AVX2 was seen by `detect`.
+        unsafe { transpose16_avx2(dst.as_mut_ptr(), ldd, src.as_ptr(), lds) };
+        true
+    }
+
+    #[target_feature(enable = "avx2")]
+    unsafe fn transpose16_avx2(dst: *mut u16, ldd: usize, src: *const u16, lds: usize) {
+        unsafe {
+            let mut a = [_mm256_setzero_si256(); 16];
+            for (r, v) in a.iter_mut().enumerate() {
+                *v = _mm256_loadu_si256(src.add(r * lds).cast());
+            }
+            // b[2i + h]: rows 2i, 2i + 1 interleaved, elements 4h..4h + 4 of each lane.
+            let mut b = [_mm256_setzero_si256(); 16];
+            for i in 0..8 {
+                b[2 * i] = _mm256_unpacklo_epi16(a[2 * i], a[2 * i + 1]);
+                b[2 * i + 1] = _mm256_unpackhi_epi16(a[2 * i], a[2 * i + 1]);
+            }
+            // c[4j + m]: rows 4j..4j + 4, elements 2m, 2m + 1 of each lane.
+            let mut c = [_mm256_setzero_si256(); 16];
+            for j in 0..4 {
+                for h in 0..2 {
+                    let (x, y) = (b[4 * j + h], b[4 * j + 2 + h]);
+                    c[4 * j + 2 * h] = _mm256_unpacklo_epi32(x, y);
+                    c[4 * j + 2 * h + 1] = _mm256_unpackhi_epi32(x, y);
+                }
+            }
+            // d[8k + e]: rows 8k..8k + 8, element e of the low lane (e + 8 of the high).
+            let mut d = [_mm256_setzero_si256(); 16];
+            for k in 0..2 {
+                for m in 0..4 {
+                    let (x, y) = (c[8 * k + m], c[8 * k + 4 + m]);
+                    d[8 * k + 2 * m] = _mm256_unpacklo_epi64(x, y);
+                    d[8 * k + 2 * m + 1] = _mm256_unpackhi_epi64(x, y);
+                }
+            }
+            for e in 0..8 {
+                let lo = _mm256_permute2x128_si256(d[e], d[8 + e], 0x20);
+                let hi = _mm256_permute2x128_si256(d[e], d[8 + e], 0x31);
+                _mm256_storeu_si256(dst.add(e * ldd).cast(), lo);
+                _mm256_storeu_si256(dst.add((e + 8) * ldd).cast(), hi);
+            }
         }
     }
 
