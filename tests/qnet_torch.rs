@@ -54,7 +54,7 @@ fn set_weights<A: Arch, const P: usize>(p: &mut Params<A, P>, seed: u64, n_actio
             s.len / s.shape[0]
         };
         let bound = 1.0 / (fan_in as f32).sqrt();
-        uniform(seed * 100 + t as u64, s.of_mut(&mut p.flat), bound);
+        uniform(seed * 100 + t as u64, s.of_mut(p.flat_mut()), bound);
     }
 }
 
@@ -290,7 +290,7 @@ fn run_arch<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Repor
     // The generators agree with the script's.
     let wh = get(&st, "check.weights_head");
     let sh = get(&st, "check.states_head");
-    for (i, &w) in online.flat[..16].iter().enumerate() {
+    for (i, &w) in online.flat()[..16].iter().enumerate() {
         assert_eq!(w as f64, wh.get_f64(i).unwrap(), "weight generator differs");
     }
     for (i, &x) in s[..64].iter().enumerate() {
@@ -397,7 +397,7 @@ fn run_arch<A: Arch, const P: usize, const S: usize>(dir: &Path, rep: &mut Repor
                 &st,
                 &format!("{label} param"),
                 &format!("{name}.param"),
-                &tr.online.flat,
+                tr.online.flat(),
                 n_actions,
             );
         }
@@ -460,7 +460,7 @@ fn outputs<A: Arch, const P: usize, const S: usize>(
         setup(&mut tr.workspace);
         let losses: Vec<f32> = (0..3).map(|_| tr.update(batch).unwrap()).collect();
         out.push((format!("{name}.loss"), losses));
-        out.push((format!("{name}.param"), tr.online.flat.to_vec()));
+        out.push((format!("{name}.param"), tr.online.flat().to_vec()));
     }
     out
 }

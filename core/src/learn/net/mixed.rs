@@ -87,7 +87,11 @@ impl ConvGeo {
     }
     /// Rows of `S` (positions rounded to a tile, plus the largest shift).
     const fn s_rows(&self) -> usize {
-        up16(self.positions(MAX_BATCH)) + self.max_off
+        self.s_rows_read(MAX_BATCH)
+    }
+    /// Rows of `S` the products on `n` samples read.
+    const fn s_rows_read(&self, n: usize) -> usize {
+        up16(self.positions(n)) + self.max_off
     }
     /// Row length of `S^T` (depth of the weight-gradient product, plus the shift).
     const fn st_len(&self) -> usize {
@@ -350,7 +354,8 @@ fn s2d_frames(sbuf: &mut [u16], states: &[u8], n: usize, g: &ConvGeo) {
             }
         }
     }
-    sbuf[g.positions(n) * cp..g.s_rows() * cp].fill(0);
+    // Zero what the products read past the last sample (junk rows and shifts).
+    sbuf[g.positions(n) * cp..g.s_rows_read(n) * cp].fill(0);
 }
 
 /// A later layer's `S` from the previous layer's output grid `y` (`[j][ci]` on rows of
@@ -375,7 +380,8 @@ fn s2d_activations(sbuf: &mut [u16], y: &[f32], n: usize, g: &ConvGeo, qp: usize
             }
         }
     }
-    sbuf[g.positions(n) * cp..g.s_rows() * cp].fill(0);
+    // Zero what the products read past the last sample (junk rows and shifts).
+    sbuf[g.positions(n) * cp..g.s_rows_read(n) * cp].fill(0);
 }
 
 /// `dst[c][r] = src[r][c]` for `r < rows`, `c < cols` (rows of `dst` `ldd` apart, of

@@ -3,6 +3,7 @@
 //! initialisation, and safetensors import and export.
 
 use core::marker::PhantomData;
+use core::sync::atomic::{AtomicUsize, Ordering};
 
 use rand_core::{RngCore, SeedableRng};
 
@@ -81,12 +82,19 @@ pub(super) fn check_actions(n_actions: usize) -> Result<(), NetError> {
     }
 }
 
+/// Stamps handed to parameters on every change ([`Params::stamp`]).
+static STAMPS: AtomicUsize = AtomicUsize::new(1);
+
 /// The parameters of one network: a flat `[f32; P]` and the number of actions in use.
 #[derive(Clone)]
 pub struct Params<A: Arch, const P: usize> {
     /// All parameters in PyTorch's order; the unused output rows stay zero.
-    pub flat: [f32; P],
+    flat: [f32; P],
     n_actions: usize,
+    /// Names these values: a fresh number from [`STAMPS`] whenever they may change
+    /// (every `&mut` access), copied with them. A workspace keeps the bf16 copies it made
+    /// of the parameters with one stamp until it sees another.
+    stamp: usize,
     _arch: PhantomData<A>,
 }
 
@@ -100,8 +108,27 @@ impl<A: Arch, const P: usize> Params<A, P> {
         Params {
             flat: [0.0; P],
             n_actions: MAX_ACTIONS,
+            stamp: 0,
             _arch: PhantomData,
         }
+    }
+
+    /// All parameters in PyTorch's order; the unused output rows are zero.
+    pub fn flat(&self) -> &[f32; P] {
+        &self.flat
+    }
+
+    /// The parameters to change in place (an optimizer step, a finite difference).
+    pub fn flat_mut(&mut self) -> &mut [f32; P] {
+        self.stamp = STAMPS.fetch_add(1, Ordering::Relaxed);
+        &mut self.flat
+    }
+
+    /// A number that changes whenever the parameters may have (equal stamps, equal
+    /// values): two are equal only if the values were copied, never changed, in between
+    /// (on a 32-bit target the counter wraps after 2^32 changes).
+    pub fn stamp(&self) -> usize {
+        self.stamp
     }
 
     /// The number of outputs in use.
@@ -115,7 +142,8 @@ impl<A: Arch, const P: usize> Params<A, P> {
     pub fn init(&mut self, seed: u64, n_actions: usize) -> Result<(), NetError> {
         check_actions(n_actions)?;
         let mut rng = rand_xorshift::XorShiftRng::seed_from_u64(seed);
-        self.flat.fill(0.0);
+        let flat = self.flat_mut();
+        flat.fill(0.0);
         self.n_actions = n_actions;
         let l = &A::LAYOUT;
         for (i, s) in l.slots[..l.n_convs + 2].iter().enumerate() {
@@ -139,6 +167,7 @@ impl<A: Arch, const P: usize> Params<A, P> {
     pub fn copy_from(&mut self, other: &Self) {
         self.flat.copy_from_slice(&other.flat);
         self.n_actions = other.n_actions;
+        self.stamp = other.stamp;
     }
 
     /// The PyTorch tensors of this network.
@@ -166,10 +195,11 @@ impl<A: Arch, const P: usize> Params<A, P> {
             }
             t.check_float(s.name)?;
         }
-        self.flat.fill(0.0);
+        let flat = self.flat_mut();
+        flat.fill(0.0);
         for s in &specs {
             let t = st.tensor(s.name)?;
-            t.read_f32(s.of_mut(&mut self.flat))?;
+            t.read_f32(s.of_mut(flat))?;
         }
         self.n_actions = n_actions;
         Ok(())

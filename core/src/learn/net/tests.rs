@@ -88,13 +88,13 @@ fn finite_differences<A: Arch, const P: usize, const S: usize>(loss: Loss) {
         }
         for &i in &idx {
             let k = spec.offset + i;
-            let h = 1e-2f32 * online.flat[k].abs().max(0.05);
-            let orig = online.flat[k];
-            online.flat[k] = orig + h;
+            let h = 1e-2f32 * online.flat()[k].abs().max(0.05);
+            let orig = online.flat()[k];
+            online.flat_mut()[k] = orig + h;
             let lp = ws.td_gradient(&online, &target, &batch, 0..4, &td).unwrap() as f64;
-            online.flat[k] = orig - h;
+            online.flat_mut()[k] = orig - h;
             let lm = ws.td_gradient(&online, &target, &batch, 0..4, &td).unwrap() as f64;
-            online.flat[k] = orig;
+            online.flat_mut()[k] = orig;
             let fd = (lp - lm) / (2.0 * h as f64);
             let err = (fd - g[i] as f64).abs();
             checked += 1;
@@ -200,7 +200,7 @@ fn init_matches_pytorch_default_distribution() {
                 s.len / s.shape[0]
             };
             let bound = 1.0 / (fan_in as f32).sqrt();
-            let x = s.of(&p.flat);
+            let x = s.of(p.flat());
             assert!(x.iter().all(|v| v.abs() <= bound), "{}", s.name);
             if x.len() > 1000 {
                 let n = x.len() as f64;
@@ -223,8 +223,8 @@ fn init_matches_pytorch_default_distribution() {
         let mut q = Box::new(Nips2013Params::zeroed());
         q.init(42, 4).unwrap();
         let out = Nips2013::LAYOUT.out();
-        assert!(q.flat[out.w + 4 * 256..out.b].iter().all(|&v| v == 0.0));
-        assert_eq!(p.flat[..out.w], q.flat[..out.w]);
+        assert!(q.flat()[out.w + 4 * 256..out.b].iter().all(|&v| v == 0.0));
+        assert_eq!(p.flat()[..out.w], q.flat()[..out.w]);
     });
 }
 
@@ -239,7 +239,7 @@ fn safetensors_round_trip_and_corruption() {
         let mut q = Box::new(Nips2013Params::zeroed());
         q.load_safetensors(&buf).unwrap();
         assert_eq!(q.n_actions(), 6);
-        assert_eq!(p.flat[..], q.flat[..]);
+        assert_eq!(p.flat()[..], q.flat()[..]);
         // Every truncation is an error, never a panic.
         for cut in (0..buf.len()).step_by(997).chain(0..200) {
             assert!(q.load_safetensors(&buf[..cut]).is_err());
@@ -441,7 +441,7 @@ fn bf16_updates_give_the_same_bits_on_any_number_of_threads() {
             }
             let losses: std::vec::Vec<f32> =
                 (0..2).map(|_| t.update(&data.batch()).unwrap()).collect();
-            (losses, t.online.flat.to_vec(), t.m.to_vec())
+            (losses, t.online.flat().to_vec(), t.m.to_vec())
         };
         let one = run(1);
         for threads in [2, 3] {
@@ -492,4 +492,35 @@ fn lasagne_rmsprop_is_its_definition() {
         assert_eq!(v, v_ref, "second moments after step {step}");
     }
     assert!(m.iter().all(|&x| x == 0.0));
+}
+
+#[test]
+fn bf16_acting_sees_every_change_of_the_parameters() {
+    big(|| {
+        let mut p = Box::new(Nips2013Params::zeroed());
+        p.init(5, 4).unwrap();
+        let mut ws = Box::new(Nips2013Workspace::zeroed());
+        ws.set_precision(Precision::Bf16).unwrap();
+        let state: Vec<u8> = (0..STATE_LEN).map(|i| (i * 31 % 251) as u8).collect();
+        ws.act(&p, &state).unwrap();
+        let before: Vec<f32> = ws.last_q(0, 4).to_vec();
+        // The cached bf16 weights are reused while nothing changes.
+        ws.act(&p, &state).unwrap();
+        assert_eq!(ws.last_q(0, 4), &before[..]);
+        // A change through `flat_mut` (here the first output's bias) is seen at once.
+        let out = Nips2013::LAYOUT.out();
+        p.flat_mut()[out.b] += 1.0;
+        ws.act(&p, &state).unwrap();
+        assert!((ws.last_q(0, 4)[0] - (before[0] + 1.0)).abs() < 1e-5);
+        assert_eq!(ws.last_q(0, 4)[1..], before[1..]);
+        // So is a different network with the same address history, and a copy.
+        let mut other = Box::new(Nips2013Params::zeroed());
+        other.init(6, 4).unwrap();
+        ws.act(&other, &state).unwrap();
+        let theirs: Vec<f32> = ws.last_q(0, 4).to_vec();
+        assert_ne!(theirs, before);
+        p.copy_from(&other);
+        ws.act(&p, &state).unwrap();
+        assert_eq!(ws.last_q(0, 4), &theirs[..]);
+    });
 }

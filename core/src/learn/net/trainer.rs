@@ -113,7 +113,7 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
                 // The rules are elementwise: bands of the four buffers step independently,
                 // to the same bits as one pass.
                 let band = |t| parallel::band(P, threads, t, 1024);
-                let w = Shares::new(&mut self.online.flat, band, threads);
+                let w = Shares::new(self.online.flat_mut(), band, threads);
                 let g = Shares::new(g, band, threads);
                 let m = Shares::new(&mut self.m, band, threads);
                 let v = Shares::new(&mut self.v, band, threads);
@@ -123,7 +123,7 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
                     }
                 });
             }
-            _ => opt.step(&mut self.online.flat, g, &mut self.m, &mut self.v, steps),
+            _ => opt.step(self.online.flat_mut(), g, &mut self.m, &mut self.v, steps),
         }
     }
 }

@@ -168,7 +168,7 @@ pub(super) fn forward<A: Arch, const P: usize>(
     g: &mut Gemm<'_>,
 ) {
     let l = &A::LAYOUT;
-    let w = &prm.flat;
+    let w = prm.flat();
     for i in 0..l.n_convs {
         let (cv, s) = (&l.convs[i], &l.slots[i]);
         layers::regroup_weights(fs.wg[i], &w[s.w..s.w + s.w_len], cv);
@@ -233,7 +233,7 @@ fn backward<A: Arch, const P: usize>(
 ) {
     let Views { act, fs, bw } = v;
     let l = &A::LAYOUT;
-    let w = &prm.flat;
+    let w = prm.flat();
     let (fc, out) = (l.fc(), l.out());
     let a = prm.n_actions();
     let hidden = &act.hidden[..n * l.hidden];
@@ -370,9 +370,8 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     kernel: Option<Kernel>,
     precision: Precision,
     bf16: Option<Bf16Kernel>,
-    /// The address of the parameters whose bf16 copies the mixed buffers hold, valid
-    /// within one call (`q_values`, `act`, `td_gradient`): parameters do not change
-    /// during a call, and may between calls.
+    /// The [`Params::stamp`] of the parameters whose bf16 copies the mixed buffers hold:
+    /// acting reuses them until an update (or a load) changes the parameters.
     bf16_weights_of: Option<usize>,
     /// The host's threads, which the bf16 passes split their products over.
     par: Option<&'static dyn Parallel>,
@@ -498,7 +497,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
             }
             Precision::Bf16 => {
                 let kern = self.bf16_kernel();
-                let key = params.flat.as_ptr() as usize;
+                let key = params.stamp();
                 let fresh = self.bf16_weights_of != Some(key);
                 self.bf16_weights_of = Some(key);
                 let (engine, [q, _, f, h]) = Self::mixed(&mut self.mem, kern, self.par);
@@ -507,9 +506,9 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
                     f,
                 };
                 if fresh {
-                    engine.prepare_weights(&mut bufs, &params.flat, params.n_actions());
+                    engine.prepare_weights(&mut bufs, params.flat(), params.n_actions());
                 }
-                engine.forward(&mut bufs, &params.flat, params.n_actions(), states, n, q);
+                engine.forward(&mut bufs, params.flat(), params.n_actions(), states, n, q);
             }
         }
     }
@@ -536,7 +535,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
                 };
                 engine.backward(
                     &mut bufs,
-                    &params.flat,
+                    params.flat(),
                     params.n_actions(),
                     dq,
                     n,
@@ -554,7 +553,6 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         states: &[u8],
         out: &mut [f32],
     ) -> Result<usize, NetError> {
-        self.bf16_weights_of = None;
         let n = check_states(states, params.n_actions(), out.len())?;
         self.forward(params, states, n);
         copy_q(self.q(), params.n_actions(), n, out);
@@ -564,7 +562,6 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
     /// The greedy action for one state (first maximum on ties); its Q-values are then
     /// [`Workspace::last_q`] of sample 0.
     pub fn act(&mut self, params: &Params<A, P>, state: &[u8]) -> Result<usize, NetError> {
-        self.bf16_weights_of = None;
         if state.len() != STATE_LEN {
             return Err(NetError::BadStatesLength(state.len()));
         }
@@ -594,7 +591,6 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         range: Range<usize>,
         td: &TdConfig,
     ) -> Result<f32, NetError> {
-        self.bf16_weights_of = None;
         let a = online.n_actions();
         let total = batch.validate(a)?;
         if range.start > range.end || range.end > total {
