@@ -320,94 +320,136 @@ fn pixel(v: u8) -> u16 {
 /// The first layer's `S` from u8 states: `S[b q² + y q + x][c s² + dy s + dx] =
 /// state[b][c][y s + dy][x s + dx]`, as bf16 integers; rows past `n` samples zero.
 /// Each frame line is converted once (in vector code), then cut into its `q` runs of `s`.
+/// Samples are split over the threads.
 #[inline(never)]
-fn s2d_frames(sbuf: &mut [u16], states: &[u8], n: usize, g: &ConvGeo) {
+fn s2d_frames(par: Option<&dyn Parallel>, sbuf: &mut [u16], states: &[u8], n: usize, g: &ConvGeo) {
     let (s, q, cp) = (g.s, g.q, g.cp);
     let side = q * s;
-    let mut line16 = [0u16; 128];
-    assert!(side <= line16.len());
-    for b in 0..n {
-        let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
-        for y in 0..q {
-            let rows = &mut sbuf[(b * q * q + y * q) * cp..][..q * cp];
-            for c in 0..g.ci {
-                for dy in 0..s {
-                    let line = &state[(c * side + y * s + dy) * side..][..side];
-                    for (d, &v) in line16[..side].iter_mut().zip(line) {
-                        *d = pixel(v);
-                    }
-                    let col = c * s * s + dy * s;
-                    if s == 4 {
-                        // Fixed-size moves of 4 pixels (the stride of both architectures).
-                        for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(4)) {
-                            let run: &[u16; 4] = run.try_into().expect("chunks of 4");
-                            let dst: &mut [u16; 4] =
-                                (&mut row[col..col + 4]).try_into().expect("4 elements");
-                            *dst = *run;
+    let per = q * q * cp;
+    for_bands(par, &mut sbuf[..n * per], per, &|r, band| {
+        let mut line16 = [0u16; 128];
+        assert!(side <= line16.len());
+        for (k, out) in band.chunks_exact_mut(per).enumerate() {
+            let b = r.start / per + k;
+            let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
+            for y in 0..q {
+                let rows = &mut out[y * q * cp..][..q * cp];
+                for c in 0..g.ci {
+                    for dy in 0..s {
+                        let line = &state[(c * side + y * s + dy) * side..][..side];
+                        for (d, &v) in line16[..side].iter_mut().zip(line) {
+                            *d = pixel(v);
                         }
-                    } else {
-                        for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(s)) {
-                            row[col..col + s].copy_from_slice(run);
+                        let col = c * s * s + dy * s;
+                        if s == 4 {
+                            // Fixed-size moves of 4 pixels (the stride of both architectures).
+                            for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(4))
+                            {
+                                let run: &[u16; 4] = run.try_into().expect("chunks of 4");
+                                let dst: &mut [u16; 4] =
+                                    (&mut row[col..col + 4]).try_into().expect("4 elements");
+                                *dst = *run;
+                            }
+                        } else {
+                            for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(s))
+                            {
+                                row[col..col + s].copy_from_slice(run);
+                            }
                         }
                     }
                 }
             }
         }
-    }
+    });
     // Zero what the products read past the last sample (junk rows and shifts).
     sbuf[g.positions(n) * cp..g.s_rows_read(n) * cp].fill(0);
 }
 
 /// A later layer's `S` from the previous layer's output grid `y` (`[j][ci]` on rows of
 /// `qp` positions): `S[b q² + Y q + X][(dy s + dx) ci + c] = y[b qp² + (Y s + dy) qp +
-/// X s + dx][c]`.
+/// X s + dx][c]`. Samples are split over the threads.
 #[inline(never)]
-fn s2d_activations(sbuf: &mut [u16], y: &[f32], n: usize, g: &ConvGeo, qp: usize) {
+fn s2d_activations(
+    par: Option<&dyn Parallel>,
+    sbuf: &mut [u16],
+    y: &[f32],
+    n: usize,
+    g: &ConvGeo,
+    qp: usize,
+) {
     let (s, q, ci, cp) = (g.s, g.q, g.ci, g.cp);
-    for b in 0..n {
-        for yy in 0..q {
-            for xx in 0..q {
-                let row = &mut sbuf[(b * q * q + yy * q + xx) * cp..][..cp];
-                for dy in 0..s {
-                    for dx in 0..s {
-                        let src = (b * qp * qp + (yy * s + dy) * qp + xx * s + dx) * ci;
-                        let dst = &mut row[(dy * s + dx) * ci..][..ci];
-                        for (d, v) in dst.iter_mut().zip(&y[src..src + ci]) {
-                            *d = to_bf16(*v);
+    let per = q * q * cp;
+    for_bands(par, &mut sbuf[..n * per], per, &|r, band| {
+        for (k, out) in band.chunks_exact_mut(per).enumerate() {
+            let b = r.start / per + k;
+            for yy in 0..q {
+                for xx in 0..q {
+                    let row = &mut out[(yy * q + xx) * cp..][..cp];
+                    for dy in 0..s {
+                        for dx in 0..s {
+                            let src = (b * qp * qp + (yy * s + dy) * qp + xx * s + dx) * ci;
+                            let dst = &mut row[(dy * s + dx) * ci..][..ci];
+                            for (d, v) in dst.iter_mut().zip(&y[src..src + ci]) {
+                                *d = to_bf16(*v);
+                            }
                         }
                     }
                 }
             }
         }
-    }
+    });
     // Zero what the products read past the last sample (junk rows and shifts).
     sbuf[g.positions(n) * cp..g.s_rows_read(n) * cp].fill(0);
 }
 
 /// `dst[c][r] = src[r][c]` for `r < rows`, `c < cols` (rows of `dst` `ldd` apart, of
-/// `src` `lds` apart): 16 x 16 blocks in vector registers where the CPU has them, the
-/// edges (and every block elsewhere) element by element.
+/// `src` `lds` apart), and `dst[c][r] = 0` for `rows <= r < ldd`: 16 x 16 blocks in
+/// vector registers where the CPU has them, the edges (and every block elsewhere)
+/// element by element; bands of 16 columns split over the threads.
 #[inline(never)]
-fn transpose(dst: &mut [u16], ldd: usize, src: &[u16], lds: usize, rows: usize, cols: usize) {
+fn transpose(
+    par: Option<&dyn Parallel>,
+    dst: &mut [u16],
+    ldd: usize,
+    src: &[u16],
+    lds: usize,
+    rows: usize,
+    cols: usize,
+) {
     const B: usize = 16;
-    let scalar = |dst: &mut [u16], r0: usize, r1: usize, c0: usize, c1: usize| {
-        for c in c0..c1 {
-            for (k, x) in dst[c * ldd + r0..c * ldd + r1].iter_mut().enumerate() {
-                *x = src[(r0 + k) * lds + c];
+    for_bands(par, &mut dst[..cols * ldd], B * ldd, &|r, band| {
+        let c_first = r.start / ldd;
+        // `band` holds columns c_first.. of dst; `at(c, r)` indexes it.
+        let scalar = |band: &mut [u16], r0: usize, r1: usize, c0: usize, c1: usize| {
+            for c in c0..c1 {
+                let d = &mut band[(c - c_first) * ldd + r0..(c - c_first) * ldd + r1];
+                for (k, x) in d.iter_mut().enumerate() {
+                    *x = src[(r0 + k) * lds + c];
+                }
             }
-        }
-    };
-    let (rf, cf) = (rows / B * B, cols / B * B);
-    for r0 in (0..rf).step_by(B) {
-        for c0 in (0..cf).step_by(B) {
-            let (d, s) = (&mut dst[c0 * ldd + r0..], &src[r0 * lds + c0..]);
-            if !simd::transpose16_u16(d, ldd, s, lds) {
-                scalar(dst, r0, r0 + B, c0, c0 + B);
+        };
+        let c_end = c_first + band.len() / ldd;
+        let rf = rows / B * B;
+        let mut c0 = c_first;
+        while c0 < c_end {
+            let c1 = (c0 + B).min(c_end);
+            if c1 - c0 == B {
+                for r0 in (0..rf).step_by(B) {
+                    let d = &mut band[(c0 - c_first) * ldd + r0..];
+                    if !simd::transpose16_u16(d, ldd, &src[r0 * lds + c0..], lds) {
+                        scalar(band, r0, r0 + B, c0, c1);
+                    }
+                }
+                scalar(band, rf, rows, c0, c1);
+            } else {
+                scalar(band, 0, rows, c0, c1);
             }
+            for c in c0..c1 {
+                band[(c - c_first) * ldd + rows..(c - c_first + 1) * ldd].fill(0);
+            }
+            c0 = c1;
         }
-    }
-    scalar(dst, 0, rows, cf, cols);
-    scalar(dst, rf, rows, 0, cf);
+    });
 }
 
 /// Whether grid position `p` (of rows `q` wide) is a real output of side `so`.
@@ -434,11 +476,12 @@ impl Mixed<'_> {
         let threads = self.par.map_or(1, |p| p.threads());
         // Below this many multiply-adds a hand-off costs more than it saves.
         let big = s.m * s.n * s.k * terms.len() >= 1 << 18;
-        if threads == 1 || !big || s.ldc != s.n || s.m < 64 {
+        if threads == 1 || !big || s.ldc != s.n || s.m < 32 {
             return kern.gemm(s, terms, c, accumulate);
         }
         let rows = &mut c[..s.m * s.n];
-        for_bands(self.par, rows, 32 * s.n, &|r, band| {
+        // Bands of 16 rows (a tile's): each element is still summed in the same order.
+        for_bands(self.par, rows, 16 * s.n, &|r, band| {
             if r.is_empty() {
                 return;
             }
@@ -455,6 +498,31 @@ impl Mixed<'_> {
                 ..s
             };
             kern.gemm(shape, &mine[..terms.len()], band, accumulate);
+        });
+    }
+
+    /// [`super::bf16::round_into`] in bands over the threads.
+    fn round_into(&self, dst: &mut [u16], src: &[f32]) {
+        for_bands(self.par, dst, 1 << 14, &|r, band| {
+            super::bf16::round_into(band, &src[r]);
+        });
+    }
+
+    /// [`vnni_from_rows`] (`dst` `[k / 2][n][2]` from `src` rows `lds` apart, rows past
+    /// `rows` zero) in bands of row pairs over the threads.
+    fn vnni_from_rows(
+        &self,
+        dst: &mut [u16],
+        src: &[f32],
+        rows: usize,
+        k: usize,
+        n: usize,
+        lds: usize,
+    ) {
+        for_bands(self.par, &mut dst[..k * n], 16 * n, &|r, band| {
+            let p0 = r.start / n;
+            let src = &src[(p0 * lds).min(src.len())..];
+            vnni_from_rows(band, src, rows.saturating_sub(p0), band.len() / n, n, lds);
         });
     }
 
@@ -476,7 +544,7 @@ impl Mixed<'_> {
             conv_weights(wg, wgt, &w[slot.w..slot.w + slot.w_len], g);
         }
         let (fc, out, hidden) = (l.fc(), l.out(), m.hidden);
-        super::bf16::round_into(
+        self.round_into(
             &mut bufs.h[m.h_w1..m.h_w1 + hidden * m.flat],
             &w[fc.w..fc.w + fc.w_len],
         );
@@ -508,11 +576,11 @@ impl Mixed<'_> {
             let tt = g.t * g.t;
             let sr = m.h_s[i]..m.h_s[i] + g.s_rows() * g.cp;
             if i == 0 {
-                s2d_frames(&mut bufs.h[sr.clone()], states, n, g);
+                s2d_frames(self.par, &mut bufs.h[sr.clone()], states, n, g);
             } else {
                 let p = &m.geo[i - 1];
                 let y = &bufs.f[m.f_y[i - 1]..m.f_y[i - 1] + up16(p.positions(MAX_BATCH)) * p.co];
-                s2d_activations(&mut bufs.h[sr.clone()], y, n, g, qp);
+                s2d_activations(self.par, &mut bufs.h[sr.clone()], y, n, g, qp);
             }
             let j = up16(g.positions(n));
             let yr = m.f_y[i]..m.f_y[i] + j * g.co;
@@ -543,13 +611,15 @@ impl Mixed<'_> {
                 false,
             );
             let bias = &w[slot.b..slot.b + g.co];
-            for row in y.chunks_exact_mut(g.co) {
-                for (v, b) in row.iter_mut().zip(bias) {
-                    // The first layer multiplied the raw pixels: scale the sum.
-                    let x = if i == 0 { *v / 255.0 } else { *v } + b;
-                    *v = if x > 0.0 { x } else { 0.0 };
+            for_bands(self.par, y, 64 * g.co, &|_, band| {
+                for row in band.chunks_exact_mut(g.co) {
+                    for (v, b) in row.iter_mut().zip(bias) {
+                        // The first layer multiplied the raw pixels: scale the sum.
+                        let x = if i == 0 { *v / 255.0 } else { *v } + b;
+                        *v = if x > 0.0 { x } else { 0.0 };
+                    }
                 }
-            }
+            });
             qp = g.q;
         }
         // X^T, the last conv's valid outputs in PyTorch's flatten order (c, y, x), as
@@ -559,18 +629,23 @@ impl Mixed<'_> {
         {
             let yl = &bufs.f[m.f_y[m.n_convs - 1]..];
             let xv = &mut bufs.h[m.h_xv..m.h_xv + flat * nb];
-            xv.fill(0);
             let so2 = last.so * last.so;
-            for b in 0..n {
-                for p in 0..so2 {
-                    let (yy, xx) = (p / last.so, p % last.so);
-                    let row = &yl[(b * last.q * last.q + yy * last.q + xx) * last.co..][..last.co];
-                    for (c, v) in row.iter().enumerate() {
-                        let i = c * so2 + p;
-                        xv[(i / 2) * 2 * nb + 2 * b + i % 2] = to_bf16(*v);
+            // Feature i = c so² + y so + x of sample b, read from its grid position.
+            let at = |b: usize, i: usize| {
+                let (c, p) = (i / so2, i % so2);
+                (b * last.q * last.q + (p / last.so) * last.q + p % last.so) * last.co + c
+            };
+            for_bands(self.par, xv, 32 * nb, &|r, band| {
+                band.fill(0);
+                let i0 = r.start / nb;
+                for (k, pair) in band.chunks_exact_mut(2 * nb).enumerate() {
+                    let i = i0 + 2 * k;
+                    for b in 0..n {
+                        pair[2 * b] = to_bf16(yl[at(b, i)]);
+                        pair[2 * b + 1] = to_bf16(yl[at(b, i + 1)]);
                     }
                 }
-            }
+            });
         }
         let fc = l.fc();
         {
@@ -675,7 +750,7 @@ impl Mixed<'_> {
             grads[out.b + a] = (0..n).map(|b| dq[b * MAX_ACTIONS + a]).sum();
         }
         // H as VNNI over samples [BP/2][hidden][2], then dW2 = dQ^T · H.
-        vnni_from_rows(
+        self.vnni_from_rows(
             &mut bufs.h[m.h_hbv..m.h_hbv + BP * hidden],
             &bufs.f[m.f_h..m.f_h + BP * hidden],
             n,
@@ -707,7 +782,7 @@ impl Mixed<'_> {
         // dH = dQ · W2, through the ReLU.
         {
             let w2v = &mut bufs.h[m.h_w2v..m.h_w2v + AP * hidden];
-            vnni_from_rows(
+            self.vnni_from_rows(
                 w2v,
                 &w[out.w..out.w + n_actions * hidden],
                 n_actions,
@@ -769,12 +844,23 @@ impl Mixed<'_> {
                 bufs.h,
                 [m.h_xbv..m.h_xbv + BP * flat, m.h_xv..m.h_xv + flat * nb],
             );
-            xbv.fill(0);
-            for i in 0..flat {
-                for b in 0..n {
-                    xbv[(b / 2) * 2 * flat + 2 * i + b % 2] = xv[(i / 2) * 2 * nb + 2 * b + i % 2];
+            let xv = &*xv;
+            // Rows of xbv are sample pairs: [BP / 2][flat][2].
+            for_bands(self.par, xbv, 2 * flat, &|r, band| {
+                band.fill(0);
+                let b0 = 2 * (r.start / (2 * flat));
+                for (k, pair) in band.chunks_exact_mut(2 * flat).enumerate() {
+                    for h in 0..2 {
+                        let b = b0 + 2 * k + h;
+                        if b >= n {
+                            continue;
+                        }
+                        for i in 0..flat {
+                            pair[2 * i + h] = xv[(i / 2) * 2 * nb + 2 * b + i % 2];
+                        }
+                    }
                 }
-            }
+            });
         }
         {
             let t = [Term {
@@ -805,7 +891,15 @@ impl Mixed<'_> {
                     m.h_w1..m.h_w1 + hidden * flat,
                 ],
             );
-            vnni_from_bf16_rows(w1v, w1, hidden, flat);
+            let w1 = &*w1;
+            for_bands(
+                self.par,
+                &mut w1v[..hidden * flat],
+                16 * flat,
+                &|r, band| {
+                    vnni_from_bf16_rows(band, &w1[r], band.len() / flat, flat);
+                },
+            );
         }
         {
             let dx = &mut bufs.f[m.f_dx..m.f_dx + nb * flat];
@@ -840,19 +934,25 @@ impl Mixed<'_> {
                     m.f_dx..m.f_dx + nb * flat,
                 ],
             );
-            dy.fill(0.0);
             let so2 = g.so * g.so;
-            for b in 0..n {
-                for p in 0..so2 {
-                    let (yy, xx) = (p / g.so, p % g.so);
-                    let r = (b * g.q * g.q + yy * g.q + xx) * g.co;
-                    for c in 0..g.co {
-                        if y[r + c] > 0.0 {
-                            dy[r + c] = dx[b * flat + c * so2 + p];
+            let per = g.q * g.q * g.co;
+            dy[n * per..].fill(0.0);
+            let (y, dx) = (&*y, &*dx);
+            for_bands(self.par, &mut dy[..n * per], per, &|r, band| {
+                band.fill(0.0);
+                for (k, out) in band.chunks_exact_mut(per).enumerate() {
+                    let b = r.start / per + k;
+                    for p in 0..so2 {
+                        let (yy, xx) = (p / g.so, p % g.so);
+                        let at = (yy * g.q + xx) * g.co;
+                        for c in 0..g.co {
+                            if y[b * per + at + c] > 0.0 {
+                                out[at + c] = dx[b * flat + c * so2 + p];
+                            }
                         }
                     }
                 }
-            }
+            });
         }
         for i in (0..m.n_convs).rev() {
             self.conv_backward(bufs, i, n, grads);
@@ -870,14 +970,21 @@ impl Mixed<'_> {
         let j16 = up16(jn);
         let j32 = up32(jn);
         let dyr = m.f_dy[i]..m.f_dy[i] + j16 * co;
-        // Bias: the sum over positions (junk rows are zero).
-        for o in 0..co {
-            grads[slot.b + o] = bufs.f[dyr.clone()].iter().skip(o).step_by(co).sum();
+        // Bias: the sum over positions (junk rows are zero), row by row, so that each
+        // channel's terms are added in position order (from -0.0, as `Sum` does).
+        {
+            let db = &mut grads[slot.b..slot.b + co];
+            db.fill(-0.0);
+            for row in bufs.f[dyr.clone()].chunks_exact(co) {
+                for (d, v) in db.iter_mut().zip(row) {
+                    *d += *v;
+                }
+            }
         }
         // dY as VNNI over positions, zero past the last one.
         {
             let dyv = &mut bufs.h[m.h_dyv[i]..m.h_dyv[i] + j32 * co];
-            vnni_from_rows(dyv, &bufs.f[dyr.clone()], jn, j32, co, co);
+            self.vnni_from_rows(dyv, &bufs.f[dyr.clone()], jn, j32, co, co);
         }
         // S^T (zero past the stored rows).
         let st_len = g.st_len();
@@ -890,10 +997,7 @@ impl Mixed<'_> {
                 ],
             );
             let rows = (jn + g.max_off).min(g.s_rows());
-            transpose(st, st_len, &sbuf[..rows * cp], cp, rows, cp);
-            for c in 0..cp {
-                st[c * st_len + rows..(c + 1) * st_len].fill(0);
-            }
+            transpose(self.par, st, st_len, &sbuf[..rows * cp], cp, rows, cp);
         }
         // dWg^T[g] = S^T (shifted by off_g columns) · dY.
         {
@@ -943,7 +1047,7 @@ impl Mixed<'_> {
         {
             let dyp = &mut bufs.h[m.h_dyp[i]..m.h_dyp[i] + (g.max_off + j16) * co];
             dyp[..g.max_off * co].fill(0);
-            super::bf16::round_into(&mut dyp[g.max_off * co..], &bufs.f[dyr.clone()]);
+            self.round_into(&mut dyp[g.max_off * co..], &bufs.f[dyr.clone()]);
         }
         {
             let ds = &mut bufs.f[m.f_ds[i]..m.f_ds[i] + j16 * cp];
@@ -982,25 +1086,35 @@ impl Mixed<'_> {
                 m.f_ds[i]..m.f_ds[i] + j16 * cp,
             ],
         );
-        dyp_f.fill(0.0);
         let (s, q, qp, ci) = (g.s, g.q, p.q, g.ci);
-        for b in 0..n {
-            for yy in 0..q {
-                for xx in 0..q {
-                    let src = &ds[(b * q * q + yy * q + xx) * cp..][..cp];
-                    for dy in 0..s {
-                        for dx in 0..s {
-                            let dst = (b * qp * qp + (yy * s + dy) * qp + xx * s + dx) * ci;
-                            for c in 0..ci {
-                                if yp[dst + c] > 0.0 {
-                                    dyp_f[dst + c] = src[(dy * s + dx) * ci + c];
+        let per = qp * qp * ci;
+        dyp_f[n * per..].fill(0.0);
+        let (ds, yp) = (&*ds, &*yp);
+        // Samples split over the threads.
+        for_bands(self.par, &mut dyp_f[..n * per], per, &|r, band| {
+            band.fill(0.0);
+            for (k, out) in band.chunks_exact_mut(per).enumerate() {
+                let b = r.start / per + k;
+                let yb = &yp[b * per..(b + 1) * per];
+                for yy in 0..q {
+                    for xx in 0..q {
+                        let src = &ds[(b * q * q + yy * q + xx) * cp..][..cp];
+                        for dy in 0..s {
+                            for dx in 0..s {
+                                let dst = ((yy * s + dy) * qp + xx * s + dx) * ci;
+                                let from = &src[(dy * s + dx) * ci..][..ci];
+                                let (o, y) = (&mut out[dst..dst + ci], &yb[dst..dst + ci]);
+                                for ((o, y), v) in o.iter_mut().zip(y).zip(from) {
+                                    if *y > 0.0 {
+                                        *o = *v;
+                                    }
                                 }
                             }
                         }
                     }
                 }
             }
-        }
+        });
         debug_assert!((0..jp).all(|r| valid(r, qp, p.so) || dyp_f[r * ci] == 0.0));
     }
 }
@@ -1016,11 +1130,11 @@ mod tests {
         for &(rows, cols) in &[(16, 16), (37, 64), (5, 3), (48, 33), (64, 256)] {
             let (lds, ldd) = (cols + 3, rows + 5);
             let src: Vec<u16> = (0..rows * lds).map(|i| (i * 7919 % 65521) as u16).collect();
-            let mut dst = std::vec![0xffffu16; cols * ldd];
-            transpose(&mut dst, ldd, &src, lds, rows, cols);
+            let mut dst = std::vec![0xffffu16; cols * ldd + 7];
+            transpose(None, &mut dst, ldd, &src, lds, rows, cols);
             for c in 0..cols {
                 for r in 0..ldd {
-                    let want = if r < rows { src[r * lds + c] } else { 0xffff };
+                    let want = if r < rows { src[r * lds + c] } else { 0 };
                     assert_eq!(dst[c * ldd + r], want, "{rows}x{cols}: ({c}, {r})");
                 }
             }
