@@ -629,20 +629,31 @@ impl Mixed<'_> {
         {
             let yl = &bufs.f[m.f_y[m.n_convs - 1]..];
             let xv = &mut bufs.h[m.h_xv..m.h_xv + flat * nb];
-            let so2 = last.so * last.so;
-            // Feature i = c so² + y so + x of sample b, read from its grid position.
-            let at = |b: usize, i: usize| {
-                let (c, p) = (i / so2, i % so2);
-                (b * last.q * last.q + (p / last.so) * last.q + p % last.so) * last.co + c
-            };
+            let (so, per) = (last.so, last.q * last.q * last.co);
             for_bands(self.par, xv, 32 * nb, &|r, band| {
                 band.fill(0);
+                // Feature i = c so² + y so + x sits at grid offset (y q + x) co + c of its
+                // sample; (c, y, x) advance with i.
                 let i0 = r.start / nb;
-                for (k, pair) in band.chunks_exact_mut(2 * nb).enumerate() {
-                    let i = i0 + 2 * k;
-                    for b in 0..n {
-                        pair[2 * b] = to_bf16(yl[at(b, i)]);
-                        pair[2 * b + 1] = to_bf16(yl[at(b, i + 1)]);
+                let (mut c, mut y, mut x) = (i0 / (so * so), (i0 / so) % so, i0 % so);
+                let mut next = || {
+                    let at = (y * last.q + x) * last.co + c;
+                    x += 1;
+                    if x == so {
+                        x = 0;
+                        y += 1;
+                        if y == so {
+                            y = 0;
+                            c += 1;
+                        }
+                    }
+                    at
+                };
+                for pair in band.chunks_exact_mut(2 * nb) {
+                    let (a0, a1) = (next(), next());
+                    for (b, v) in pair.chunks_exact_mut(2).take(n).enumerate() {
+                        v[0] = to_bf16(yl[b * per + a0]);
+                        v[1] = to_bf16(yl[b * per + a1]);
                     }
                 }
             });
