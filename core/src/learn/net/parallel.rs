@@ -16,8 +16,9 @@ use super::simd::Shares;
 pub trait Parallel: Sync {
     /// Threads a job runs on, the calling one included.
     fn threads(&self) -> usize;
-    /// Runs `job(t)` once for every `t < threads()`, concurrently, and returns when
-    /// every call has returned.
+    /// Runs `job(t)` once for every `t < threads()`, on any of the threads (in parallel
+    /// where they are free), and returns when every call has returned. A share's result
+    /// must not depend on which thread runs it.
     fn run(&self, job: &(dyn Fn(usize) + Sync));
 }
 

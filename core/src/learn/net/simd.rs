@@ -909,120 +909,157 @@ mod x86 {
         n
     }
 
-    /// `vdpbf16ps` kernel: blocks of 8 rows x 16 columns, eight accumulators; per depth
-    /// pair, one vector of B (16 columns x 2) and each row's A pair broadcast. Written in
-    /// `asm!` like the f32 kernels, so that no target feature (and no newer compiler) is
-    /// needed.
+    /// The text of one `vdpbf16ps` block: 16 accumulators (C rows `r12` bytes apart from
+    /// `rdi`, zeroed when `r13` is 1, else loaded), then `rcx` depth pairs, each loading
+    /// the B vectors (`rdx`, rows `r8` bytes apart) and, per row of A, broadcasting the
+    /// row's pair into `zmm28` and multiplying it with every B vector; then C stored.
+    /// Every instruction comes from the lists: each row names its accumulators with
+    /// their byte offset in the C row and B register, and where its A pair is read.
+    macro_rules! vdpbf16_block {
+        (
+            setup: [$($setup:literal),*];
+            b: [$($breg:literal @ $boff:literal),+];
+            rows: [$( [$($acc:literal : $off:literal : $bv:literal),+] @ $addr:literal ),+];
+            step: [$($step:literal),+]
+        ) => {
+            concat!(
+                "mov rax, rdi\n",
+                "test r13, r13\n",
+                "jz 3f\n",
+                $( $( "vpxord ", $acc, ", ", $acc, ", ", $acc, "\n", )+ )+
+                "jmp 4f\n",
+                "3:\n",
+                $( $( "vmovups ", $acc, ", zmmword ptr [rax + ", $off, "]\n", )+ "add rax, r12\n", )+
+                "4:\n",
+                $( $setup, "\n", )*
+                "2:\n",
+                $( "vmovdqu16 ", $breg, ", zmmword ptr [rdx + ", $boff, "]\n", )+
+                $(
+                    "vpbroadcastd zmm28, dword ptr ", $addr, "\n",
+                    $( "vdpbf16ps ", $acc, ", zmm28, ", $bv, "\n", )+
+                )+
+                $( $step, "\n", )+
+                "add rdx, r8\n",
+                "dec rcx\n",
+                "jnz 2b\n",
+                "mov rax, rdi\n",
+                $( $( "vmovups zmmword ptr [rax + ", $off, "], ", $acc, "\n", )+ "add rax, r12\n", )+
+                "vzeroupper\n",
+            )
+        };
+    }
+
+    /// `vdpbf16ps` kernel, 16 accumulators per block so that the multiply-adds' latency
+    /// is hidden: 8 rows x 32 columns (two B vectors per pair) where `n` allows, else
+    /// 16 rows x 16 columns. Written in `asm!` like the f32 kernels, so that no target
+    /// feature (and no newer compiler) is needed.
     pub fn gemm_avx512_bf16(s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
         let (lda_b, ldb_b, ldc_b) = (2 * s.lda, 4 * s.n, 4 * s.ldc);
         let c = c.as_mut_ptr();
-        for i0 in (0..s.m).step_by(8) {
-            for j0 in (0..s.n).step_by(16) {
+        let wide = s.n % 32 == 0;
+        let (rows, cols) = if wide { (8, 32) } else { (16, 16) };
+        for i0 in (0..s.m).step_by(rows) {
+            for j0 in (0..s.n).step_by(cols) {
                 let mut first = !accumulate;
                 for t in terms {
                     let a = t.a[(t.a_row + i0) * s.lda..].as_ptr();
                     let b = t.b[2 * j0..].as_ptr();
+                    let cp = c.wrapping_add(i0 * s.ldc + j0);
                     // SAFETY: `bf16::Bf16Kernel` selects this kernel only after
                     // `bf16_caps` saw AVX-512 F (with ZMM state) and AVX512_BF16, and
-                    // `bf16::check` verified the operands against the shape: the loop
-                    // reads rows i0..i0 + 8 of A (k / 2 pairs each, `lda_b` bytes
-                    // apart), k / 2 rows of 64 bytes of B (`ldb_b` apart) from column
-                    // j0, and reads and writes 8 rows of 16 floats of C (`ldc_b` apart).
-                    // All vector registers are declared clobbered (`clobber_abi`), the
-                    // upper halves are cleared at the end, no stack is touched.
+                    // `bf16::check` verified the operands against the shape (m a
+                    // multiple of 16, n of 16, or of 32 for the wide blocks): the loop
+                    // reads rows i0..i0 + rows of A (k / 2 pairs each, `lda_b` bytes
+                    // apart), k / 2 rows of B (`ldb_b` apart) from column j0, and reads
+                    // and writes `rows` rows of `cols` floats of C (`ldc_b` apart). All
+                    // vector registers are declared clobbered (`clobber_abi`), the upper
+                    // halves are cleared at the end, no stack is touched.
                     unsafe {
-                        core::arch::asm!(
-                            "mov rax, rdi",
-                            "test r13, r13",
-                            "jz 3f",
-                            "vpxord zmm0, zmm0, zmm0",
-                            "vpxord zmm1, zmm1, zmm1",
-                            "vpxord zmm2, zmm2, zmm2",
-                            "vpxord zmm3, zmm3, zmm3",
-                            "vpxord zmm4, zmm4, zmm4",
-                            "vpxord zmm5, zmm5, zmm5",
-                            "vpxord zmm6, zmm6, zmm6",
-                            "vpxord zmm7, zmm7, zmm7",
-                            "jmp 4f",
-                            "3:",
-                            "vmovups zmm0, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm1, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm2, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm3, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm4, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm5, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm6, zmmword ptr [rax]",
-                            "add rax, r12",
-                            "vmovups zmm7, zmmword ptr [rax]",
-                            "4:",
-                            "lea r10, [rsi + r9*4]",
-                            "lea r11, [r9 + r9*2]",
-                            "2:",
-                            "vmovdqu16 zmm30, zmmword ptr [rdx]",
-                            "vpbroadcastd zmm28, dword ptr [rsi]",
-                            "vdpbf16ps zmm0, zmm28, zmm30",
-                            "vpbroadcastd zmm29, dword ptr [rsi + r9]",
-                            "vdpbf16ps zmm1, zmm29, zmm30",
-                            "vpbroadcastd zmm28, dword ptr [rsi + r9*2]",
-                            "vdpbf16ps zmm2, zmm28, zmm30",
-                            "vpbroadcastd zmm29, dword ptr [rsi + r11]",
-                            "vdpbf16ps zmm3, zmm29, zmm30",
-                            "vpbroadcastd zmm28, dword ptr [r10]",
-                            "vdpbf16ps zmm4, zmm28, zmm30",
-                            "vpbroadcastd zmm29, dword ptr [r10 + r9]",
-                            "vdpbf16ps zmm5, zmm29, zmm30",
-                            "vpbroadcastd zmm28, dword ptr [r10 + r9*2]",
-                            "vdpbf16ps zmm6, zmm28, zmm30",
-                            "vpbroadcastd zmm29, dword ptr [r10 + r11]",
-                            "vdpbf16ps zmm7, zmm29, zmm30",
-                            "add rsi, 4",
-                            "add r10, 4",
-                            "add rdx, r8",
-                            "dec rcx",
-                            "jnz 2b",
-                            "mov rax, rdi",
-                            "vmovups zmmword ptr [rax], zmm0",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm1",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm2",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm3",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm4",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm5",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm6",
-                            "add rax, r12",
-                            "vmovups zmmword ptr [rax], zmm7",
-                            "vzeroupper",
-                            inout("rsi") a => _,
-                            inout("rdx") b => _,
-                            inout("rcx") s.k / 2 => _,
-                            in("rdi") c.add(i0 * s.ldc + j0),
-                            in("r8") ldb_b,
-                            in("r9") lda_b,
-                            in("r12") ldc_b,
-                            in("r13") usize::from(first),
-                            out("r10") _,
-                            out("r11") _,
-                            clobber_abi("C"),
-                            options(nostack),
-                        );
+                        if wide {
+                            core::arch::asm!(
+                                vdpbf16_block!(
+                                    setup: ["lea r10, [rsi + r9*4]", "lea r11, [r9 + r9*2]"];
+                                    b: ["zmm30" @ "0", "zmm31" @ "64"];
+                                    rows: [
+                                        ["zmm0":"0":"zmm30", "zmm1":"64":"zmm31"] @ "[rsi]",
+                                        ["zmm2":"0":"zmm30", "zmm3":"64":"zmm31"] @ "[rsi + r9]",
+                                        ["zmm4":"0":"zmm30", "zmm5":"64":"zmm31"] @ "[rsi + r9*2]",
+                                        ["zmm6":"0":"zmm30", "zmm7":"64":"zmm31"] @ "[rsi + r11]",
+                                        ["zmm8":"0":"zmm30", "zmm9":"64":"zmm31"] @ "[r10]",
+                                        ["zmm10":"0":"zmm30", "zmm11":"64":"zmm31"] @ "[r10 + r9]",
+                                        ["zmm12":"0":"zmm30", "zmm13":"64":"zmm31"] @ "[r10 + r9*2]",
+                                        ["zmm14":"0":"zmm30", "zmm15":"64":"zmm31"] @ "[r10 + r11]"
+                                    ];
+                                    step: ["add rsi, 4", "add r10, 4"]
+                                ),
+                                inout("rsi") a => _,
+                                inout("rdx") b => _,
+                                inout("rcx") s.k / 2 => _,
+                                in("rdi") cp,
+                                in("r8") ldb_b,
+                                in("r9") lda_b,
+                                in("r12") ldc_b,
+                                in("r13") usize::from(first),
+                                out("rax") _,
+                                out("r10") _,
+                                out("r11") _,
+                                clobber_abi("C"),
+                                options(nostack),
+                            );
+                        } else {
+                            core::arch::asm!(
+                                vdpbf16_block!(
+                                    setup: [
+                                        "lea r10, [rsi + r9*4]",
+                                        "lea r14, [rsi + r9*8]",
+                                        "lea r15, [r10 + r9*8]",
+                                        "lea r11, [r9 + r9*2]"
+                                    ];
+                                    b: ["zmm30" @ "0"];
+                                    rows: [
+                                        ["zmm0":"0":"zmm30"] @ "[rsi]",
+                                        ["zmm1":"0":"zmm30"] @ "[rsi + r9]",
+                                        ["zmm2":"0":"zmm30"] @ "[rsi + r9*2]",
+                                        ["zmm3":"0":"zmm30"] @ "[rsi + r11]",
+                                        ["zmm4":"0":"zmm30"] @ "[r10]",
+                                        ["zmm5":"0":"zmm30"] @ "[r10 + r9]",
+                                        ["zmm6":"0":"zmm30"] @ "[r10 + r9*2]",
+                                        ["zmm7":"0":"zmm30"] @ "[r10 + r11]",
+                                        ["zmm8":"0":"zmm30"] @ "[r14]",
+                                        ["zmm9":"0":"zmm30"] @ "[r14 + r9]",
+                                        ["zmm10":"0":"zmm30"] @ "[r14 + r9*2]",
+                                        ["zmm11":"0":"zmm30"] @ "[r14 + r11]",
+                                        ["zmm12":"0":"zmm30"] @ "[r15]",
+                                        ["zmm13":"0":"zmm30"] @ "[r15 + r9]",
+                                        ["zmm14":"0":"zmm30"] @ "[r15 + r9*2]",
+                                        ["zmm15":"0":"zmm30"] @ "[r15 + r11]"
+                                    ];
+                                    step: ["add rsi, 4", "add r10, 4", "add r14, 4", "add r15, 4"]
+                                ),
+                                inout("rsi") a => _,
+                                inout("rdx") b => _,
+                                inout("rcx") s.k / 2 => _,
+                                in("rdi") cp,
+                                in("r8") ldb_b,
+                                in("r9") lda_b,
+                                in("r12") ldc_b,
+                                in("r13") usize::from(first),
+                                out("rax") _,
+                                out("r10") _,
+                                out("r11") _,
+                                out("r14") _,
+                                out("r15") _,
+                                clobber_abi("C"),
+                                options(nostack),
+                            );
+                        }
                     }
                     first = false;
                 }
                 if terms.is_empty() && !accumulate {
-                    for r in 0..8 {
-                        // SAFETY: row i0 + r, columns j0..j0 + 16 of C are in bounds.
-                        unsafe { core::ptr::write_bytes(c.add((i0 + r) * s.ldc + j0), 0, 16) };
+                    for r in 0..rows {
+                        // SAFETY: row i0 + r, columns j0..j0 + cols of C are in bounds.
+                        unsafe { core::ptr::write_bytes(c.add((i0 + r) * s.ldc + j0), 0, cols) };
                     }
                 }
             }
