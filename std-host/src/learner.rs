@@ -2,7 +2,7 @@
 //! per thread, each slice's gradient computed into its own workspace, and the gradients
 //! summed in slice order before the optimizer step. The sum order depends only on the
 //! thread count, so a run is repeatable for a given `--threads` (a different count
-//! rounds differently).
+//! rounds differently). The slices run on the process's worker pool ([`crate::pool`]).
 
 use dqn_core::learn::agent::learner::{greedy_with, max_q_with, slice_q_sum};
 use dqn_core::learn::agent::{QLearner, UpdateStats};
@@ -52,29 +52,35 @@ impl<A: Arch, const P: usize, const S: usize> QLearner for ThreadedLearner<'_, A
         let per = n.div_ceil(threads.max(1));
         let (online, target, td, ws0) = self.trainer.parts();
         let td: TdConfig = *td;
-        let extra = &mut self.extra[..threads - 1];
-        let (loss, q) = std::thread::scope(|s| {
-            let handles: Vec<_> = extra
-                .iter_mut()
-                .enumerate()
-                .map(|(t, ws)| {
-                    let range = ((t + 1) * per).min(n)..((t + 2) * per).min(n);
-                    s.spawn(move || {
-                        let loss = ws.td_gradient(online, target, batch, range.clone(), &td)?;
-                        Ok::<_, NetError>((loss, slice_q_sum(ws, batch, range, n_actions)))
-                    })
-                })
-                .collect();
-            let r0 = 0..per.min(n);
-            let mut loss = ws0.td_gradient(online, target, batch, r0.clone(), &td)?;
-            let mut q = slice_q_sum(ws0, batch, r0, n_actions);
-            for h in handles {
-                let (l, qs) = h.join().expect("a learner thread panicked")?;
-                loss += l;
-                q += qs;
-            }
-            Ok::<_, NetError>((loss, q))
-        })?;
+        // Slice t's workspace and result, each touched by the one share that runs t.
+        let slots: Vec<std::sync::Mutex<&mut Workspace<A, P, S>>> = std::iter::once(ws0)
+            .chain(self.extra[..threads - 1].iter_mut().map(|w| &mut **w))
+            .map(std::sync::Mutex::new)
+            .collect();
+        let results: Vec<std::sync::Mutex<Result<(f32, f32), NetError>>> = (0..threads)
+            .map(|_| std::sync::Mutex::new(Ok((0.0, 0.0))))
+            .collect();
+        let job = |t: usize| {
+            let range = (t * per).min(n)..((t + 1) * per).min(n);
+            let mut ws = slots[t].lock().unwrap_or_else(|e| e.into_inner());
+            let r = ws
+                .td_gradient(online, target, batch, range.clone(), &td)
+                .map(|loss| (loss, slice_q_sum(&**ws, batch, range, n_actions)));
+            *results[t].lock().unwrap_or_else(|e| e.into_inner()) = r;
+        };
+        // Without the pool (threads could not be started) the slices run here, in
+        // order: the same sums.
+        match crate::pool::pool(threads) {
+            Ok(pool) => dqn_core::learn::net::Parallel::run(pool, &job),
+            Err(_) => (0..threads).for_each(job),
+        }
+        drop(slots);
+        let (mut loss, mut q) = (0.0f32, 0.0f32);
+        for r in results {
+            let (l, qs) = r.into_inner().unwrap_or_else(|e| e.into_inner())?;
+            loss += l;
+            q += qs;
+        }
         let others: Vec<&Workspace<A, P, S>> =
             self.extra[..threads - 1].iter().map(|w| &**w).collect();
         self.trainer.apply(&others);
