@@ -4,9 +4,10 @@
 //!
 //! # What is rounded where
 //!
-//! Rounded to bf16 (nearest, ties to even): the weights as GEMM operands (a fresh copy
-//! each pass; the f32 master weights are untouched), the activations entering each
-//! layer after the first, the output gradients entering each backward product. Exact:
+//! Rounded to bf16 (nearest, ties to even): the weights as GEMM operands (a copy made
+//! whenever the parameters change; the f32 master weights are untouched), the
+//! activations entering each layer after the first, the output gradients entering each
+//! backward product. Exact:
 //! the input pixels (u8 values are bf16 integers; the 1/255 scale is applied to the f32
 //! sum instead, where it costs one f32 rounding). f32: every sum, biases, ReLU, the
 //! Q-values, the TD targets and loss, every gradient the products return (weights, bias,
