@@ -64,9 +64,8 @@ pub struct Slot {
     pub fan_in: usize,
 }
 
-/// Where everything lives: the parameters, and the memory of a forward pass (the
-/// inference buffers a [`super::Policy`] has) followed by what backward adds (a
-/// [`super::Workspace`] has both). Offsets and lengths are in floats; every per-sample
+/// Where everything lives: the parameters, and the memory of a forward pass followed by
+/// what backward adds (a [`super::Workspace`] has both). Offsets and lengths are in floats; every per-sample
 /// region is sized for [`MAX_BATCH`] samples.
 #[derive(Clone, Copy, Debug)]
 pub struct Layout {

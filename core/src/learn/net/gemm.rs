@@ -7,7 +7,7 @@
 //! trainer), so nothing is allocated.
 //!
 //! The micro-kernel is chosen by [`Kernel`]: a portable one the compiler vectorises for
-//! any target, and on x86_64 AVX2+FMA and AVX-512 ones (module [`super::simd`]) that are
+//! any target, and on x86_64 AVX2+FMA and AVX-512 ones (module `simd`) that are
 //! only reachable after the CPU has been asked (`cpuid`) whether it has them.
 
 #[cfg(target_arch = "x86_64")]

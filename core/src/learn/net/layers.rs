@@ -156,7 +156,7 @@ fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
 }
 
 /// `row[(oy, ox), (c, ky, kx)] = inp[c, oy * s + ky, ox * s + kx]`: the transpose of
-/// [`im2col`], built directly (runs of `k` contiguous inputs), so that the weight
+/// im2col, built directly (runs of `k` contiguous inputs), so that the weight
 /// gradient reads it as a row-major operand without a transposing copy.
 pub fn im2row(row: &mut [f32], inp: &[f32], cv: &Conv) {
     // One copy per kernel size, so that each run is a fixed-size move: with the sizes

@@ -1,10 +1,9 @@
-//! Forward and backward on a minibatch: the [`Workspace`] one thread trains with, and the
-//! forward pass it shares with [`super::Policy`] (and so with acting).
+//! Forward and backward on a minibatch: the [`Workspace`] one thread trains and acts with.
 //!
 //! A workspace's memory is one flat buffer laid out by [`Layout`]; each pass sees it as
-//! named views (llm.c's `ActivationTensors`): [`Activations`] (what forward computes and
-//! backward reads), [`ForwardScratch`] (one sample's convolution scratch) and, for
-//! training, [`Backward`] (the activation gradients and backward scratch). Convolutions
+//! named views (llm.c's `ActivationTensors`): `Activations` (what forward computes and
+//! backward reads), `ForwardScratch` (one sample's convolution scratch) and, for
+//! training, `Backward` (the activation gradients and backward scratch). Convolutions
 //! run one sample at a time; the fully connected layers on the whole minibatch.
 
 use core::marker::PhantomData;
