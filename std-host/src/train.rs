@@ -261,7 +261,7 @@ impl RunConfig {
             eval_steps: h.eval_steps,
             eval_epsilon: h.eval_epsilon,
             q_states: h.q_states,
-            threads: 1,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get().min(64)),
             precision: PrecisionArg::F32,
             // A checkpoint per epoch.
             checkpoint_every: h.epoch_steps,
@@ -411,7 +411,7 @@ pub struct TrainArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub checkpoint_every: Option<u64>,
     /// Threads sharing each minibatch; in f32 the result depends on the count, in bf16
-    /// they share every layer and give the same bits for any count [1].
+    /// they share every layer and give the same bits for any count [the machine's cores].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=64))]
     pub threads: Option<u64>,
     /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums
