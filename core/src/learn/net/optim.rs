@@ -48,6 +48,21 @@ impl Optimizer {
     /// One step over the whole flat buffers. `step` is the 1-based step count (Adam's bias
     /// correction). `m` and `v` are the first and second moments.
     pub fn step(&self, p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], step: u32) {
+        if !super::simd::optimizer_step_wide(self, p, g, m, v, step) {
+            self.step_lanes(p, g, m, v, step);
+        }
+    }
+
+    /// [`Optimizer::step`]'s loops, inlined where they are compiled.
+    #[inline(always)]
+    pub(super) fn step_lanes(
+        &self,
+        p: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        step: u32,
+    ) {
         // Each rule is `pre(g, m, v) -> (radicand, carry)`, updating the moments, then
         // `post(p, sqrt(radicand), carry)`; square roots are correctly rounded either way.
         match *self {

@@ -43,6 +43,28 @@ pub(super) fn transpose16_u16(_: &mut [u16], _: usize, _: &[u16], _: usize) -> b
     false
 }
 
+/// One optimizer step compiled for AVX2 where the CPU has it, so that its loops use
+/// 8-lane vectors instead of the x86_64 baseline's 4 (the same IEEE operations on each
+/// lane: the same bits). False (nothing done) elsewhere.
+#[inline(always)]
+pub(super) fn optimizer_step_wide(
+    o: &super::optim::Optimizer,
+    p: &mut [f32],
+    g: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    step: u32,
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if x86::detect() >= x86::Level::Avx2 {
+        // SAFETY: `detect` saw AVX2 and the OS saving the YMM state.
+        unsafe { x86::optimizer_step_avx2(o, p, g, m, v, step) };
+        return true;
+    }
+    let _ = (o, p, g, m, v, step);
+    false
+}
+
 /// A float buffer as bf16 storage (two per float), so that one caller-owned `[f32]`
 /// scratch array holds both kinds of buffers.
 pub(super) fn as_bf16_mut(x: &mut [f32]) -> &mut [u16] {
@@ -751,6 +773,19 @@ mod x86 {
                 _mm256_storeu_si256(dst.add((e + 8) * ldd).cast(), hi);
             }
         }
+    }
+
+    /// [`super::optimizer_step_wide`]'s AVX2 body: the step's loops inlined here.
+    #[target_feature(enable = "avx2")]
+    pub(in super::super) unsafe fn optimizer_step_avx2(
+        o: &super::super::optim::Optimizer,
+        p: &mut [f32],
+        g: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+        step: u32,
+    ) {
+        o.step_lanes(p, g, m, v, step)
     }
 
     /// `y[j] += W[j, :] · x` with AVX2+FMA, four rows at a time. The caller has sliced
