@@ -20,7 +20,10 @@ use dqn_core::ale::screen::{NTSC_PALETTE, SCREEN_PIXELS};
 use dqn_core::ale::{RAM_SIZE, Rom};
 use dqn_core::emu::console::Console;
 use dqn_core::learn::agent::{self, Actor, EnvFactory};
-use dqn_core::learn::net::{MAX_ACTIONS, MAX_BATCH, Nips2013F32Workspace, Nips2013Params};
+use dqn_core::learn::net::gemm::View;
+use dqn_core::learn::net::{
+    GemmScratch, Kernel, MAX_ACTIONS, MAX_BATCH, Nips2013F32Workspace, Nips2013Params,
+};
 use dqn_core::learn::preprocess::PhiMode;
 
 use crate::glue::{Global, Once, UPLOAD, fail, open_rom};
@@ -355,4 +358,99 @@ fn first_max(q: &[f32]) -> usize {
         }
     }
     best
+}
+
+/// The GEMM operands of [`gemm_kernels_agree`]: large enough for a product that crosses
+/// every block boundary of the driver (`KC`, `MC`, `NC`).
+const GEMM_A: usize = 100 * 300;
+const GEMM_B: usize = 300 * 1030;
+const GEMM_C: usize = 100 * 1030;
+struct GemmOperands {
+    a: [f32; GEMM_A],
+    b: [f32; GEMM_B],
+    /// `C` of the portable kernel, of the module's.
+    c: [[f32; GEMM_C]; 2],
+}
+static GEMM: Once<GemmOperands> = Once::new(GemmOperands {
+    a: [0.0; GEMM_A],
+    b: [0.0; GEMM_B],
+    c: [[0.0; GEMM_C]; 2],
+});
+static GEMM_SCRATCH: Once<GemmScratch> = Once::new(GemmScratch::new());
+
+/// The GEMM kernel this module runs (`Kernel::detect`) against the portable one on the
+/// network's shapes and ragged and block-crossing ones, every transposition of `A` and
+/// `B`, accumulating or not, `C` row-major or transposed: the number of results that
+/// differ in any bit (the simd128 kernel keeps the portable one's order of operations),
+/// or -1. Once per instance.
+#[unsafe(no_mangle)]
+pub extern "C" fn gemm_kernels_agree() -> i32 {
+    let (Some(GemmOperands { a, b, c }), Some(s)) = (GEMM.take(), GEMM_SCRATCH.take()) else {
+        return fail("the GEMM buffers are taken");
+    };
+    let [c0, c1] = c;
+    let mut x = 0x9e37_79b9_u32;
+    for v in a.iter_mut().chain(b.iter_mut()) {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        *v = (x >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+    }
+    let (portable, fast) = (Kernel::portable(), Kernel::detect());
+    let mut differ = 0;
+    // (m, n, k): conv1 and conv2 forward and weight gradient per sample, the fc layers
+    // on a minibatch of 8 (forward, weight and input gradients), ragged and blocked.
+    let shapes = [
+        (16, 420, 64),
+        (32, 90, 64),
+        (16, 256, 400),
+        (32, 256, 81),
+        (96, 8, 300),
+        (100, 300, 8),
+        (8, 300, 100),
+        (7, 13, 5),
+        (33, 70, 300),
+        (100, 1030, 300),
+    ];
+    for (m, n, k) in shapes {
+        let (a, b) = (&a[..m * k], &b[..k * n]);
+        for (ta, tb, acc, trans_c) in
+            (0..16).map(|i| (i & 1 != 0, i & 2 != 0, i & 4 != 0, i & 8 != 0))
+        {
+            let av = if ta {
+                View::trans(a, m)
+            } else {
+                View::rows(a, k)
+            };
+            let bv = if tb {
+                View::trans(b, k)
+            } else {
+                View::rows(b, n)
+            };
+            let (rs, cs) = if trans_c { (1, m) } else { (n, 1) };
+            for (kern, c) in [(portable, &mut *c0), (fast, &mut *c1)] {
+                for (i, v) in c[..m * n].iter_mut().enumerate() {
+                    *v = (i % 7) as f32 * 0.25;
+                }
+                kern.gemm(m, n, k, av, bv, &mut c[..m * n], rs, cs, acc, s);
+            }
+            differ += c0[..m * n]
+                .iter()
+                .zip(&c1[..m * n])
+                .filter(|(p, f)| p.to_bits() != f.to_bits())
+                .count();
+        }
+    }
+    differ as i32
+}
+
+/// The name of the GEMM kernel this module runs (`portable`, `simd128`) into the name
+/// buffer; its length.
+#[unsafe(no_mangle)]
+pub extern "C" fn gemm_kernel() -> i32 {
+    let name = Kernel::detect().name().as_bytes();
+    crate::glue::NAME.with(|n| {
+        n[..name.len()].copy_from_slice(name);
+    });
+    name.len() as i32
 }

@@ -8,9 +8,13 @@
 //!
 //! The micro-kernel is chosen by [`Kernel`]: a portable one the compiler vectorises for
 //! any target, and on x86_64 AVX2+FMA and AVX-512 ones (module [`super::simd`]) that are
-//! only reachable after the CPU has been asked (`cpuid`) whether it has them.
+//! only reachable after the CPU has been asked (`cpuid`) whether it has them; on
+//! WebAssembly built with `simd128`, a simd128 one.
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(any(
+    target_arch = "x86_64",
+    all(target_arch = "wasm32", target_feature = "simd128")
+))]
 use super::simd;
 
 /// Depth of one packed block (the shared dimension).
@@ -84,6 +88,8 @@ enum Imp {
     Avx2,
     #[cfg(target_arch = "x86_64")]
     Avx512,
+    #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+    Simd128,
 }
 
 impl Kernel {
@@ -92,8 +98,8 @@ impl Kernel {
         Kernel(Imp::Portable)
     }
 
-    /// The fastest kernel this CPU runs (AVX-512, else AVX2+FMA, else portable). The
-    /// answer is cached after the first call.
+    /// The fastest kernel this CPU runs (AVX-512, else AVX2+FMA, else portable; simd128
+    /// in a WebAssembly build with it). The answer is cached after the first call.
     pub fn detect() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
@@ -103,6 +109,9 @@ impl Kernel {
                 simd::Level::None => {}
             }
         }
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        return Kernel(Imp::Simd128);
+        #[allow(unreachable_code)]
         Kernel(Imp::Portable)
     }
 
@@ -120,10 +129,12 @@ impl Kernel {
                 let _ = v.push(Kernel(Imp::Avx512));
             }
         }
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        let _ = v.push(Kernel(Imp::Simd128));
         v
     }
 
-    /// A short name: `portable`, `avx2` or `avx512`.
+    /// A short name: `portable`, `avx2`, `avx512` or `simd128`.
     pub const fn name(self) -> &'static str {
         match self.0 {
             Imp::Portable => "portable",
@@ -131,6 +142,8 @@ impl Kernel {
             Imp::Avx2 => "avx2",
             #[cfg(target_arch = "x86_64")]
             Imp::Avx512 => "avx512",
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            Imp::Simd128 => "simd128",
         }
     }
 
@@ -156,6 +169,8 @@ impl Kernel {
             Imp::Avx2 => drive::<simd::Avx2>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
             #[cfg(target_arch = "x86_64")]
             Imp::Avx512 => drive::<simd::Avx512>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            Imp::Simd128 => drive::<simd::Simd128>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
         }
     }
 

@@ -12,9 +12,12 @@
 //!    which the driver only uses after [`detect`] has seen the features in `cpuid` and
 //!    the OS has enabled their register state (`xgetbv`).
 //!
-//! On other architectures the module is empty and [`detect`] is not compiled.
+//! On other architectures [`detect`] is not compiled; WebAssembly with `simd128` has its
+//! own section at the end.
 #![allow(unsafe_code)]
 
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+pub(super) use wasm_simd::*;
 #[cfg(target_arch = "x86_64")]
 pub(super) use x86::*;
 
@@ -29,7 +32,10 @@ pub(super) fn sqrt4(x: &mut [f32; 4]) {
 }
 
 /// Four correctly rounded square roots in place.
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(not(any(
+    target_arch = "x86_64",
+    all(target_arch = "wasm32", target_feature = "simd128")
+)))]
 #[inline(always)]
 pub(super) fn sqrt4(x: &mut [f32; 4]) {
     for v in x {
@@ -1107,6 +1113,124 @@ mod x86 {
                 i0 += 16 * rows;
             }
             amx!("tilerelease");
+        }
+    }
+}
+
+/// WebAssembly SIMD (`simd128`, a build-time feature: a module using it does not
+/// validate on an engine without it, so there is nothing to detect at run time). The
+/// unsafe parts are vector loads and stores through raw pointers, under rule 1 above.
+///
+/// [`Simd128`] is the portable kernel's 4 x 8 tile with the same order of operations
+/// (a product, then a sum, per `p`: WebAssembly has no fused multiply-add), so its
+/// results are bit for bit the portable kernel's; it is faster because it broadcasts
+/// `A` with one `v128.load32_splat` and adds its tile into `C` directly (`run_to_c`)
+/// instead of going through the driver's tile buffer.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod wasm_simd {
+    use super::super::gemm::Micro;
+    use core::arch::wasm32::*;
+
+    /// Four correctly rounded square roots in place (`f32x4.sqrt`; `libm::sqrtf` would
+    /// compute them in software).
+    #[inline(always)]
+    pub fn sqrt4(x: &mut [f32; 4]) {
+        let r = f32x4_sqrt(f32x4(x[0], x[1], x[2], x[3]));
+        *x = [
+            f32x4_extract_lane::<0>(r),
+            f32x4_extract_lane::<1>(r),
+            f32x4_extract_lane::<2>(r),
+            f32x4_extract_lane::<3>(r),
+        ];
+    }
+
+    /// The simd128 micro-kernel, 4 x 8 (8 accumulators of 4 lanes).
+    pub struct Simd128;
+
+    impl Micro for Simd128 {
+        const MR: usize = 4;
+        const NR: usize = 8;
+        #[inline(always)]
+        fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; 512]) {
+            assert!(kc > 0 && a.len() >= kc * 4 && b.len() >= (kc - 1) * ldb + 8);
+            // SAFETY: lengths checked above; the tile holds 512 >= 32 floats.
+            unsafe { to_tile(ukr(kc, a.as_ptr(), 1, 4, b.as_ptr(), ldb), tile) }
+        }
+        #[inline(always)]
+        fn run_rows(kc: usize, a: &[f32], lda: usize, b: &[f32], ldb: usize, t: &mut [f32; 512]) {
+            assert!(kc > 0 && a.len() >= 3 * lda + kc && b.len() >= (kc - 1) * ldb + 8);
+            // SAFETY: as `run`, with A's rows `lda` apart (checked above).
+            unsafe { to_tile(ukr(kc, a.as_ptr(), lda, 1, b.as_ptr(), ldb), t) }
+        }
+        #[inline(always)]
+        fn run_to_c(
+            kc: usize,
+            a: &[f32],
+            lda: Option<usize>,
+            b: &[f32],
+            ldb: usize,
+            c: &mut [f32],
+            ldc: usize,
+            acc: bool,
+        ) -> bool {
+            assert!(kc > 0 && b.len() >= (kc - 1) * ldb + 8 && c.len() >= 3 * ldc + 8);
+            let (a_rs, a_cs) = match lda {
+                None => (1, 4),
+                Some(lda) => (lda, 1),
+            };
+            assert!(a.len() > 3 * a_rs + (kc - 1) * a_cs);
+            // SAFETY: the kernel reads rows 0..4 of A (`a_rs` apart) at columns 0..kc
+            // (`a_cs` apart) and rows 0..kc of 8 floats of B, `ldb` apart; it adds to or
+            // writes rows 0..4 of 8 floats of C, `ldc` apart (all checked above).
+            unsafe {
+                let t = ukr(kc, a.as_ptr(), a_rs, a_cs, b.as_ptr(), ldb);
+                for (i, ti) in t.iter().enumerate() {
+                    for (h, &v) in ti.iter().enumerate() {
+                        let p = c.as_mut_ptr().add(i * ldc + 4 * h).cast::<v128>();
+                        let v = if acc { f32x4_add(v128_load(p), v) } else { v };
+                        v128_store(p, v);
+                    }
+                }
+            }
+            true
+        }
+    }
+
+    /// `Σ_p A[i, p] · B[p, 0..8]` for rows `i` of 0..4, `A[i, p]` at `a[i * a_rs + p *
+    /// a_cs]`, `B[p, ..]` at `b[p * ldb..]`.
+    #[inline(always)]
+    unsafe fn ukr(
+        kc: usize,
+        a: *const f32,
+        a_rs: usize,
+        a_cs: usize,
+        b: *const f32,
+        ldb: usize,
+    ) -> [[v128; 2]; 4] {
+        let mut c = [[f32x4_splat(0.0); 2]; 4];
+        for p in 0..kc {
+            // SAFETY: the callers checked that these offsets are inside A and B.
+            unsafe {
+                let b0 = v128_load(b.add(p * ldb).cast::<v128>());
+                let b1 = v128_load(b.add(p * ldb + 4).cast::<v128>());
+                for (i, ci) in c.iter_mut().enumerate() {
+                    let ai = v128_load32_splat(a.add(p * a_cs + i * a_rs).cast::<u32>());
+                    ci[0] = f32x4_add(ci[0], f32x4_mul(ai, b0));
+                    ci[1] = f32x4_add(ci[1], f32x4_mul(ai, b1));
+                }
+            }
+        }
+        c
+    }
+
+    /// Writes a kernel's 4 x 8 result into the first 32 floats of `tile`.
+    #[inline(always)]
+    unsafe fn to_tile(t: [[v128; 2]; 4], tile: &mut [f32; 512]) {
+        for (i, ti) in t.iter().enumerate() {
+            for (h, &v) in ti.iter().enumerate() {
+                // SAFETY: offsets below 32 of a 512-float array.
+                unsafe { v128_store(tile.as_mut_ptr().add(i * 8 + 4 * h).cast::<v128>(), v) }
+            }
         }
     }
 }
