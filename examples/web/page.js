@@ -49,7 +49,10 @@ const keys = new Set();
 const values = [];
 let trained = null; // the last network the worker sent
 let worker = null;
-const trainLog = { games: [], q: [] };
+let networkWanted = null; // resolves window.dqn.useTrained's promise
+// The run's games [step, score], average max Q [step, value], and the seconds since
+// the start at each report [step, s].
+const trainLog = { games: [], q: [], seconds: [] };
 
 const ctx = $("screen").getContext("2d");
 function draw(which) {
@@ -127,17 +130,28 @@ function drawQ(q, best) {
   }).join("");
 }
 
-/** A small line chart: `series` of {ys, xs?, colour, axis?}; axis "right" has its own scale. */
+/**
+ * A small line chart: `series` of {ys, xs?, colour, axis?}; axis "right" has its own
+ * scale. The series share the x axis, labelled at its ends when `xs` are given.
+ */
 function chart(canvas, series, xlabel, ylabel) {
   const c = canvas.getContext("2d");
   const W = canvas.width, H = canvas.height, L = 52, R = 64, T = 8, B = 22;
   c.clearRect(0, 0, W, H);
   c.font = "11px system-ui"; c.strokeStyle = "#d0d4d9"; c.strokeRect(L, T, W - L - R, H - T - B);
   c.fillStyle = "#5f6368"; c.fillText(xlabel, W / 2 - 20, H - 6);
+  const xsOf = (s) => s.xs || s.ys.map((_, i) => i);
+  const all = series.flatMap(xsOf);
+  if (!all.length) return;
+  const x0 = Math.min(...all), x1 = Math.max(...all, x0 + 1);
+  if (series.some((s) => s.xs)) {
+    c.fillText(x0.toLocaleString("en"), L, H - 6);
+    const end = x1.toLocaleString("en");
+    c.fillText(end, W - R - c.measureText(end).width, H - 6);
+  }
   for (const s of series) {
     if (!s.ys.length) continue;
-    const xs = s.xs || s.ys.map((_, i) => i);
-    const x0 = Math.min(...xs), x1 = Math.max(...xs, x0 + 1);
+    const xs = xsOf(s);
     const y0 = Math.min(0, ...s.ys), y1 = Math.max(...s.ys, y0 + 1e-6);
     c.strokeStyle = s.colour; c.lineWidth = 1.5; c.beginPath();
     s.ys.forEach((y, i) => {
@@ -217,7 +231,8 @@ addEventListener("keyup", (e) => keys.delete(e.key));
 /** Starts (or restarts) training in a worker; resolves with the worker's 'done' message. */
 function startTraining({ maxSteps = Infinity, seed = 1, batchSize = 8 }) {
   if (worker) worker.terminate();
-  trainLog.games.length = 0; trainLog.q.length = 0;
+  trainLog.games.length = 0; trainLog.q.length = 0; trainLog.seconds.length = 0;
+  const t0 = performance.now();
   worker = new Worker("worker.js", { type: "module" });
   $("train").classList.add("on");
   $("train-status").textContent = "Starting: collecting held-out states…";
@@ -228,6 +243,7 @@ function startTraining({ maxSteps = Infinity, seed = 1, batchSize = 8 }) {
         const s = data.stats;
         for (const g of data.games) trainLog.games.push(g);
         if (data.avgMaxQ !== null) trainLog.q.push([s.steps, data.avgMaxQ]);
+        trainLog.seconds.push([s.steps, (performance.now() - t0) / 1000]);
         const recent = trainLog.games.slice(-10).map((g) => g[1]);
         const mean = recent.length ? recent.reduce((a, b) => a + b, 0) / recent.length : 0;
         $("train-status").textContent = `step ${s.steps}, ${s.updates} updates, ${s.episodes} games, ` +
@@ -250,6 +266,8 @@ function startTraining({ maxSteps = Infinity, seed = 1, batchSize = 8 }) {
           setMode("agent");
           status("The network trained here plays (it keeps training in the worker).");
         } catch (err) { status(err.message); }
+        if (networkWanted) networkWanted();
+        networkWanted = null;
       } else if (data.type === "done") {
         $("train").classList.remove("on");
         resolve(data);
@@ -286,7 +304,21 @@ window.dqn = {
     return Array.from(g.m.floats(g.m.x.q_ptr(), n * outputs));
   },
   /** Trains for `steps` agent steps in the worker; its last progress report. */
-  train: (steps, batchSize = 8) => startTraining({ maxSteps: steps, batchSize }),
+  train: (steps, seed = 1) => startTraining({ maxSteps: steps, seed }),
+  /** What the training chart shows (see `trainLog`). */
+  trainLog: () => trainLog,
+  /** Loads the worker's network into the page (the "Let the network trained here play" button). */
+  useTrained: () => new Promise((resolve) => {
+    networkWanted = resolve;
+    worker.postMessage({ cmd: "network" });
+  }),
+  /** The GEMM kernel of the page's module, and how many of its results differ from the portable kernel's. */
+  async gemmKernels() {
+    const g = await Game.open(null, "");
+    const len = g.m.x.gemm_kernel();
+    const kernel = new TextDecoder().decode(g.m.bytes(g.m.x.name_ptr(), len));
+    return { kernel, differ: g.m.check(g.m.x.gemm_kernels_agree()) };
+  },
   /** The network plays whole games at once (ε = 0.05); their scores. */
   async agentGames(n) {
     setMode("agent");

@@ -2,15 +2,15 @@
 //! per call.
 //!
 //! The settings are `std-host train --preset nips2013` with those of
-//! `tests/catch_learns.rs`, the run that learns Catch in 10,000 agent steps: the paper's
-//! network, phi and frame skip, Lasagne's RMSProp (rho 0.99, eps 4e-6 on the squared
-//! error), gamma 0.95, one update per step from the 1,001st step, epsilon 1 to 0.1 over
-//! 5,000 steps, a replay memory of 10,000. Two differ, so that Catch learns in minutes
-//! in one worker: minibatches of 8 (the caller's choice; the paper's 32 cost four times
-//! the multiply-adds) and a learning rate of 1e-3 for 2e-4. On the desktop,
-//! `std-host train` with these settings reaches a greedy mean of 80 in 10 games after
-//! 10,000 steps, the paper's batch and rate 75; batches of 8 at 2e-4 reach 38, at 5e-4
-//! 68, and updates every 4th step with 32 do not learn in 10,000 steps.
+//! `tests/catch_learns.rs`: the paper's network, phi and frame skip, Lasagne's RMSProp
+//! (rho 0.99, eps 4e-6 on the squared error), gamma 0.95, one update per step from the
+//! 1,001st step, epsilon 1 to 0.1 over 5,000 steps, a replay memory of 10,000. Two
+//! differ, so that Catch learns in minutes in one worker: minibatches of 8 (the caller's
+//! choice; the paper's 32 cost four times the multiply-adds) and a learning rate of 1e-3
+//! for 2e-4. A run learns reliably in about 20,000 steps (10,000 are too few for every
+//! seed); on the desktop, `std-host train` with these settings then reaches greedy
+//! means of 87, 64 and 75 with seeds 1 to 3, and the page runs them in a few minutes
+//! (`docs/embedded.md` has the runs and the settings tried).
 
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{
