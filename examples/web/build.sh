@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the page's two WebAssembly modules into examples/web/pkg/ (play.wasm for the
-# page, train.wasm for the training worker), with WASM SIMD (simd128) on: the core's
-# portable GEMM kernel is written for the compiler to vectorise, and with simd128 it
-# does (.cargo/config.toml). pack.py drops the zero runs rustc writes into the data.
+# page, train.wasm for the training worker), with WASM SIMD (simd128) on
+# (.cargo/config.toml): the core then multiplies with its simd128 GEMM kernel and takes
+# the optimizer's square roots with f32x4.sqrt. pack.py drops the zero runs rustc
+# writes into the data.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 cd "$here/.."
