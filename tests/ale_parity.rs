@@ -18,7 +18,7 @@ use dqn_core::ale::Rom;
 use dqn_core::ale::action::Action;
 use dqn_core::ale::env::{Config, Env};
 use dqn_core::ale::machine::Machine;
-use dqn_tests::{data_path, is_ci, workspace_root};
+use dqn_tests::{is_ci, workspace_root};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std_host::record::{first_difference, read_actions, record};
@@ -76,11 +76,7 @@ fn read_digest(path: &Path) -> (u32, Vec<StepDigest>) {
 }
 
 fn rom_dir() -> Option<PathBuf> {
-    data_path(
-        "ale_parity ROMs",
-        "ATARI_ROM_DIR",
-        ".venv/lib/python3.11/site-packages/ale_py/roms",
-    )
+    dqn_tests::rom_dir("ale_parity")
 }
 
 fn fixture(set: &str, game: &str, seq: &str, ext: &str) -> PathBuf {
@@ -249,36 +245,64 @@ fn check_game(game: &str) {
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn beam_rider() {
     check_game("beam_rider");
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn breakout() {
     check_game("breakout");
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn enduro() {
     check_game("enduro");
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn pong() {
     check_game("pong");
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn qbert() {
     check_game("qbert");
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn seaquest() {
     check_game("seaquest");
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn space_invaders() {
     check_game("space_invaders");
 }
@@ -310,6 +334,10 @@ fn catch() {
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn record_is_byte_identical_to_ale_py() {
     let Some(dir) = rom_dir() else { return };
     let Some(python) = ale_python() else {

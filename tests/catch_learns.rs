@@ -1,17 +1,18 @@
 //! DQN learns Catch, the game built into `std-host` (`fixtures/roms/catch.asm`), in a
 //! few minutes on two cores.
 //!
-//! `std-host train`'s code runs the paper's agent (nips2013 preset: its network,
-//! preprocessing, RMSProp and one update per step) for 10,000 agent steps with a small
-//! replay memory and epsilon annealed over the first 5,000; the seed and the thread count
-//! are fixed, so the run is deterministic on a given machine. `std-host eval`'s code then
+//! `std-host train`'s code runs exactly what `std-host train` does with no flags: the
+//! `catch` preset (the paper's network, preprocessing, RMSProp and one update per step,
+//! for 10,000 agent steps with a replay memory of all of them and epsilon annealed over
+//! the first 5,000), seed 0, one thread, so the run is deterministic on a given machine
+//! and is the one a new user sees. `std-host eval`'s code then
 //! plays the trained network greedily (epsilon 0) and a uniformly random policy
 //! (epsilon 1) on the same games, and the greedy score must be far above the random one.
 //! Uniformly random play catches about one ball before its third miss; the trained agent
 //! catches dozens. The same holds in both precisions: f32, and bf16 (products on bf16
 //! operands with f32 sums; its two threads share every layer).
 //!
-//! Needs no ROM directory. Takes about three minutes per precision in release mode on two
+//! Needs no ROM directory. Takes about two minutes per precision in release mode on two
 //! cores.
 
 use std::path::{Path, PathBuf};
@@ -21,9 +22,6 @@ use std_host::args::PrecisionArg;
 use std_host::eval::{EvalArgs, evaluate};
 use std_host::train::{Preset, TrainArgs, train};
 
-const STEPS: u64 = 10_000;
-const THREADS: u64 = 2;
-const SEED: u64 = 1;
 /// Games of each evaluation.
 const EVAL_GAMES: u64 = 10;
 
@@ -75,38 +73,31 @@ fn learns_catch(precision: PrecisionArg) {
     std_host::amx::request();
     let run = run_dir(precision);
     let t = Instant::now();
+    // No --rom, no --preset: the built-in game and its default preset, `catch`.
     let summary = train(TrainArgs {
-        rom: None, // the built-in game
-        preset: Some(Preset::Nips2013),
-        steps: Some(STEPS),
-        seed: Some(SEED),
         run_dir: Some(run.clone()),
-        replay_size: Some(STEPS),
-        learning_starts: Some(1_000),
-        epsilon_decay_steps: Some(5_000),
-        // One evaluation inside the run, at its end, kept short: the test plays its own.
-        epoch_steps: Some(STEPS),
-        eval_steps: Some(500),
-        q_states: Some(100),
-        checkpoint_every: Some(STEPS),
-        threads: Some(THREADS),
         precision: Some(precision),
         no_progress: true,
         ..TrainArgs::default()
     })
     .unwrap_or_else(|e| panic!("train: {e}"));
     let train_time = t.elapsed();
-    assert_eq!(summary.steps, STEPS);
+    let config: std_host::train::RunConfig =
+        serde_json::from_slice(&std::fs::read(run.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config.preset, Preset::Catch);
+    assert_eq!(summary.steps, config.steps);
 
     let t = Instant::now();
     let (greedy, greedy_best, games) = play(&run, 0.0, precision);
     let (random, random_best, _) = play(&run, 1.0, precision);
     println!(
-        "catch ({precision:?}): {STEPS} agent steps, {} updates, {} episodes in {train_time:.0?} ({THREADS} threads); \
+        "catch ({precision:?}): {} agent steps, {} updates, {} episodes in {train_time:.0?} ({} threads); \
          over {games} games, greedy mean {greedy:.2} (best {greedy_best}), random mean {random:.2} \
          (best {random_best}); evaluation {:.0?}",
+        summary.steps,
         summary.updates,
         summary.episodes,
+        config.threads,
         t.elapsed()
     );
     let _ = std::fs::remove_dir_all(&run);

@@ -15,7 +15,7 @@ use dqn_core::ale::screen::SCREEN_PIXELS;
 use dqn_core::learn::agent::Actor;
 use dqn_core::learn::preprocess::{FRAME_LEN, Phi, PhiMode};
 use dqn_core::util::md5::md5;
-use dqn_tests::{data_path, workspace_root};
+use dqn_tests::workspace_root;
 use rand_core::SeedableRng;
 use rand_xorshift::XorShiftRng;
 
@@ -122,12 +122,12 @@ fn hex(d: &[u8; 16]) -> String {
 }
 
 #[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
 fn actor_matches_gymnasium_atari_preprocessing() {
-    let Some(roms) = data_path(
-        "preprocess_golden ROMs",
-        "ATARI_ROM_DIR",
-        ".venv/lib/python3.11/site-packages/ale_py/roms",
-    ) else {
+    let Some(roms) = dqn_tests::rom_dir("preprocess_golden") else {
         return;
     };
     let path = workspace_root().join("fixtures/preprocess/episodes.txt");

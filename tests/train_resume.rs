@@ -1,6 +1,6 @@
-//! `std-host train` on a tiny configuration (Pong, a few hundred agent steps, a 1,000
-//! transition replay, episodes truncated at 400 frames so that checkpoints, taken at
-//! episode boundaries, come often):
+//! `std-host train` on a tiny configuration (Catch, the built-in game, with sticky
+//! actions; a few hundred agent steps, a 1,000 transition replay, episodes truncated at
+//! 400 frames so that checkpoints, taken at episode boundaries, come often):
 //!
 //! - an interrupted and resumed run ends byte-identical to an uninterrupted one: once
 //!   after a clean stop, once after the training process is killed (SIGKILL) at a random
@@ -10,24 +10,17 @@
 //! - damaged, truncated and mismatched checkpoints are refused with a message naming the
 //!   problem, and a run directory that holds a run is never overwritten.
 //!
-//! Needs the ROMs (`ATARI_ROM_DIR`; missing data fails under `CI=true`).
+//! Only `another_games_roms_are_refused` needs the Atari ROMs (it is reported ignored
+//! without them; under `CI=true` missing ROMs fail it). `std-host/tests/train_signal.rs`
+//! stops runs with SIGINT and SIGTERM and resumes them the same way.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use dqn_tests::data_path;
 use std_host::eval::{EvalArgs, evaluate};
 use std_host::train::{NetArch, Preset, TrainArgs, train};
-
-fn roms() -> Option<PathBuf> {
-    data_path(
-        "train_resume ROMs",
-        "ATARI_ROM_DIR",
-        ".venv/lib/python3.11/site-packages/ale_py/roms",
-    )
-}
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dqn-train-resume-{}-{name}", std::process::id()));
@@ -36,9 +29,9 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 /// The tiny configuration.
-fn tiny(roms: &Path, run_dir: &Path, steps: u64, threads: u64) -> TrainArgs {
+fn tiny(run_dir: &Path, steps: u64, threads: u64) -> TrainArgs {
     TrainArgs {
-        rom: Some(roms.join("pong.bin").display().to_string()),
+        rom: None, // the built-in game
         preset: Some(Preset::Nature2015),
         arch: Some(NetArch::Nips2013),
         steps: Some(steps),
@@ -99,10 +92,9 @@ fn eval_lines(run: &Path) -> Vec<String> {
 
 #[test]
 fn resumed_runs_end_identical_to_uninterrupted_ones() {
-    let Some(roms) = roms() else { return };
     let whole = scratch("whole");
     let t = Instant::now();
-    let s = train(tiny(&roms, &whole, 600, 1)).unwrap();
+    let s = train(tiny(&whole, 600, 1)).unwrap();
     println!(
         "uninterrupted: {} steps, {} updates in {:?}",
         s.steps,
@@ -115,7 +107,7 @@ fn resumed_runs_end_identical_to_uninterrupted_ones() {
 
     // Stopped at 350 steps, then resumed to 600.
     let split = scratch("split");
-    train(tiny(&roms, &split, 350, 1)).unwrap();
+    train(tiny(&split, 350, 1)).unwrap();
     let resume = TrainArgs {
         resume: Some(split.clone()),
         steps: Some(600),
@@ -143,14 +135,13 @@ fn resumed_runs_end_identical_to_uninterrupted_ones() {
 
 #[test]
 fn a_killed_run_resumes_bit_exactly() {
-    let Some(roms) = roms() else { return };
     if let Ok(dir) = std::env::var("DQN_TRAIN_CHILD") {
         // The child: train until killed.
-        train(tiny(&roms, Path::new(&dir), 600, 1)).unwrap();
+        train(tiny(Path::new(&dir), 600, 1)).unwrap();
         return;
     }
     let whole = scratch("kill-whole");
-    train(tiny(&roms, &whole, 600, 1)).unwrap();
+    train(tiny(&whole, 600, 1)).unwrap();
 
     let killed = scratch("killed");
     let mut child = Command::new(std::env::current_exe().unwrap())
@@ -198,13 +189,12 @@ fn a_killed_run_resumes_bit_exactly() {
 
 #[test]
 fn same_seed_same_result_and_thread_counts() {
-    let Some(roms) = roms() else { return };
     let a = scratch("t2a");
     let b = scratch("t2b");
     let c = scratch("t1");
-    train(tiny(&roms, &a, 400, 2)).unwrap();
-    train(tiny(&roms, &b, 400, 2)).unwrap();
-    train(tiny(&roms, &c, 400, 1)).unwrap();
+    train(tiny(&a, 400, 2)).unwrap();
+    train(tiny(&b, 400, 2)).unwrap();
+    train(tiny(&c, 400, 1)).unwrap();
     assert_same(&a, &b, "two runs with 2 threads");
     let net = |d: &Path| fs::read(d.join("final/network.safetensors")).unwrap();
     println!(
@@ -230,9 +220,8 @@ fn corrupt(p: &Path) {
 
 #[test]
 fn bad_checkpoints_and_run_dirs_are_refused() {
-    let Some(roms) = roms() else { return };
     let run = scratch("bad");
-    let mut args = tiny(&roms, &run, 250, 1);
+    let mut args = tiny(&run, 250, 1);
     args.checkpoint_replay = false;
     train(args.clone()).unwrap();
 
@@ -254,7 +243,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
 
     let eval = |ckpt: &Path, rom: &str| EvalArgs {
         checkpoint: ckpt.to_path_buf(),
-        rom: Some(roms.join(rom).display().to_string()),
+        rom: Some(rom.to_string()),
         steps: Some(50),
         episodes: None,
         epsilon: 0.05,
@@ -268,18 +257,15 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         json: false,
     };
     let fin = run.join("final");
-    evaluate(&eval(&fin, "pong.bin")).unwrap();
-    evaluate(&eval(&run, "pong.bin")).unwrap();
+    evaluate(&eval(&fin, "catch")).unwrap();
+    evaluate(&eval(&run, "catch")).unwrap();
 
-    // Another game (Breakout has 4 actions, Pong 6): refused, naming both.
-    let e = evaluate(&eval(&fin, "breakout.bin")).err().unwrap();
-    assert!(e.contains("pong") && e.contains("breakout"), "{e}");
     // Another architecture.
-    let mut other = eval(&fin, "pong.bin");
+    let mut other = eval(&fin, "catch");
     other.arch = Some(NetArch::Nature2015);
     let e = evaluate(&other).err().unwrap();
     assert!(e.contains("nips2013") && e.contains("nature2015"), "{e}");
-    // A bare safetensors file with the wrong action count.
+    // A bare safetensors file.
     let bare = scratch("bare");
     fs::create_dir_all(&bare).unwrap();
     fs::copy(
@@ -287,17 +273,13 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         bare.join("net.safetensors"),
     )
     .unwrap();
-    let e = evaluate(&eval(&bare.join("net.safetensors"), "breakout.bin"))
-        .err()
-        .unwrap();
-    assert!(e.contains("6 actions") && e.contains("breakout"), "{e}");
-    evaluate(&eval(&bare.join("net.safetensors"), "pong.bin")).unwrap();
+    evaluate(&eval(&bare.join("net.safetensors"), "catch")).unwrap();
 
     // Corrupted and truncated files, named.
     let ckpt = std_host::checkpoint::latest(&run).unwrap().unwrap();
     let net = ckpt.join("network.safetensors");
     corrupt(&net);
-    let e = evaluate(&eval(&ckpt, "pong.bin")).err().unwrap();
+    let e = evaluate(&eval(&ckpt, "catch")).err().unwrap();
     assert!(
         e.contains("network.safetensors") && e.contains("corrupt"),
         "{e}"
@@ -328,10 +310,52 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         b"not a safetensors file at all",
     )
     .unwrap();
-    let e = evaluate(&eval(&bare.join("junk.safetensors"), "pong.bin"))
+    let e = evaluate(&eval(&bare.join("junk.safetensors"), "catch"))
         .err()
         .unwrap();
     assert!(e.contains("junk.safetensors"), "{e}");
+    let _ = fs::remove_dir_all(&run);
+    let _ = fs::remove_dir_all(&bare);
+}
+
+#[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
+fn another_games_roms_are_refused() {
+    let Some(roms) = dqn_tests::rom_dir("train_resume") else {
+        return;
+    };
+    let run = scratch("other-game");
+    let mut args = tiny(&run, 150, 1);
+    args.checkpoint_replay = false;
+    train(args).unwrap();
+    let eval = |ckpt: &Path| EvalArgs {
+        checkpoint: ckpt.to_path_buf(),
+        rom: Some(roms.join("breakout.bin").display().to_string()),
+        steps: Some(50),
+        episodes: None,
+        epsilon: 0.05,
+        seed: 0,
+        arch: None,
+        phi: None,
+        frame_skip: None,
+        noop_max: None,
+        sticky_actions: None,
+        precision: std_host::args::PrecisionArg::F32,
+        json: false,
+    };
+    // A checkpoint of another game (Catch has 3 actions, Breakout 4): refused, naming both.
+    let e = evaluate(&eval(&run.join("final"))).err().unwrap();
+    assert!(e.contains("catch") && e.contains("breakout"), "{e}");
+    // A bare safetensors file with the wrong action count.
+    let bare = scratch("other-game-bare");
+    fs::create_dir_all(&bare).unwrap();
+    let net = bare.join("net.safetensors");
+    fs::copy(run.join("final/network.safetensors"), &net).unwrap();
+    let e = evaluate(&eval(&net)).err().unwrap();
+    assert!(e.contains("3 actions") && e.contains("breakout"), "{e}");
     let _ = fs::remove_dir_all(&run);
     let _ = fs::remove_dir_all(&bare);
 }

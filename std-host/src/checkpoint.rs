@@ -515,18 +515,26 @@ pub fn load_replay(dir: &Path, m: &Manifest, replay: &mut ReplayMemory<'_>) -> R
 }
 
 /// Where a `--checkpoint` argument points: a checkpoint directory, a file in one, or a
-/// run directory (its latest checkpoint). Returns the directory when there is one, and
-/// the network file.
+/// run directory (the newest of its latest checkpoint and `final/`, by agent step;
+/// `final/` on a tie). Returns the directory when there is one, and the network file.
 pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf), String> {
     if arg.is_dir() {
         if arg.join("state.json").is_file() {
             return Ok((Some(arg.to_path_buf()), arg.join("network.safetensors")));
         }
-        if let Some(dir) = latest(arg)? {
-            return Ok((Some(dir.clone()), dir.join("network.safetensors")));
-        }
-        if arg.join("final").join("state.json").is_file() {
-            let dir = arg.join("final");
+        let fin = arg.join("final");
+        let candidates = [
+            latest(arg)?,
+            Some(fin).filter(|d| d.join("state.json").is_file()),
+        ];
+        // A candidate whose state.json cannot be read counts as step 0 here; loading it
+        // then names the problem.
+        let step = |d: &Path| read_manifest(d).map_or(0, |m| m.steps);
+        let newest = candidates
+            .into_iter()
+            .flatten()
+            .max_by_key(|d| (step(d), d.ends_with("final")));
+        if let Some(dir) = newest {
             return Ok((Some(dir.clone()), dir.join("network.safetensors")));
         }
         return Err(format!(

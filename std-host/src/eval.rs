@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{self, EnvFactory, NetLearner};
-use dqn_core::learn::net::safetensors::SafeTensors;
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Precision, Trainer};
 use dqn_core::util::md5::md5;
 
@@ -18,8 +17,9 @@ use dqn_core::learn::agent::Preset as CorePreset;
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
-    /// A checkpoint: its directory, its network.safetensors, a run directory (its latest
-    /// checkpoint), or any PyTorch safetensors state_dict of either network.
+    /// A checkpoint: its directory, its network.safetensors, a run directory (the newest
+    /// of its latest checkpoint and final/), or any PyTorch safetensors state_dict of
+    /// either network.
     #[arg(long)]
     pub checkpoint: PathBuf,
     /// ROM file or game name [the one the checkpoint was trained on].
@@ -60,21 +60,12 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
-/// The architecture of a safetensors network, from `conv1.weight`'s output channels.
+/// The architecture of a safetensors network (see [`crate::infer::detect_arch`]).
 fn infer_arch(bytes: &[u8], path: &Path) -> Result<NetArch, String> {
-    let st = SafeTensors::parse(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    let t = st
-        .tensor("conv1.weight")
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    match t.shape().first() {
-        Some(16) => Ok(NetArch::Nips2013),
-        Some(32) => Ok(NetArch::Nature2015),
-        _ => Err(format!(
-            "{}: conv1.weight has shape {:?}, neither network's",
-            path.display(),
-            t.shape()
-        )),
-    }
+    Ok(match crate::infer::detect_arch(bytes, path)? {
+        crate::infer::ArchArg::Nips2013 => NetArch::Nips2013,
+        crate::infer::ArchArg::Nature2015 => NetArch::Nature2015,
+    })
 }
 
 /// The result of an evaluation.
@@ -229,6 +220,16 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
                 rom.path.display()
             );
         }
+    }
+    match &manifest {
+        Some(m) => eprintln!(
+            "loaded {} ({} network, {}, agent step {})",
+            net_path.display(),
+            arch.name(),
+            m.game,
+            m.steps
+        ),
+        None => eprintln!("loaded {} ({} network)", net_path.display(), arch.name()),
     }
     let preset = match arch {
         NetArch::Nips2013 => Preset::Nips2013,

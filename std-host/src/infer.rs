@@ -1,9 +1,15 @@
 //! `std-host infer`: Q-values of raw states under PyTorch weights.
 //!
 //! Reads a safetensors `state_dict` (`conv1.weight` ... `out.bias`, PyTorch layouts, F32,
-//! F16 or BF16), raw u8 states `[N, 4, 84, 84]`, and writes f32 little-endian `[N, A]`.
+//! F16 or BF16; or a checkpoint or run directory, whose network it takes), raw u8 states
+//! `[N, 4, 84, 84]` (as `std-host states` writes them), and writes f32 little-endian
+//! `[N, A]`. The architecture is read from the weights' shapes.
 
+use crate::checkpoint;
+use crate::files::write_atomically;
 use clap::{Args, ValueEnum};
+use dqn_core::ale::Game;
+use dqn_core::learn::net::safetensors::SafeTensors;
 use dqn_core::learn::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Params, STATE_LEN, Workspace};
 use std::path::{Path, PathBuf};
 
@@ -27,22 +33,40 @@ impl ArchArg {
 
 #[derive(Args, Debug)]
 pub struct InferArgs {
-    /// PyTorch state_dict as safetensors (F32, F16 or BF16): conv1.weight, conv1.bias,
-    /// ..., fc.weight, fc.bias, out.weight [A, hidden], out.bias.
+    /// PyTorch state_dict as safetensors (F32, F16 or BF16: conv1.weight, conv1.bias,
+    /// ..., fc.weight, fc.bias, out.weight [A, hidden], out.bias), or a checkpoint or run
+    /// directory (its newest network, as `eval` picks it).
     #[arg(long)]
-    weights: PathBuf,
-    /// Raw u8 states, [N, 4, 84, 84] (28,224 bytes each).
+    pub weights: PathBuf,
+    /// Raw u8 states, [N, 4, 84, 84] (28,224 bytes each), as `std-host states` writes.
     #[arg(long)]
-    states: PathBuf,
+    pub states: PathBuf,
     /// Output file: f32 little-endian Q-values [N, A].
     #[arg(long)]
-    out: PathBuf,
-    /// Network architecture of the weights.
-    #[arg(long, value_enum, default_value_t = ArchArg::Nips2013)]
-    arch: ArchArg,
+    pub out: PathBuf,
+    /// Network architecture [read from the weights' shapes].
+    #[arg(long, value_enum)]
+    pub arch: Option<ArchArg>,
     /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
     #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
-    precision: crate::args::PrecisionArg,
+    pub precision: crate::args::PrecisionArg,
+}
+
+/// The architecture of safetensors weights, from `conv1.weight`'s output channels.
+pub fn detect_arch(bytes: &[u8], path: &Path) -> Result<ArchArg, String> {
+    let st = SafeTensors::parse(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let t = st
+        .tensor("conv1.weight")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    match t.shape().first() {
+        Some(16) => Ok(ArchArg::Nips2013),
+        Some(32) => Ok(ArchArg::Nature2015),
+        _ => Err(format!(
+            "{}: conv1.weight has shape {:?}, neither network's",
+            path.display(),
+            t.shape()
+        )),
+    }
 }
 
 /// Runs `f` on a thread whose stack holds the big network structures.
@@ -58,15 +82,31 @@ pub fn on_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 }
 
 pub fn run(args: InferArgs) -> Result<(), String> {
-    let weights =
-        std::fs::read(&args.weights).map_err(|e| format!("{}: {e}", args.weights.display()))?;
+    let (dir, net_path) = checkpoint::resolve(&args.weights)?;
+    let (weights, game) = match &dir {
+        Some(d) if net_path.file_name() == Some("network.safetensors".as_ref()) => {
+            let m = checkpoint::read_manifest(d)?;
+            (
+                checkpoint::read_checked(d, &m, "network.safetensors")?,
+                Game::from_name(&m.game),
+            )
+        }
+        _ => (
+            std::fs::read(&net_path).map_err(|e| format!("{}: {e}", net_path.display()))?,
+            None,
+        ),
+    };
     let states =
         std::fs::read(&args.states).map_err(|e| format!("{}: {e}", args.states.display()))?;
+    let arch = match args.arch {
+        Some(a) => a,
+        None => detect_arch(&weights, &net_path)?,
+    };
     let precision = args.precision.precision();
-    let q = on_big_stack(|| match args.arch {
+    let (q, a) = on_big_stack(|| match arch {
         ArchArg::Nips2013 => q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
             &weights,
-            &args.weights,
+            &net_path,
             &states,
             &args.states,
             precision,
@@ -75,13 +115,27 @@ pub fn run(args: InferArgs) -> Result<(), String> {
             Nature2015,
             { Nature2015::PARAMS },
             { Nature2015::SCRATCH },
-        >(&weights, &args.weights, &states, &args.states, precision),
+        >(&weights, &net_path, &states, &args.states, precision),
     })?;
     let bytes: Vec<u8> = q.iter().flat_map(|x| x.to_le_bytes()).collect();
-    let tmp = args.out.with_extension("tmp");
-    std::fs::write(&tmp, &bytes)
-        .and_then(|()| std::fs::rename(&tmp, &args.out))
-        .map_err(|e| format!("{}: {e}", args.out.display()))?;
+    write_atomically(&args.out, &bytes).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let n = q.len() / a.max(1);
+    let names = match game.filter(|g| g.spec().minimal_actions.len() == a) {
+        Some(g) => {
+            let names: Vec<&str> = g.spec().minimal_actions.iter().map(|x| x.name()).collect();
+            format!("{}'s actions in order: {}", g.name(), names.join(", "))
+        }
+        None => format!(
+            "actions 0..{} of the network (a bare file names no game)",
+            a
+        ),
+    };
+    eprintln!(
+        "wrote {}: {n} states x {a} actions, f32 little-endian [N, A], {} network {} ({names})",
+        args.out.display(),
+        arch.name(),
+        net_path.display()
+    );
     Ok(())
 }
 
@@ -92,7 +146,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
     states: &[u8],
     states_path: &Path,
     precision: dqn_core::learn::net::Precision,
-) -> Result<Vec<f32>, String> {
+) -> Result<(Vec<f32>, usize), String> {
     if states.len() % STATE_LEN != 0 {
         return Err(format!(
             "{}: {} bytes is not a whole number of [4, 84, 84] u8 states ({STATE_LEN} bytes each)",
@@ -116,7 +170,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
         ws.q_values(&params, chunk, out)
             .map_err(|e| format!("{}: {e}", states_path.display()))?;
     }
-    Ok(q)
+    Ok((q, a))
 }
 
 #[cfg(test)]
@@ -142,7 +196,7 @@ mod tests {
             weights: fixture("infer_nips2013.safetensors"),
             states: fixture("infer_states.u8"),
             out: out.clone(),
-            arch: ArchArg::Nips2013,
+            arch: None,
             precision: crate::args::PrecisionArg::F32,
         })
         .unwrap();
@@ -182,7 +236,7 @@ mod tests {
             weights: dir.join("absent.safetensors"),
             states: fixture("infer_states.u8"),
             out,
-            arch: ArchArg::Nips2013,
+            arch: None,
             precision: crate::args::PrecisionArg::F32,
         })
         .unwrap_err();

@@ -18,4 +18,6 @@ pub mod plot;
 pub mod pool;
 pub mod record;
 pub mod rom;
+pub mod signals;
+pub mod states;
 pub mod train;

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use std_host::{bench, bench_emu, eval, infer, play, plot, record, train};
+use std_host::{bench, bench_emu, eval, infer, play, plot, record, states, train};
 
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
@@ -17,8 +17,11 @@ struct Cli {
 enum Command {
     /// Play ALE action ids on a ROM and write an "ALE trace v1" (screens, RAM, rewards).
     Record(record::RecordArgs),
-    /// Q-values of raw u8 states [N, 4, 84, 84] under PyTorch safetensors weights.
+    /// Q-values of raw u8 states [N, 4, 84, 84] under PyTorch safetensors weights or a
+    /// checkpoint.
     Infer(infer::InferArgs),
+    /// The u8 states [N, 4, 84, 84] `infer` reads, from a ROM and a list of actions.
+    States(states::StatesArgs),
     /// Deep Q-learning (Algorithm 1): trains on a ROM, with presets, metrics, evaluation
     /// and checkpoints in a run directory.
     Train(Box<train::TrainArgs>),
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         }
         Some(Command::Record(args)) => record::run(args),
         Some(Command::Infer(args)) => infer::run(args),
+        Some(Command::States(args)) => states::run(args),
         Some(Command::Train(args)) => train::run(*args),
         Some(Command::Eval(args)) => eval::run(args),
         Some(Command::Play(args)) => play::run(args),

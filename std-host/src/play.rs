@@ -31,8 +31,9 @@ use crate::train::{NetArch, PhiArg};
 
 #[derive(Args, Debug, Clone)]
 pub struct PlayArgs {
-    /// A checkpoint: its directory, its network.safetensors, a run directory (its latest
-    /// checkpoint), or a PyTorch safetensors state_dict of either network.
+    /// A checkpoint: its directory, its network.safetensors, a run directory (the newest
+    /// of its latest checkpoint and final/), or a PyTorch safetensors state_dict of
+    /// either network.
     #[arg(long)]
     pub checkpoint: PathBuf,
     /// ROM file or game name (`catch` is built in) [the one the checkpoint was trained on].

@@ -2,7 +2,9 @@
 //! Figure 2: the average reward per episode (the evaluation's mean score, and the
 //! training episodes' return as a running mean) and the average max Q on the held-out
 //! states, against agent steps. Several run directories share the plots, one colour
-//! each, with a legend of their names. Lines and axes are drawn with `plotters`' bitmap
+//! each, with a legend of their names in a strip above the panels (never over the data);
+//! both panels span the same agent steps, and each names its y axis above it. Lines and
+//! axes are drawn with `plotters`' bitmap
 //! backend, text with the built-in bitmap font (no font library), and the PNG is
 //! written atomically.
 
@@ -198,12 +200,22 @@ struct Label {
 /// Lines: points, colour, whether to mark the points.
 type Series<'a> = Vec<(&'a [(f64, f64)], RGBColor, bool)>;
 
-/// Draws one panel; returns its labels.
+/// The smallest and largest x of the series (`None` without points).
+fn x_range(series: &Series<'_>) -> Option<(f64, f64)> {
+    let xs = series.iter().flat_map(|(s, _, _)| s.iter().map(|p| p.0));
+    xs.fold(None, |r, x| match r {
+        None => Some((x, x)),
+        Some((a, b)) => Some((a.min(x), b.max(x))),
+    })
+}
+
+/// Draws one panel over the agent steps `xs`; returns its labels.
 fn panel(
     area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
     title: &str,
+    y_name: &str,
     series: &Series<'_>,
-    legend: &[(String, RGBColor)],
+    xs: (f64, f64),
 ) -> Result<Vec<Label>, String> {
     let err = |e: DrawingAreaErrorKind<_>| format!("plot: {e:?}");
     let mut labels = Vec::new();
@@ -217,14 +229,13 @@ fn panel(
         colour: BLACK,
     });
     let pts = series.iter().flat_map(|(s, _, _)| s.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in pts {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
+    let (mut x0, mut x1) = xs;
+    let (mut y0, mut y1) = (f64::MAX, f64::MIN);
+    for &(_, y) in pts {
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
-    if x0 > x1 {
+    if y0 > y1 {
         labels.push(Label {
             text: "NO DATA".into(),
             x: ox + aw as i32 / 2,
@@ -244,11 +255,13 @@ fn panel(
     }
     let pad = (y1 - y0) * 0.05;
     let (y0, y1) = (y0 - pad, y1 + pad);
+    // Room for the title and the y axis's name above, the tick labels left and below,
+    // and half of the last x tick label right.
     let mut chart = ChartBuilder::on(area)
-        .margin_top(30)
-        .margin_bottom(40)
+        .margin_top(50)
+        .margin_bottom(44)
         .margin_left(80)
-        .margin_right(20)
+        .margin_right(40)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     let grid = RGBColor(225, 225, 225);
@@ -310,32 +323,37 @@ fn panel(
         colour: BLACK,
     });
     let (lx, ly) = chart.backend_coord(&(x0, y1));
-    if !legend.is_empty() {
-        let tw = legend
-            .iter()
-            .map(|(n, _)| font::text_width(n, 2))
-            .max()
-            .unwrap_or(0) as i32;
-        area.draw(&Rectangle::new(
-            [
-                (lx + 4 - ox, ly + 4 - oy),
-                (lx + 42 + tw - ox, ly + 10 + 16 * legend.len() as i32 - oy),
-            ],
-            WHITE.filled(),
-        ))
-        .map_err(err)?;
-    }
-    for (i, (name, c)) in legend.iter().enumerate() {
-        let y = ly + 10 + 16 * i as i32;
-        area.draw(&Rectangle::new(
-            [(lx + 10 - ox, y - oy + 3), (lx + 30 - ox, y - oy + 6)],
-            c.filled(),
-        ))
-        .map_err(err)?;
+    labels.push(Label {
+        text: y_name.into(),
+        x: lx - 8,
+        y: ly - 18,
+        anchor: 0,
+        colour: BLACK,
+    });
+    Ok(labels)
+}
+
+/// Height of the legend strip for `n` runs.
+fn legend_height(n: usize) -> u32 {
+    if n == 0 { 0 } else { 12 + 16 * n as u32 }
+}
+
+/// Draws the legend (a colour swatch and a name per run) in its strip.
+fn legend(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    entries: &[(String, RGBColor)],
+) -> Result<Vec<Label>, String> {
+    let err = |e: DrawingAreaErrorKind<_>| format!("plot: {e:?}");
+    let (ox, oy) = area.get_base_pixel();
+    let mut labels = Vec::new();
+    for (i, (name, c)) in entries.iter().enumerate() {
+        let y = 8 + 16 * i as i32;
+        area.draw(&Rectangle::new([(80, y + 3), (100, y + 6)], c.filled()))
+            .map_err(err)?;
         labels.push(Label {
             text: name.clone(),
-            x: lx + 36,
-            y,
+            x: ox + 106,
+            y: oy + y,
             anchor: 0,
             colour: BLACK,
         });
@@ -352,7 +370,7 @@ pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>, String> {
         .map(|r| running_mean(&r.episodic_return, window))
         .collect();
     let colour = |i: usize| COLOURS[i % COLOURS.len()];
-    let legend: Vec<(String, RGBColor)> = runs
+    let legend_entries: Vec<(String, RGBColor)> = runs
         .iter()
         .enumerate()
         .map(|(i, r)| (r.name.clone(), colour(i)))
@@ -360,7 +378,8 @@ pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>, String> {
     let mut labels = Vec::new();
     {
         let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, HEIGHT)).into_drawing_area();
-        let panels = root.split_evenly((2, 1));
+        let (strip, body) = root.split_vertically(legend_height(legend_entries.len()));
+        let panels = body.split_evenly((2, 1));
         let mut reward: Series<'_> = Vec::new();
         for (i, s) in smoothed.iter().enumerate() {
             reward.push((s, faint(colour(i)), false));
@@ -373,19 +392,28 @@ pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>, String> {
             .enumerate()
             .map(|(i, r)| (&r.eval_avg_max_q[..], colour(i), true))
             .collect();
+        // Both panels over the same agent steps, from 0.
+        let xs = match (x_range(&reward), x_range(&q)) {
+            (Some(a), Some(b)) => (a.0.min(b.0), a.1.max(b.1)),
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => (0.0, 1.0),
+        };
+        labels.extend(legend(&strip, &legend_entries)?);
         labels.extend(panel(
             &panels[0],
             &format!(
                 "AVERAGE REWARD PER EPISODE: EVALUATION (DOTS), TRAINING MEAN OF {window} (FAINT)"
             ),
+            "SCORE",
             &reward,
-            &legend,
+            xs,
         )?);
         labels.extend(panel(
             &panels[1],
             "AVERAGE MAX Q ON HELD-OUT STATES",
+            "AVG MAX Q",
             &q,
-            &[],
+            xs,
         )?);
         root.present().map_err(|e| format!("plot: {e:?}"))?;
     }

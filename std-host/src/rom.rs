@@ -4,8 +4,14 @@
 //! `NAME.bin` in `$ATARI_ROM_DIR`, then in the ROM directory of an installed ale-py
 //! (the `roms` folder next to its `__init__.py`, found by asking `python3`). The name
 //! `catch` is the game built into the binary ([`crate::builtin`]).
+//!
+//! Names are matched against the core's game list ignoring case, `_`, `-` and spaces
+//! (`Pong`, `SpaceInvaders` and `space-invaders` are `pong` and `space_invaders`, the
+//! names of ale-py's ROM files); a name that is neither a known game nor a ROM file
+//! there is refused with the nearest known names.
 
 use crate::builtin;
+use dqn_core::ale::Game;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -31,7 +37,7 @@ impl Rom {
 /// Resolves `spec` (a path or a game name) and reads the ROM, refusing files that cannot
 /// be a cartridge.
 pub fn load(spec: &str) -> Result<Rom, String> {
-    if spec.eq_ignore_ascii_case(builtin::NAME) && !Path::new(spec).is_file() {
+    if !Path::new(spec).is_file() && known_game(spec) == Some(builtin::NAME) {
         return Ok(built_in());
     }
     let path = resolve(spec)?;
@@ -68,7 +74,9 @@ fn resolve(spec: &str) -> Result<PathBuf, String> {
     if !looks_like_name {
         return Err(format!("ROM file {spec} does not exist"));
     }
-    let file = format!("{spec}.bin");
+    let known = known_game(spec);
+    let name = known.map_or_else(|| spec.to_string(), str::to_string);
+    let file = format!("{name}.bin");
     let mut tried = Vec::new();
     if let Some(dir) = std::env::var_os("ATARI_ROM_DIR") {
         let p = PathBuf::from(dir).join(&file);
@@ -89,7 +97,66 @@ fn resolve(spec: &str) -> Result<PathBuf, String> {
     } else {
         format!("looked in {}", tried.join(", "))
     };
-    Err(format!("no ROM named {spec}: {hint}"))
+    if known.is_none() {
+        let near = nearest_games(spec);
+        let guess = if near.is_empty() {
+            String::new()
+        } else {
+            format!("; did you mean {}?", near.join(" or "))
+        };
+        return Err(format!(
+            "no ROM named {spec}, and {spec} is not a game this build knows{guess} ({hint})"
+        ));
+    }
+    Err(format!("no ROM named {name}: {hint}"))
+}
+
+/// A name's letters and digits, lower-cased: `Space-Invaders` -> `spaceinvaders`.
+fn squash(name: &str) -> String {
+    name.chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .map(|c| c.to_ascii_lowercase())
+        .collect()
+}
+
+/// Every game name the core knows (ALE's, then ours).
+fn game_names() -> impl Iterator<Item = &'static str> {
+    Game::ALL.into_iter().chain(Game::OURS).map(Game::name)
+}
+
+/// The core's name of the game `spec` names, ignoring case and separators.
+pub fn known_game(spec: &str) -> Option<&'static str> {
+    let s = squash(spec);
+    game_names().find(|g| squash(g) == s)
+}
+
+/// The known names closest to `spec` (edit distance of the squashed names, at most a
+/// third of the name's length, and at least 2), nearest first.
+pub fn nearest_games(spec: &str) -> Vec<&'static str> {
+    let s = squash(spec);
+    let limit = (s.len() / 3).max(2);
+    let mut scored: Vec<(usize, &'static str)> = game_names()
+        .map(|g| (edit_distance(&s, &squash(g)), g))
+        .filter(|&(d, g)| d <= limit || (s.len() >= 3 && squash(g).starts_with(&s)))
+        .collect();
+    scored.sort();
+    scored.into_iter().take(3).map(|(_, g)| g).collect()
+}
+
+/// Levenshtein distance (insertions, deletions and substitutions cost 1).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let up = row[j + 1];
+            row[j + 1] = (up + 1).min(row[j] + 1).min(diag + usize::from(ca != cb));
+            diag = up;
+        }
+    }
+    row[b.len()]
 }
 
 /// The `roms` directory of an installed ale-py, if a Python on PATH (or `.venv`) has one.
@@ -120,5 +187,24 @@ mod tests {
         assert_eq!(rom.stem(), "catch");
         assert_eq!(rom.bytes, builtin::ROM);
         assert_eq!(load("CATCH").unwrap().stem(), "catch");
+    }
+
+    #[test]
+    fn names_ignore_case_and_separators() {
+        assert_eq!(known_game("Pong"), Some("pong"));
+        assert_eq!(known_game("SpaceInvaders"), Some("space_invaders"));
+        assert_eq!(known_game("space-invaders"), Some("space_invaders"));
+        assert_eq!(known_game("BEAM_RIDER"), Some("beam_rider"));
+        assert_eq!(known_game("tetris"), None);
+    }
+
+    #[test]
+    fn unknown_names_get_a_suggestion() {
+        assert_eq!(nearest_games("spaceinvader")[0], "space_invaders");
+        assert_eq!(nearest_games("brekout")[0], "breakout");
+        assert_eq!(nearest_games("seaquet")[0], "seaquest");
+        assert!(nearest_games("zzzzzzzzzzzz").is_empty());
+        let e = load("brekout").err().unwrap();
+        assert!(e.contains("did you mean breakout?"), "{e}");
     }
 }

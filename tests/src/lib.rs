@@ -42,6 +42,28 @@ pub fn data_path(suite: &str, env_var: &str, default: &str) -> Option<PathBuf> {
     None
 }
 
+/// The Atari ROM directory (`$ATARI_ROM_DIR`, else the one the build script found, see
+/// `tests/build.rs`). `None` (after a notice) when there is none outside CI; under CI a
+/// panic. The tests that need it are also marked `#[cfg_attr(no_atari_roms, ignore =
+/// ...)]`, so that without ROMs they show as ignored in the summary.
+pub fn rom_dir(suite: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("ATARI_ROM_DIR")
+        .map(PathBuf::from)
+        .or_else(|| option_env!("DQN_ATARI_ROM_DIR").map(PathBuf::from));
+    if let Some(p) = path.filter(|p| p.is_dir()) {
+        return Some(p);
+    }
+    let msg = format!(
+        "{suite}: no Atari ROM directory (set ATARI_ROM_DIR, or pip install ale-py==0.12.1 \
+         into .venv)"
+    );
+    if is_ci() {
+        panic!("{msg}; CI=true, so missing ROMs are a failure");
+    }
+    eprintln!("NOTICE: {msg}; the test did NOT run.");
+    None
+}
+
 /// A flat 64 KiB RAM bus that counts cycles, for CPU tests.
 pub struct FlatBus {
     pub mem: Box<[u8; 0x10000]>,

@@ -9,6 +9,14 @@
 //!   reinforcement learning" (Extended Data Table 1), with DeepMind's released code
 //!   (`NeuralQLearner.lua`) for what the table leaves open, and Dopamine's evaluation
 //!   schedule.
+//! - [`Preset::Catch`]: the paper's agent sized for Catch, the small game of our own
+//!   (`fixtures/roms/catch.asm`): 10,000 agent steps, a replay memory of all of them,
+//!   epsilon annealed over the first half; learns it in a few minutes on two cores
+//!   (`tests/catch_learns.rs` checks that it does).
+//! - [`Preset::Fast`]: the recipe that learned Pong to +15.5 in about five hours on two
+//!   cores (`docs/results.md`): CleanRL's `dqn_atari.py` optimizer, target period and
+//!   final epsilon on the paper's network with Nature's phi, a 100k replay memory and a
+//!   100k-step exploration schedule.
 //!
 //! Two values are rescaled for our loss, which is the mean over the minibatch of
 //! `(Q - y)²` (or its Huber form), so that the optimizer takes the same steps as the
@@ -35,6 +43,10 @@ pub enum Preset {
     /// Nature 2015: DeepMind's RMSProp, Huber loss, a target network, an update every 4
     /// steps.
     Nature2015,
+    /// The paper's agent sized to learn Catch in minutes.
+    Catch,
+    /// Adam, a target network, a 100k replay memory and 3M steps: learns Pong in hours.
+    Fast,
 }
 
 /// Every value a preset sets: the network, the agent, the optimizer and the schedule.
@@ -66,11 +78,30 @@ pub struct Hyperparameters {
 }
 
 impl Preset {
-    /// `nips2013` or `nature2015`.
+    /// Every preset, the default ones first.
+    pub const ALL: [Preset; 4] = [
+        Preset::Catch,
+        Preset::Fast,
+        Preset::Nips2013,
+        Preset::Nature2015,
+    ];
+
+    /// `nips2013`, `nature2015`, `catch` or `fast`.
     pub const fn name(self) -> &'static str {
         match self {
             Preset::Nips2013 => "nips2013",
             Preset::Nature2015 => "nature2015",
+            Preset::Catch => "catch",
+            Preset::Fast => "fast",
+        }
+    }
+
+    /// The preset a run on `game` starts from when none is named: `catch` on Catch,
+    /// `fast` on every other game (the papers' presets take days on a desktop).
+    pub fn default_for(game: Game) -> Preset {
+        match game {
+            Game::Catch => Preset::Catch,
+            _ => Preset::Fast,
         }
     }
 
@@ -79,6 +110,8 @@ impl Preset {
         match self {
             Preset::Nips2013 => nips2013(game),
             Preset::Nature2015 => NATURE2015,
+            Preset::Catch => catch(game),
+            Preset::Fast => FAST,
         }
     }
 }
@@ -208,6 +241,79 @@ pub const NATURE2015: Hyperparameters = Hyperparameters {
     // evaluation epsilon 0.05
     epoch_steps: 250_000,
     eval_steps: 125_000,
+    eval_epsilon: 0.05,
+    q_states: 500,
+};
+
+/// The `catch` preset: `nips2013` for `game`, resized to learn Catch in minutes.
+pub fn catch(game: Game) -> Hyperparameters {
+    let paper = nips2013(game);
+    Hyperparameters {
+        agent: AgentConfig {
+            // a Catch game lasts a few hundred steps: 1,000 random steps fill the replay
+            // memory with a few games, and epsilon reaches 0.1 halfway through the run
+            epsilon: EpsilonSchedule {
+                decay_steps: 5_000,
+                ..paper.agent.epsilon
+            },
+            learning_starts: 1_000,
+            ..paper.agent
+        },
+        // every transition of the run
+        replay_size: 10_000,
+        steps: 10_000,
+        // five evaluations of 2,000 steps (a dozen random games, or one or two good
+        // ones), so that learning shows while the run goes
+        epoch_steps: 2_000,
+        eval_steps: 2_000,
+        q_states: 100,
+        ..paper
+    }
+}
+
+/// The `fast` preset: the run of `docs/results.md` (Pong to +15.5 in 3M steps).
+pub const FAST: Hyperparameters = Hyperparameters {
+    // the paper's network (its update costs a third of Nature's)
+    arch: ArchKind::Nips2013,
+    agent: AgentConfig {
+        // Nature: the maximum of the skip's last two frames, 84x84, k = 4, up to 30
+        // no-ops, a lost life terminal for learning
+        epsilon: EpsilonSchedule {
+            start: 1.0,
+            // CleanRL dqn_atari.py: end_e 0.01; annealed over 100k steps (CleanRL: 10%
+            // of its 10M steps), as in the docs/results.md run
+            end: 0.01,
+            decay_steps: 100_000,
+        },
+        // the docs/results.md run: 10k random steps first
+        learning_starts: 10_000,
+        // CleanRL: train_frequency 4, target_network_frequency 1000, batch 32
+        train_every: 4,
+        target_update_every: 1_000,
+        batch_size: 32,
+        ..NATURE2015.agent
+    },
+    train: TrainConfig {
+        // Nature: discount 0.99, Huber loss, a target network
+        td: NATURE2015.train.td,
+        // CleanRL: Adam lr 1e-4 (PyTorch's betas 0.9, 0.999); epsilon 1.5e-4 as the
+        // Rainbow paper's Adam
+        optimizer: Optimizer::Adam {
+            lr: 1e-4,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1.5e-4,
+        },
+    },
+    // the docs/results.md run: 100k transitions (706 MB of frames)
+    replay_size: 100_000,
+    sticky_actions: 0.0,
+    max_episode_frames: 108_000,
+    // docs/results.md: +15 on Pong reached at 1.8-2.3M steps
+    steps: 3_000_000,
+    // epochs of 25,000 steps evaluated for 8,000 (one to three Pong games) at 0.05
+    epoch_steps: 25_000,
+    eval_steps: 8_000,
     eval_epsilon: 0.05,
     q_states: 500,
 };

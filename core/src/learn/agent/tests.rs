@@ -146,3 +146,59 @@ fn presets_hold_the_readme_table() {
         assert_eq!(p.agent.validate(p.replay_size), Ok(()));
     }
 }
+
+#[test]
+fn the_catch_and_fast_presets_are_the_documented_runs() {
+    use crate::ale::Game;
+    use crate::learn::net::{ArchKind, Loss, Optimizer, TargetMode};
+    use crate::learn::preprocess::PhiMode;
+    // catch: the paper's agent, resized (tests/catch_learns.rs trains it).
+    let catch = Preset::Catch.for_game(Game::Catch);
+    let paper = Preset::Nips2013.for_game(Game::Catch);
+    assert_eq!(catch.train, paper.train);
+    assert_eq!(catch.arch, ArchKind::Nips2013);
+    assert_eq!(
+        (catch.steps, catch.replay_size, catch.agent.learning_starts),
+        (10_000, 10_000, 1_000)
+    );
+    assert_eq!(catch.agent.epsilon.decay_steps, 5_000);
+    assert_eq!((catch.epoch_steps, catch.eval_steps), (2_000, 2_000));
+    // fast: the docs/results.md command line.
+    let fast = Preset::Fast.for_game(Game::Pong);
+    assert_eq!(fast.arch, ArchKind::Nips2013);
+    assert_eq!(fast.agent.phi, PhiMode::Nature2015);
+    assert_eq!(
+        fast.train.optimizer,
+        Optimizer::Adam {
+            lr: 1e-4,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1.5e-4
+        }
+    );
+    assert_eq!(
+        (
+            fast.train.td.loss,
+            fast.train.td.target,
+            fast.train.td.gamma
+        ),
+        (Loss::Huber, TargetMode::Separate, 0.99)
+    );
+    let a = fast.agent;
+    assert_eq!(
+        (a.learning_starts, a.train_every, a.target_update_every),
+        (10_000, 4, 1_000)
+    );
+    assert_eq!((a.epsilon.end, a.epsilon.decay_steps), (0.01, 100_000));
+    assert_eq!(
+        (
+            fast.replay_size,
+            fast.steps,
+            fast.epoch_steps,
+            fast.eval_steps
+        ),
+        (100_000, 3_000_000, 25_000, 8_000)
+    );
+    assert_eq!(Preset::default_for(Game::Catch), Preset::Catch);
+    assert_eq!(Preset::default_for(Game::Breakout), Preset::Fast);
+}

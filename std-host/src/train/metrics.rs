@@ -1,0 +1,113 @@
+//! `metrics.jsonl`: one JSON object per line, CleanRL's metric names, each line with
+//! `global_step` (agent steps) and `emulator_frames`.
+//!
+//! A resumed run continues from its checkpoint's step, so the lines the stopped run
+//! wrote after that step are removed first: the file then reads as one run. Every line
+//! also goes to the run's TensorBoard event file ([`super::tensorboard`]).
+
+use std::fs::{self, File, OpenOptions};
+use std::io::Write;
+use std::path::Path;
+
+use serde_json::json;
+
+use super::tensorboard::EventWriter;
+use crate::files::write_atomically;
+
+/// Appends JSON lines to `metrics.jsonl` and scalars to the TensorBoard event file.
+pub struct Metrics {
+    file: File,
+    events: EventWriter,
+}
+
+impl Metrics {
+    /// Opens `metrics.jsonl` in `run_dir` for appending and rebuilds the event file from
+    /// the lines it holds.
+    pub fn open(run_dir: &Path) -> Result<Self, String> {
+        let path = run_dir.join(FILE);
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+        let mut events = EventWriter::create(run_dir)?;
+        let text = fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        for line in text.lines() {
+            if let Ok(v) = serde_json::from_str::<serde_json::Value>(line) {
+                events.line(&v)?;
+            }
+        }
+        events.flush()?;
+        Ok(Metrics { file, events })
+    }
+
+    pub fn write(&mut self, steps: u64, frames: u64, fields: serde_json::Value) {
+        let mut obj = json!({"global_step": steps, "emulator_frames": frames});
+        if let (Some(o), serde_json::Value::Object(f)) = (obj.as_object_mut(), fields) {
+            o.extend(f);
+        }
+        let _ = writeln!(self.file, "{obj}");
+        if let Err(e) = self.events.line(&obj).and_then(|()| self.events.flush()) {
+            eprintln!("note: {e}");
+        }
+    }
+}
+
+/// The metrics file's name in a run directory.
+pub const FILE: &str = "metrics.jsonl";
+
+/// Removes the lines after agent step `step` (and any line that is not a whole JSON
+/// object, as a killed run can leave at the end); returns how many were removed.
+pub fn truncate_after(path: &Path, step: u64) -> Result<usize, String> {
+    let text = match fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+    };
+    let mut kept = String::with_capacity(text.len());
+    let mut removed = 0;
+    for line in text.lines() {
+        let at = serde_json::from_str::<serde_json::Value>(line)
+            .ok()
+            .and_then(|v| v.get("global_step").and_then(|s| s.as_u64()));
+        match at {
+            Some(s) if s <= step => {
+                kept.push_str(line);
+                kept.push('\n');
+            }
+            _ => removed += 1,
+        }
+    }
+    if removed > 0 {
+        write_atomically(path, kept.as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(removed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn truncation_keeps_the_lines_up_to_the_step() {
+        let dir = std::env::temp_dir().join(format!("dqn-metrics-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("metrics.jsonl");
+        fs::write(
+            &p,
+            "{\"global_step\":0,\"a\":1}\n{\"global_step\":100,\"a\":2}\n\
+             {\"global_step\":101,\"a\":3}\n{\"global_step\":90,\"a\":4}\n{\"global_st",
+        )
+        .unwrap();
+        assert_eq!(truncate_after(&p, 100).unwrap(), 2);
+        assert_eq!(
+            fs::read_to_string(&p).unwrap(),
+            "{\"global_step\":0,\"a\":1}\n{\"global_step\":100,\"a\":2}\n\
+             {\"global_step\":90,\"a\":4}\n"
+        );
+        assert_eq!(truncate_after(&p, 100).unwrap(), 0);
+        let _ = fs::remove_dir_all(&dir);
+    }
+}
