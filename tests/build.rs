@@ -7,6 +7,11 @@
 //! the workspace's `.venv` or for `python3`. Found, it is handed to the tests as
 //! `DQN_ATARI_ROM_DIR`; not found, the `no_atari_roms` cfg is set, and the build script
 //! runs again on the next build (so ROMs installed later are seen).
+//!
+//! The same for the `tensorboard` Python package, which `tensorboard_events` reads the
+//! event files back with: `$TENSORBOARD_PYTHON`, else the workspace's `.venv/bin/python`,
+//! else `python3`, if it imports `tensorboard` (`DQN_TENSORBOARD_PYTHON`; else the
+//! `no_tensorboard` cfg outside CI).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -26,13 +31,43 @@ fn is_ci() -> bool {
     }
 }
 
+fn imports_tensorboard(python: &str) -> bool {
+    Command::new(python)
+        .args(["-c", "import tensorboard"])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(no_atari_roms)");
+    println!("cargo::rustc-check-cfg=cfg(no_tensorboard)");
     println!("cargo::rerun-if-env-changed=ATARI_ROM_DIR");
+    println!("cargo::rerun-if-env-changed=TENSORBOARD_PYTHON");
     println!("cargo::rerun-if-env-changed=CI");
     println!("cargo::rerun-if-changed=build.rs");
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let venv = root.join(".venv/bin/python");
+    let pythons: Vec<String> = std::env::var("TENSORBOARD_PYTHON")
+        .into_iter()
+        .chain([venv.display().to_string(), "python3".to_string()])
+        .collect();
+    match pythons.iter().find(|p| imports_tensorboard(p)) {
+        Some(p) => {
+            println!("cargo::rustc-env=DQN_TENSORBOARD_PYTHON={p}");
+            if Path::new(p).is_file() {
+                println!("cargo::rerun-if-changed={p}");
+            }
+        }
+        None => {
+            println!(
+                "cargo::rerun-if-changed={}",
+                root.join(".venv/tensorboard-not-found").display()
+            );
+            if !is_ci() {
+                println!("cargo::rustc-cfg=no_tensorboard");
+            }
+        }
+    }
     let found = match std::env::var_os("ATARI_ROM_DIR") {
         Some(d) => Some(PathBuf::from(d)).filter(|d| d.is_dir()),
         None => ale_py_roms(&venv.display().to_string()).or_else(|| ale_py_roms("python3")),
