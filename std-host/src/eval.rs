@@ -22,13 +22,13 @@ pub struct EvalArgs {
     /// either network.
     #[arg(long)]
     pub checkpoint: PathBuf,
-    /// ROM file or game name [the one the checkpoint was trained on].
+    /// ROM file or game name [default: the one the checkpoint was trained on].
     #[arg(long)]
     pub rom: Option<String>,
     /// Play this many agent steps (the unfinished last game is not counted).
     #[arg(long, conflicts_with = "episodes", value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
-    /// Play this many whole games [30].
+    /// Play this many whole games [default: 30].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub episodes: Option<u64>,
     /// Epsilon of the epsilon-greedy policy.
@@ -37,19 +37,19 @@ pub struct EvalArgs {
     /// Seed of the evaluation (exploration, no-op starts, sticky actions).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Network architecture, for a bare safetensors file [from the file's shapes].
+    /// Network architecture, for a bare safetensors file [default: from the file's shapes].
     #[arg(long, value_enum)]
     pub arch: Option<NetArch>,
-    /// Preprocessing [the checkpoint's, else the architecture's].
+    /// Preprocessing [default: the checkpoint's, else the architecture's].
     #[arg(long, value_enum)]
     pub phi: Option<PhiArg>,
-    /// Frames per agent step [the checkpoint's, else the preset's].
+    /// Frames per agent step [default: the checkpoint's, else the preset's].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub frame_skip: Option<u32>,
-    /// No-op starts 1..=N [the checkpoint's, else the preset's].
+    /// No-op starts 1..=N [default: the checkpoint's, else the preset's].
     #[arg(long)]
     pub noop_max: Option<u32>,
-    /// Sticky-action probability [the checkpoint's, else 0].
+    /// Sticky-action probability [default: the checkpoint's, else 0].
     #[arg(long, value_parser = parse_unit_f32)]
     pub sticky_actions: Option<f32>,
     /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).

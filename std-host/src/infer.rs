@@ -44,7 +44,7 @@ pub struct InferArgs {
     /// Output file: f32 little-endian Q-values [N, A].
     #[arg(long)]
     pub out: PathBuf,
-    /// Network architecture [read from the weights' shapes].
+    /// Network architecture [default: read from the weights' shapes].
     #[arg(long, value_enum)]
     pub arch: Option<ArchArg>,
     /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).

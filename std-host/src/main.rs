@@ -49,12 +49,16 @@ enum BenchCommand {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::{CommandFactory, FromArgMatches};
+    let cmd = Cli::command().mut_subcommand("train", train::with_preset_defaults);
+    let cli = match Cli::from_arg_matches(&cmd.get_matches()) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
     // Before any network work: the bf16 kernels may use AMX only once Linux allows it.
     std_host::amx::request();
     let result = match cli.command {
         None => {
-            use clap::CommandFactory;
             Cli::command().print_help().ok();
             println!();
             Ok(())

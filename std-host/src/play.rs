@@ -36,7 +36,8 @@ pub struct PlayArgs {
     /// either network.
     #[arg(long)]
     pub checkpoint: PathBuf,
-    /// ROM file or game name (`catch` is built in) [the one the checkpoint was trained on].
+    /// ROM file or game name (`catch` is built in) [default: the one the checkpoint was
+    /// trained on].
     #[arg(long)]
     pub rom: Option<String>,
     /// The GIF to write.
@@ -60,16 +61,16 @@ pub struct PlayArgs {
     /// Pixel scale of the GIF (1: ALE's 160x210 screen).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub scale: u32,
-    /// Network architecture, for a bare safetensors file [from the file's shapes].
+    /// Network architecture, for a bare safetensors file [default: from the file's shapes].
     #[arg(long, value_enum)]
     pub arch: Option<NetArch>,
-    /// Preprocessing [the checkpoint's, else the architecture's].
+    /// Preprocessing [default: the checkpoint's, else the architecture's].
     #[arg(long, value_enum)]
     pub phi: Option<PhiArg>,
-    /// Frames per agent step [the checkpoint's, else the preset's].
+    /// Frames per agent step [default: the checkpoint's, else the preset's].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub frame_skip: Option<u32>,
-    /// No-op starts 1..=N [the checkpoint's, else the preset's].
+    /// No-op starts 1..=N [default: the checkpoint's, else the preset's].
     #[arg(long)]
     pub noop_max: Option<u32>,
 }

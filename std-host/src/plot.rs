@@ -22,7 +22,7 @@ pub struct PlotArgs {
     /// Run directories (each with a `metrics.jsonl`), one line each.
     #[arg(required = true)]
     pub run_dirs: Vec<PathBuf>,
-    /// The PNG to write [FIRST_RUN_DIR/plots.png].
+    /// The PNG to write [default: FIRST_RUN_DIR/plots.png].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Training episodes averaged for the running mean of their return.

@@ -26,25 +26,28 @@ fn parse_decay(s: &str) -> Result<f32, String> {
     }
 }
 
-/// `std-host train`. Unset flags take the preset's value (see `--preset`).
+/// `std-host train`. Unset flags take the preset's value ([`with_preset_defaults`] adds
+/// each preset's to the help).
 #[derive(Args, Debug, Clone, Default)]
 pub struct TrainArgs {
     /// ROM file, or a game name (pong, breakout, ...) looked up in $ATARI_ROM_DIR, then in
-    /// an installed ale-py's ROMs [catch, the game built into std-host].
+    /// an installed ale-py's ROMs [default: catch, the game built into std-host].
     #[arg(long)]
     pub rom: Option<String>,
-    /// Hyperparameter preset; every value can be overridden by its flag.
+    /// Hyperparameter preset; every value can be overridden by its flag (docs/presets.md)
+    /// [default: catch on the built-in game, fast on every other].
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Agent steps to train for: the paper's "frames", one transition each; emulator
-    /// frames are frame-skip times more [10M / 50M].
+    /// frames are frame-skip times more.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
     /// Seed of everything random: network init, exploration, replay sampling, no-op
-    /// starts, sticky actions [0].
+    /// starts, sticky actions [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Run directory [runs/GAME-PRESET-sSEED, numbered if taken]; must not hold a run.
+    /// Run directory, which must not hold a run [default: runs/GAME-PRESET-sSEED,
+    /// numbered if taken].
     #[arg(long)]
     pub run_dir: Option<PathBuf>,
     /// Continue the run in this directory from its latest checkpoint, with its settings
@@ -55,99 +58,100 @@ pub struct TrainArgs {
     /// resumed run continues bit for bit.
     #[arg(long)]
     pub checkpoint_replay: bool,
-    /// Agent steps between checkpoints (taken at the next episode end) [50,000 / 250,000].
+    /// Agent steps between checkpoints (taken at the next episode end); the preset's
+    /// epoch.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub checkpoint_every: Option<u64>,
     /// Threads sharing each minibatch; in f32 the result depends on the count, in bf16
-    /// they share every layer and give the same bits for any count [1].
+    /// they share every layer and give the same bits for any count [default: 1].
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=64))]
     pub threads: Option<u64>,
     /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums
-    /// and f32 weights, gradients and optimizer state [f32].
+    /// and f32 weights, gradients and optimizer state [default: f32].
     #[arg(long, value_enum)]
     pub precision: Option<PrecisionArg>,
-    /// Network architecture [nips2013 / nature2015].
+    /// Network architecture.
     #[arg(long, value_enum)]
     pub arch: Option<NetArch>,
-    /// Preprocessing phi [nips2013 / nature2015].
+    /// Preprocessing phi.
     #[arg(long, value_enum)]
     pub phi: Option<PhiArg>,
-    /// Optimizer [rmsprop-lasagne / rmsprop-deepmind].
+    /// Optimizer.
     #[arg(long, value_enum)]
     pub optimizer: Option<OptimizerKind>,
-    /// Learning rate [0.0002 / 0.00025].
+    /// Learning rate.
     #[arg(long, value_parser = parse_positive_f32)]
     pub lr: Option<f32>,
-    /// RMSProp decay, or Adam's beta2 [0.99 / 0.95].
+    /// RMSProp decay, or Adam's beta2.
     #[arg(long, value_parser = parse_decay)]
     pub opt_decay: Option<f32>,
-    /// Optimizer epsilon [4e-6 / 9.765625e-6, see the README].
+    /// Optimizer epsilon (scaled for the mean loss, see docs/presets.md).
     #[arg(long, value_parser = parse_positive_f32)]
     pub opt_eps: Option<f32>,
-    /// TD loss [squared / huber].
+    /// TD loss.
     #[arg(long, value_enum)]
     pub loss: Option<LossArg>,
-    /// Discount factor gamma [0.95 / 0.99].
+    /// Discount factor gamma.
     #[arg(long, value_parser = parse_unit_f32)]
     pub gamma: Option<f32>,
-    /// Use a separate target network [false / true].
+    /// Use a separate target network.
     #[arg(long)]
     pub target_network: Option<bool>,
-    /// Double DQN: the online network picks a', the target network values it [false].
+    /// Double DQN: the online network picks a', the target network values it.
     #[arg(long)]
     pub double_dqn: Option<bool>,
-    /// Agent steps between target-network copies [- / 10,000].
+    /// Agent steps between target-network copies.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub target_update_every: Option<u64>,
-    /// Minibatch size [32].
+    /// Minibatch size.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=32))]
     pub batch_size: Option<u64>,
-    /// Replay memory capacity in transitions [1,000,000].
+    /// Replay memory capacity in transitions.
     #[arg(long, value_parser = clap::value_parser!(u64).range(5..=100_000_000))]
     pub replay_size: Option<u64>,
-    /// Random steps before learning starts (replay start size) [100 / 50,000].
+    /// Random steps before learning starts (replay start size).
     #[arg(long)]
     pub learning_starts: Option<u64>,
-    /// Agent steps per minibatch update [1 / 4].
+    /// Agent steps per minibatch update.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub train_every: Option<u64>,
-    /// Initial epsilon [1.0].
+    /// Initial epsilon.
     #[arg(long, value_parser = parse_unit)]
     pub epsilon_start: Option<f64>,
-    /// Final epsilon [0.1].
+    /// Final epsilon.
     #[arg(long, value_parser = parse_unit)]
     pub epsilon_end: Option<f64>,
-    /// Agent steps over which epsilon is annealed [1,000,000].
+    /// Agent steps over which epsilon is annealed.
     #[arg(long)]
     pub epsilon_decay_steps: Option<u64>,
-    /// Frames per agent step, the action repeated [4, Space Invaders 3 / 4].
+    /// Frames per agent step, the action repeated (nips2013: 3 on Space Invaders).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub frame_skip: Option<u32>,
-    /// Sticky-action probability (ALE's repeat_action_probability) [0].
+    /// Sticky-action probability (ALE's repeat_action_probability).
     #[arg(long, value_parser = parse_unit_f32)]
     pub sticky_actions: Option<f32>,
-    /// Episodes start with 1..=N no-op frames; 0: none [0 / 30].
+    /// Episodes start with 1..=N no-op frames; 0: none.
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub noop_max: Option<u32>,
-    /// A lost life is terminal for learning [false / true].
+    /// A lost life is terminal for learning.
     #[arg(long)]
     pub terminal_on_life_loss: Option<bool>,
-    /// Clip rewards to -1/0/+1 [true].
+    /// Clip rewards to -1/0/+1.
     #[arg(long)]
     pub clip_rewards: Option<bool>,
-    /// Episodes are truncated after this many emulator frames; 0: never [108,000].
+    /// Episodes are truncated after this many emulator frames; 0: never.
     #[arg(long)]
     pub max_episode_frames: Option<u32>,
-    /// Agent steps per epoch (an evaluation after each) [50,000 / 250,000].
+    /// Agent steps per epoch (an evaluation after each).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub epoch_steps: Option<u64>,
-    /// Agent steps of each evaluation [10,000 / 125,000].
+    /// Agent steps of each evaluation.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub eval_steps: Option<u64>,
-    /// Epsilon of the evaluation policy [0.05].
+    /// Epsilon of the evaluation policy.
     #[arg(long, value_parser = parse_unit)]
     pub eval_epsilon: Option<f64>,
-    /// Held-out states (random policy, before training) for the average max Q [500].
+    /// Held-out states (random policy, before training) for the average max Q.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub q_states: Option<u64>,
     /// No progress bar (a status line every 60 s instead).
@@ -241,6 +245,109 @@ impl TrainArgs {
     }
 }
 
+/// A value as the help shows it: integers with thousands separators.
+fn shown(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Number(n) if n.is_u64() => {
+            let digits = n.to_string();
+            let mut out = String::new();
+            for (i, c) in digits.chars().enumerate() {
+                if i > 0 && (digits.len() - i) % 3 == 0 {
+                    out.push(',');
+                }
+                out.push(c);
+            }
+            out
+        }
+        // The f32 settings reach JSON widened to f64; their shortest f32 form is the
+        // value as written in the preset (every setting here is exact in f32's digits).
+        serde_json::Value::Number(n) => {
+            n.as_f64().map_or(n.to_string(), |x| (x as f32).to_string())
+        }
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The flags whose default is the preset's: (flag id, field of `config.json`).
+const PRESET_FLAGS: &[&str] = &[
+    "steps",
+    "checkpoint_every",
+    "arch",
+    "phi",
+    "optimizer",
+    "lr",
+    "opt_decay",
+    "opt_eps",
+    "loss",
+    "gamma",
+    "target_network",
+    "double_dqn",
+    "target_update_every",
+    "batch_size",
+    "replay_size",
+    "learning_starts",
+    "train_every",
+    "epsilon_start",
+    "epsilon_end",
+    "epsilon_decay_steps",
+    "frame_skip",
+    "sticky_actions",
+    "noop_max",
+    "terminal_on_life_loss",
+    "clip_rewards",
+    "max_episode_frames",
+    "epoch_steps",
+    "eval_steps",
+    "eval_epsilon",
+    "q_states",
+];
+
+/// Appends to the help of every preset-dependent flag of `train` its value in each
+/// preset, read from the presets themselves: `[default: 32]` when they agree, else
+/// `[default: catch 10,000, fast 3,000,000, nips2013 10,000,000, nature2015 50,000,000]`.
+pub fn with_preset_defaults(mut cmd: clap::Command) -> clap::Command {
+    let configs: Vec<(Preset, serde_json::Value)> = [
+        Preset::Catch,
+        Preset::Fast,
+        Preset::Nips2013,
+        Preset::Nature2015,
+    ]
+    .into_iter()
+    .map(|p| {
+        let game = if p == Preset::Catch {
+            Game::Catch
+        } else {
+            Game::Pong
+        };
+        (
+            p,
+            serde_json::to_value(RunConfig::preset(p, game)).unwrap_or_default(),
+        )
+    })
+    .collect();
+    for &flag in PRESET_FLAGS {
+        let values: Vec<(Preset, String)> = configs
+            .iter()
+            .map(|(p, c)| (*p, c.get(flag).map_or("-".into(), shown)))
+            .collect();
+        let default = if values.iter().all(|v| v.1 == values[0].1) {
+            values[0].1.clone()
+        } else {
+            let each: Vec<String> = values
+                .iter()
+                .map(|(p, v)| format!("{} {v}", p.name()))
+                .collect();
+            each.join(", ")
+        };
+        cmd = cmd.mut_arg(flag, |a| {
+            let help = a.get_help().map(|h| h.to_string()).unwrap_or_default();
+            a.help(format!("{help} [default: {default}]"))
+        });
+    }
+    cmd
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -286,6 +393,32 @@ mod tests {
         let ok = parse(&["--rom", "pong", "--preset", "nature2015", "--lr", "1e-4"]).unwrap();
         assert_eq!(ok.preset, Some(Preset::Nature2015));
         assert_eq!(ok.lr, Some(1e-4));
+    }
+
+    #[test]
+    fn the_help_shows_each_presets_default() {
+        let cmd = with_preset_defaults(<Cli as clap::CommandFactory>::command());
+        let help = |id: &str| {
+            cmd.get_arguments()
+                .find(|a| a.get_id() == id)
+                .and_then(|a| a.get_help())
+                .map(|h| h.to_string())
+                .unwrap()
+        };
+        assert!(
+            help("steps").ends_with(
+                "[default: catch 10,000, fast 3,000,000, nips2013 10,000,000, nature2015 50,000,000]"
+            ),
+            "{}",
+            help("steps")
+        );
+        assert!(help("batch_size").ends_with("[default: 32]"));
+        assert!(
+            help("optimizer").contains("fast adam"),
+            "{}",
+            help("optimizer")
+        );
+        assert!(help("lr").contains("nips2013 0.0002"), "{}", help("lr"));
     }
 
     #[test]

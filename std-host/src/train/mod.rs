@@ -32,7 +32,7 @@ mod args;
 mod config;
 mod metrics;
 pub mod tensorboard;
-pub use args::TrainArgs;
+pub use args::{TrainArgs, with_preset_defaults};
 pub use config::{LossArg, NetArch, OptimizerKind, PhiArg, Preset, RunConfig};
 use metrics::Metrics;
 
