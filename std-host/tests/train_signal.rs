@@ -5,7 +5,7 @@
 //!   the resume command and exits non-zero; resumed with that command it ends
 //!   byte-identical to an uninterrupted run, and its `metrics.jsonl` holds each step once
 //!   (the lines written after the checkpoint are removed on resume);
-//! - a second signal ends the process at once;
+//! - a second signal ends the process at once (status 128 + the signal);
 //! - a run directory without a checkpoint is refused by `--resume`.
 
 use std::fs;
@@ -178,15 +178,18 @@ fn a_second_signal_stops_at_once() {
     // Long enough that it cannot finish by itself while the test waits.
     let c = tiny(&run_dir, 1_000_000);
     let child = start_and_wait_for_checkpoint(c, &run_dir);
+    // Back to back, so that the second comes before the game can end (a Catch game is a
+    // fraction of a second); two of the same kind could merge into one while pending.
     signal(&child, libc::SIGINT);
-    std::thread::sleep(Duration::from_millis(50));
-    signal(&child, libc::SIGINT);
+    signal(&child, libc::SIGTERM);
     let t = Instant::now();
     let out = child.wait_with_output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(128 + libc::SIGINT),
-        "{}",
+    // 128 + the second signal handled; a clean stop would exit with 1.
+    let code = out.status.code();
+    assert!(
+        code == Some(128 + libc::SIGINT) || code == Some(128 + libc::SIGTERM),
+        "exit status {:?}: {}",
+        out.status,
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
