@@ -167,7 +167,8 @@ fn a_killed_run_resumes_bit_exactly() {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(Duration::from_millis(137));
+    // Soon after, so that the kill lands before the run ends (Catch steps are quick).
+    std::thread::sleep(Duration::from_millis(37));
     child.kill().unwrap();
     let status = child.wait().unwrap();
     println!("child killed ({status})");
