@@ -220,7 +220,8 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
-    /// The preset's values for `game` (the core's [`Hyperparameters`]).
+    /// The preset's values for `game` (the core's
+    /// [`Hyperparameters`](dqn_core::learn::agent::config::Hyperparameters)).
     pub fn preset(preset: Preset, game: Game) -> RunConfig {
         let h = preset.core().for_game(game);
         let (a, td) = (&h.agent, &h.train.td);
