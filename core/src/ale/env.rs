@@ -10,7 +10,7 @@ use crate::emu::event::{EventType, Events};
 use crate::util::rng::Mt19937;
 
 use super::action::Action;
-use super::games::{Game, GameRules, Rules, read_ram};
+use super::games::{Game, Input, Memory, ModeSwitch, Rules, State, Stuck};
 use super::machine::{Machine, RAM_SIZE};
 use super::screen::{self, SCREEN_PIXELS, SCREEN_RGB_BYTES};
 
@@ -25,14 +25,15 @@ pub const PADDLE_DELTA: i32 = 23_000;
 pub const PADDLE_MIN: i32 = 27_450;
 /// Highest paddle resistance (`PADDLE_MAX`).
 pub const PADDLE_MAX: i32 = 790_196;
-/// Where both paddles are put at every reset: the middle of the range.
+/// Where both paddles are put at every reset: the middle of the range (of the
+/// default range; a game with its own `paddle_max` centres on its own range).
 pub const PADDLE_CENTRE: i32 = (PADDLE_MIN + PADDLE_MAX) / 2;
 
-/// Upper bound on SELECT presses while looking for a mode. ALE loops until the mode
-/// byte matches. Under ale-py 0.12.1 the most any mode needs is 44 presses (Breakout
-/// mode 44: its byte counts up one per press; Space Invaders mode 15 takes 29, Pong
-/// mode 1 one), so hitting this bound means the emulation is wrong.
-pub const MAX_SELECT_PRESSES: u32 = 256;
+/// Upper bound on SELECT presses and `act`s while a game selects its mode. ALE loops
+/// until the game shows the mode. Under ale-py 0.12.1 the most any mode needs is a few
+/// hundred (Video Cube's cube 50 is 50 RIGHT `act`s after its SELECT presses, Double
+/// Dunk's menu some dozens of `act`s), so hitting this bound means the emulation is wrong.
+pub const MAX_SELECT_PRESSES: u32 = 4096;
 
 /// ALE's environment settings, with ALE's defaults (`Settings.cxx`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,8 +56,10 @@ pub struct Config {
     /// default mode.
     pub mode: Option<u32>,
     /// Difficulty switches (`setDifficulty`): bit 0 sets the left switch to A, bit 1
-    /// the right one. Default 0 (both B).
-    pub difficulty: u32,
+    /// the right one. `None` is the game's default
+    /// ([`GameSpec::default_difficulty`](super::games::GameSpec::default_difficulty):
+    /// 0, both B, as ALE's state starts, even for Backgammon, which offers only 3).
+    pub difficulty: Option<u32>,
     /// `truncate_on_loss_of_life`: truncate as soon as fewer lives are left than at the
     /// start. Default false.
     pub truncate_on_loss_of_life: bool,
@@ -75,7 +78,7 @@ impl Default for Config {
             max_num_frames_per_episode: 0,
             random_seed: 0,
             mode: None,
-            difficulty: 0,
+            difficulty: None,
             truncate_on_loss_of_life: false,
             reward_min: i32::MIN,
             reward_max: i32::MAX,
@@ -189,20 +192,13 @@ impl fmt::Display for EnvError {
     }
 }
 
-/// What is applied to the console for some frames: a player-A action or the RESET
-/// switch (ALE's `RESET` pseudo-action). Player B is always idle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Input {
-    Player(Action),
-    ResetSwitch,
-}
-
 /// One game on one console, as ALE runs it for a single player.
 pub struct Env<M: Machine> {
     machine: M,
     game: Game,
     rules: Rules,
     paddles: bool,
+    paddle_max: i32,
     frame_skip: u32,
     repeat_action_probability: f32,
     max_num_frames_per_episode: u32,
@@ -221,6 +217,8 @@ pub struct Env<M: Machine> {
     episode_frame_number: u64,
     /// Lives at construction, for `truncate_on_loss_of_life` (`m_max_lives`).
     max_lives: i32,
+    /// SELECT presses and `act`s left in the current mode selection.
+    select_budget: u32,
 }
 
 impl<M: Machine> Env<M> {
@@ -237,11 +235,10 @@ impl<M: Machine> Env<M> {
                 return Err(EnvError::UnsupportedMode { game, mode });
             }
         }
-        if !spec.difficulties.contains(&config.difficulty) {
-            return Err(EnvError::UnsupportedDifficulty {
-                game,
-                difficulty: config.difficulty,
-            });
+        if let Some(difficulty) = config.difficulty {
+            if !spec.difficulties.contains(&difficulty) {
+                return Err(EnvError::UnsupportedDifficulty { game, difficulty });
+            }
         }
 
         let rules = game.rules();
@@ -251,6 +248,7 @@ impl<M: Machine> Env<M> {
             game,
             rules,
             paddles: spec.uses_paddles(),
+            paddle_max: spec.paddle_max,
             frame_skip: config.frame_skip.max(1),
             repeat_action_probability: config.repeat_action_probability,
             max_num_frames_per_episode: config.max_num_frames_per_episode,
@@ -266,13 +264,14 @@ impl<M: Machine> Env<M> {
             frame_number: 0,
             episode_frame_number: 0,
             max_lives,
+            select_budget: 0,
         };
         if env.paddles {
             env.centre_paddles();
         }
         env.reset()?;
         env.mode = config.mode.unwrap_or(env.mode);
-        env.difficulty = config.difficulty;
+        env.difficulty = config.difficulty.unwrap_or(spec.default_difficulty());
         Ok(env)
     }
 
@@ -283,13 +282,14 @@ impl<M: Machine> Env<M> {
     /// 3. [`RESET_NOOP_FRAMES`] frames with nothing pressed;
     /// 4. a soft reset: RESET held for [`SOFT_RESET_FRAMES`] frames;
     /// 5. the game's rules are reset (after the no-ops, so their score is not a reward);
-    /// 6. the mode is selected (SELECT presses, then another soft reset) for games with
-    ///    a mode switch;
+    /// 6. the game's mode selection (for most games SELECT presses, then another soft
+    ///    reset; some also `act`);
     /// 7. another soft reset;
     /// 8. the game's starting actions, one frame each.
     ///
     /// None of these frames count in the frame numbers, except the released frame after
-    /// each SELECT press. The held (sticky) action is NOOP afterwards.
+    /// each SELECT press and the frames of the selection's `act`s. The held (sticky)
+    /// action is NOOP afterwards.
     pub fn reset(&mut self) -> Result<(), EnvError> {
         self.episode_frame_number = 0;
         self.centre_paddles();
@@ -301,14 +301,17 @@ impl<M: Machine> Env<M> {
         self.select_mode()?;
         self.soft_reset();
 
-        for &action in self.game.spec().starting_actions {
-            self.emulate(Input::Player(action), 1);
+        for &(input, frames) in self.game.spec().starting_actions {
+            for _ in 0..frames {
+                self.emulate(input, 1);
+            }
         }
         Ok(())
     }
 
     /// Plays `action` for [`Config::frame_skip`] frames and returns the summed reward,
-    /// clamped to `[reward_min, reward_max]` (`ALEInterface::act`).
+    /// clamped to `[reward_min, reward_max]` (`ALEInterface::act`). An action the game
+    /// refuses (`isLegal`, Lost Luggage's and Skiing's fire actions) is played as NOOP.
     ///
     /// Before every frame two numbers are drawn from the sticky-action generator, one
     /// per player: if player A's draw is at least `repeat_action_probability`, `action`
@@ -415,19 +418,36 @@ impl<M: Machine> Env<M> {
         Ok(())
     }
 
-    /// The current screen as palette indices (`getScreen`).
-    pub fn screen(&self) -> &[u8; SCREEN_PIXELS] {
+    /// The current screen as palette indices (`getScreen`): `height` rows of 160, the
+    /// game's `Display.Height` (210 for most, 250 for PAL ROMs; see
+    /// [`Env::screen_height`]).
+    pub fn screen(&self) -> &[u8] {
         self.machine.frame_buffer()
     }
 
-    /// The current screen in grey (`getScreenGrayscale`).
-    pub fn screen_grayscale(&self, out: &mut [u8; SCREEN_PIXELS]) {
-        screen::to_grayscale(self.machine.frame_buffer(), out);
+    /// Rows of [`Env::screen`] (`getScreenDims` height).
+    pub fn screen_height(&self) -> usize {
+        self.machine.frame_buffer().len() / screen::SCREEN_WIDTH
     }
 
-    /// The current screen in RGB (`getScreenRGB`).
+    /// The first 210 rows of the screen in grey (`getScreenGrayscale`, cut to NTSC's
+    /// height, which is what the preprocessing takes; rows a shorter screen lacks are 0).
+    pub fn screen_grayscale(&self, out: &mut [u8; SCREEN_PIXELS]) {
+        screen::to_grayscale(&self.ntsc_screen(), out);
+    }
+
+    /// The first 210 rows of the screen in RGB (`getScreenRGB`, cut as
+    /// [`Env::screen_grayscale`]).
     pub fn screen_rgb(&self, out: &mut [u8; SCREEN_RGB_BYTES]) {
-        screen::to_rgb(self.machine.frame_buffer(), out);
+        screen::to_rgb(&self.ntsc_screen(), out);
+    }
+
+    fn ntsc_screen(&self) -> [u8; SCREEN_PIXELS] {
+        let mut s = [0u8; SCREEN_PIXELS];
+        let fb = self.machine.frame_buffer();
+        let n = fb.len().min(SCREEN_PIXELS);
+        s[..n].copy_from_slice(&fb[..n]);
+        s
     }
 
     /// The 128 RAM bytes (`getRAM`).
@@ -451,11 +471,17 @@ impl<M: Machine> Env<M> {
         self.machine
     }
 
-    /// One frame of [`Env::act`] (`oneStepAct`): nothing once the episode is over.
+    /// One frame of [`Env::act`] (`oneStepAct`): nothing once the episode is over;
+    /// refused actions become NOOP.
     fn step_frame(&mut self, action: Action) -> i32 {
         if self.game_over() {
             return 0;
         }
+        let action = if self.game.spec().illegal_actions.contains(&action) {
+            Action::Noop
+        } else {
+            action
+        };
         self.emulate(Input::Player(action), 1);
         self.count_frame();
         self.rules.reward()
@@ -472,25 +498,21 @@ impl<M: Machine> Env<M> {
         self.held = Action::Noop;
     }
 
-    /// The game's `setMode` for the current mode: games with a mode switch press SELECT
-    /// until their mode byte shows the mode, then soft-reset (even when no press was
-    /// needed); games with only mode 0 do nothing.
+    /// The game's `setMode` for the current mode (see [`ModeSelect`](super::games::ModeSelect)).
     fn select_mode(&mut self) -> Result<(), EnvError> {
-        let Some(select) = self.game.spec().mode_select else {
-            return Ok(());
-        };
-        let mut presses = 0;
-        while u32::from(read_ram(self.machine.ram(), select.ram_addr)) != self.mode {
-            if presses == MAX_SELECT_PRESSES {
-                return Err(EnvError::ModeNotReached {
-                    game: self.game,
-                    mode: self.mode,
-                });
-            }
-            self.press_select(select.frames_per_press);
-            presses += 1;
-        }
-        self.soft_reset();
+        self.select_budget = MAX_SELECT_PRESSES;
+        let select = self.game.spec().mode_select;
+        let mode = self.mode;
+        select
+            .run(self, mode)
+            .map_err(|Stuck| EnvError::ModeNotReached {
+                game: self.game,
+                mode,
+            })
+    }
+
+    fn spend_select_budget(&mut self) -> Result<(), Stuck> {
+        self.select_budget = self.select_budget.checked_sub(1).ok_or(Stuck)?;
         Ok(())
     }
 
@@ -516,15 +538,21 @@ impl<M: Machine> Env<M> {
             for _ in 0..frames {
                 self.apply_paddles(input);
                 self.machine.emulate_frame();
-                self.rules.step(self.machine.ram());
+                self.step_rules();
             }
         } else {
             self.apply_joystick(input);
             for _ in 0..frames {
                 self.machine.emulate_frame();
-                self.rules.step(self.machine.ram());
+                self.step_rules();
             }
         }
+    }
+
+    #[inline]
+    fn step_rules(&mut self) {
+        let memory = Memory::new(self.machine.ram(), self.machine.cart_ram());
+        self.rules.step(&memory);
     }
 
     fn apply_joystick(&mut self, input: Input) {
@@ -566,8 +594,8 @@ impl<M: Machine> Env<M> {
                 (delta, a.fire())
             }
         };
-        self.left_paddle = (self.left_paddle + delta).clamp(PADDLE_MIN, PADDLE_MAX);
-        self.right_paddle = self.right_paddle.clamp(PADDLE_MIN, PADDLE_MAX);
+        self.left_paddle = (self.left_paddle + delta).clamp(PADDLE_MIN, self.paddle_max);
+        self.right_paddle = self.right_paddle.clamp(PADDLE_MIN, self.paddle_max);
 
         let difficulty = self.difficulty;
         let (left, right) = (self.left_paddle, self.right_paddle);
@@ -585,11 +613,43 @@ impl<M: Machine> Env<M> {
 
     /// `resetPaddles`: both paddles to the middle of their range, sent at once.
     fn centre_paddles(&mut self) {
-        self.left_paddle = PADDLE_CENTRE;
-        self.right_paddle = PADDLE_CENTRE;
+        let centre = (PADDLE_MIN + self.paddle_max) / 2;
+        self.left_paddle = centre;
+        self.right_paddle = centre;
         let events = self.machine.events_mut();
-        events.set(EventType::PaddleZeroResistance, PADDLE_CENTRE);
-        events.set(EventType::PaddleOneResistance, PADDLE_CENTRE);
+        events.set(EventType::PaddleZeroResistance, centre);
+        events.set(EventType::PaddleOneResistance, centre);
+    }
+}
+
+/// What a game's mode selection drives (ALE's `StellaEnvironmentWrapper`).
+impl<M: Machine> ModeSwitch for Env<M> {
+    fn memory(&self) -> Memory<'_> {
+        Memory::new(self.machine.ram(), self.machine.cart_ram())
+    }
+
+    fn press_select(&mut self, frames: u32) -> Result<(), Stuck> {
+        self.spend_select_budget()?;
+        Env::press_select(self, frames);
+        Ok(())
+    }
+
+    fn act(&mut self, action: Action) -> Result<(), Stuck> {
+        self.spend_select_budget()?;
+        Env::act(self, action);
+        Ok(())
+    }
+
+    fn soft_reset(&mut self) {
+        Env::soft_reset(self);
+    }
+
+    fn next_random(&mut self) -> u32 {
+        self.rng.next_u32()
+    }
+
+    fn state(&mut self) -> &mut State {
+        self.rules.state_mut()
     }
 }
 

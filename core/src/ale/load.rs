@@ -15,7 +15,7 @@ use crate::emu::tia::Display;
 use crate::util::md5::md5;
 
 use super::env::{Config, Env, EnvError};
-use super::games::{Game, GameSpec};
+use super::games::{Game, GameSpec, MULTI_AGENT_ONLY};
 
 /// Why a ROM could not be turned into an environment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,6 +25,8 @@ pub enum LoadError {
     Rom(RomError),
     /// Neither the MD5 nor the file name is one of the supported games.
     UnknownGame,
+    /// The file name is one of ALE's multi-agent-only ROMs.
+    MultiAgentOnly(&'static str),
     /// The environment refused the configuration or could not reset.
     Env(EnvError),
 }
@@ -34,8 +36,14 @@ impl fmt::Display for LoadError {
         match self {
             LoadError::Rom(e) => write!(f, "{e}"),
             LoadError::UnknownGame => f.write_str(
-                "unknown game: the ROM's MD5 and file name match none of beam_rider, breakout, \
-                 enduro, pong, qbert, seaquest, space_invaders, catch",
+                "unknown game: the ROM's MD5 and file name match none of ALE's 104 \
+                 single-player games or catch (`std-host games` lists them)",
+            ),
+            LoadError::MultiAgentOnly(name) => write!(
+                f,
+                "{name} is one of ALE's multi-agent-only ROMs (combat, joust, maze_craze, \
+                 warlords): ALE plays it only with two or more players, and this \
+                 environment is single-player"
             ),
             LoadError::Env(e) => write!(f, "{e}"),
         }
@@ -48,15 +56,16 @@ pub fn properties(spec: &GameSpec) -> Properties {
         display: Display {
             ystart: spec.y_start,
             height: spec.height,
+            hmove_blanks: spec.hmove_blanks,
             ..Display::default()
         },
         ports: Ports::new(
             spec.left_controller,
             spec.right_controller,
-            false,
+            spec.swap_ports,
             spec.swap_paddles,
         ),
-        switches: Switches::default(),
+        switches: Switches::new(spec.left_difficulty_a, spec.right_difficulty_a, true),
     }
 }
 
@@ -73,9 +82,13 @@ impl<'rom> Rom<'rom> {
     /// Identifies the game: by MD5, else by `file_stem` (ALE's ROM name, any case).
     pub fn identify(bytes: &'rom [u8], file_stem: &str) -> Result<Self, LoadError> {
         let md5 = md5(bytes);
-        let game = Game::identify(file_stem, &md5)
-            .ok_or(LoadError::UnknownGame)?
-            .game;
+        let Some(found) = Game::identify(file_stem, &md5) else {
+            return Err(MULTI_AGENT_ONLY
+                .iter()
+                .find(|n| n.eq_ignore_ascii_case(file_stem))
+                .map_or(LoadError::UnknownGame, |&n| LoadError::MultiAgentOnly(n)));
+        };
+        let game = found.game;
         Ok(Rom { bytes, md5, game })
     }
 
@@ -93,7 +106,7 @@ impl<'rom> Rom<'rom> {
 
     /// Whether the MD5 is the one ALE supports for the game (not only its file name).
     pub fn md5_matches(&self) -> bool {
-        self.game.spec().md5 == self.md5
+        self.game.spec().md5() == self.md5
     }
 
     /// A powered-on console with the game's properties.

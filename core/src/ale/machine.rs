@@ -14,7 +14,6 @@ use crate::emu::console::Console;
 use crate::emu::event::Events;
 pub use crate::emu::riot::RAM_SIZE;
 
-use super::screen::SCREEN_PIXELS;
 
 /// The primitives ALE's environment layer needs from an Atari 2600.
 pub trait Machine {
@@ -46,10 +45,16 @@ pub trait Machine {
     fn ram(&self) -> &[u8; RAM_SIZE];
 
     /// ALE: `mediaSource().currentFrameBuffer()`, the visible frame as palette indices,
-    /// 210 rows of 160 pixels, row-major, starting at the game's first displayed line
-    /// (`Display.YStart`). With colour averaging off (ALE's default) this is exactly what
-    /// `getScreen` returns.
-    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS];
+    /// `Display.Height` rows (210 for most games, 250 for PAL ROMs) of 160 pixels,
+    /// row-major, starting at the game's first displayed line (`Display.YStart`). With
+    /// colour averaging off (ALE's default) this is exactly what `getScreen` returns.
+    fn frame_buffer(&self) -> &[u8];
+
+    /// The cartridge's extra RAM (Superchip), which ALE's `readMappedRam` can read; `None`
+    /// for cartridges without.
+    fn cart_ram(&self) -> Option<&[u8; 128]> {
+        None
+    }
 }
 
 impl Machine for Console<'_> {
@@ -69,7 +74,11 @@ impl Machine for Console<'_> {
         self.system.riot.ram()
     }
 
-    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS] {
+    fn frame_buffer(&self) -> &[u8] {
         self.system.tia.screen()
+    }
+
+    fn cart_ram(&self) -> Option<&[u8; 128]> {
+        self.system.cart.ram()
     }
 }

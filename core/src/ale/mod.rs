@@ -5,7 +5,7 @@
 //! - [`machine`]: the five console primitives ALE's environment uses (the console
 //!   implements them here).
 //! - [`action`]: the 18 actions with ALE's ids.
-//! - [`games`]: per-game facts and rules for the seven games of the DQN paper.
+//! - [`games`]: per-game facts and rules for ALE's 104 single-player games and Catch.
 //! - [`env`]: [`Env`], ALE's `StellaEnvironment` + `ALEInterface` for one player.
 //! - [`screen`]: ALE's NTSC palette and the greyscale / RGB conversions.
 //!
@@ -54,7 +54,7 @@ pub mod screen;
 
 pub use action::{Action, ActionError};
 pub use env::{Config, Env, EnvError};
-pub use games::{Game, GameRules, GameSpec, Rules};
+pub use games::{Game, GameSpec, Rules};
 pub use load::{LoadError, Rom};
 pub use machine::{Machine, RAM_SIZE};
 pub use screen::{SCREEN_HEIGHT, SCREEN_PIXELS, SCREEN_WIDTH};

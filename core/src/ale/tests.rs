@@ -138,8 +138,8 @@ impl Machine for Mock {
     fn ram(&self) -> &[u8; RAM_SIZE] {
         &self.ram
     }
-    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS] {
-        &self.screen
+    fn frame_buffer(&self) -> &[u8] {
+        &self.screen[..]
     }
 }
 
@@ -279,7 +279,7 @@ fn bad_modes_and_difficulties_are_refused() {
         Err(EnvError::UnsupportedMode { mode: 1, .. })
     ));
     let difficulty = Config {
-        difficulty: 1,
+        difficulty: Some(1),
         ..Config::default()
     };
     assert!(matches!(

@@ -12,14 +12,16 @@
 //! Power-on follows ALE's console construction: the system's Mersenne Twister is seeded
 //! with [`SYSTEM_RANDOM_SEED`], the RIOT fills its RAM from it, and then the display-format
 //! detection runs 60 frames between two system resets, each of which draws the RIOT
-//! timer again.
+//! timer again. If at least 15 of the last 30 of those frames had more than 285 lines
+//! the ROM is PAL: PAL timing (342 lines before a forced frame end, colour loss) and,
+//! where the height property is NTSC's 210, a 250-line screen.
 
 use crate::emu::cart::{Cart, RomError};
 use crate::emu::controllers::{Ports, Switches};
 use crate::emu::cpu::{self, Cpu};
 use crate::emu::event::Events;
 use crate::emu::riot::{RAM_SIZE, Riot, SYSTEM_RANDOM_SEED};
-use crate::emu::tia::{Display, SCREEN_PIXELS, Tia};
+use crate::emu::tia::{Display, Tia};
 use crate::util::rng::Mt19937;
 
 /// Instructions after which ALE gives up on a frame (`M6502::execute(25000)`).
@@ -27,6 +29,14 @@ pub const MAX_INSTRUCTIONS_PER_FRAME: u32 = 25_000;
 
 /// Frames the display-format detection runs while the console is built.
 const FORMAT_DETECTION_FRAMES: u32 = 60;
+/// Of the detection's second half, this many frames longer than [`PAL_MIN_LINES`] lines
+/// make the ROM PAL (Stella's `AUTO-DETECT`, which every supported ROM's properties
+/// leave the format at).
+const PAL_MIN_FRAMES: u32 = 15;
+const PAL_MIN_LINES: u32 = 285;
+/// A PAL ROM whose `Display.Height` is NTSC's default gets PAL's 250 lines.
+const NTSC_HEIGHT: u32 = 210;
+const PAL_HEIGHT: u32 = 250;
 
 /// The cartridge properties the emulator needs (ALE's `Properties` for a ROM).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -206,8 +216,22 @@ impl<'rom> Console<'rom> {
             rng,
         };
         console.system_reset();
-        for _ in 0..FORMAT_DETECTION_FRAMES {
+        let mut pal_frames = 0;
+        for frame in 0..FORMAT_DETECTION_FRAMES {
             console.update();
+            if frame >= FORMAT_DETECTION_FRAMES / 2
+                && console.system.tia.lines_last_frame() > PAL_MIN_LINES
+            {
+                pal_frames += 1;
+            }
+        }
+        if pal_frames >= PAL_MIN_FRAMES {
+            let mut display = console.system.tia.display();
+            display.pal = true;
+            if display.height == NTSC_HEIGHT {
+                display.height = PAL_HEIGHT;
+            }
+            console.system.tia.set_display(display);
         }
         console.system_reset();
         Ok(console)
@@ -248,8 +272,8 @@ impl<'rom> Console<'rom> {
         self.system.riot.ram()
     }
 
-    /// The current screen, 210 lines of 160 palette indices.
-    pub fn screen(&self) -> &[u8; SCREEN_PIXELS] {
+    /// The current screen, `Display.Height` lines of 160 palette indices.
+    pub fn screen(&self) -> &[u8] {
         self.system.tia.screen()
     }
 

@@ -12,91 +12,36 @@
 //! `seaquest.bin` exactly as these rules do (Seaquest's upper score bytes 0xB9 and 0xB8
 //! stay 0). The parity suite relies on that.
 
-use super::{
-    DEFAULT_HEIGHT, DEFAULT_Y_START, GameRules, GameSpec, Outcome, Ram, decimal_byte, md5_from_hex,
-    read_ram,
-};
-use crate::ale::action::Action;
-use crate::emu::controllers::ControllerKind;
+use super::prelude::*;
 
 /// MD5 of `fixtures/roms/catch.bin`.
 const MD5: &str = "23e13c361719c3f3670ae8a512a49143";
 
-/// Static facts.
-pub const SPEC: GameSpec = GameSpec {
-    name: "catch",
-    md5_hex: MD5,
-    md5: md5_from_hex(MD5),
-    minimal_actions: &[Action::Noop, Action::Right, Action::Left],
-    starting_actions: &[],
-    modes: &[0],
-    difficulties: &[0],
-    mode_select: None,
-    left_controller: ControllerKind::Joystick,
-    right_controller: ControllerKind::Joystick,
-    swap_paddles: false,
-    y_start: DEFAULT_Y_START,
-    height: DEFAULT_HEIGHT,
-};
-
-const INITIAL_LIVES: i32 = 3;
 const SCORE: u8 = 0xBA;
 const GAME_OVER: u8 = 0xA3;
 const SPARE_MISSES: u8 = 0xBB;
 
-/// Score, lives and terminal flag of a Catch episode.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Catch {
-    score: i32,
-    reward: i32,
-    terminal: bool,
-    lives: i32,
-}
+/// Facts and rules.
+pub const SPEC: GameSpec = GameSpec {
+    name: "catch",
+    md5_hex: MD5,
+    minimal_actions: &[Action::Noop, Action::Right, Action::Left],
+    initial: State::lives(3),
+    step,
+    ..GameSpec::BASE
+};
 
-impl Catch {
-    pub const fn new() -> Self {
-        Catch {
-            score: 0,
-            reward: 0,
-            terminal: false,
-            lives: INITIAL_LIVES,
-        }
-    }
-}
-
-impl Default for Catch {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl GameRules for Catch {
-    fn reset(&mut self) {
-        *self = Catch::new();
-    }
-
-    fn step(&mut self, ram: &Ram) {
-        let score = decimal_byte(ram, SCORE);
-        self.reward = score - self.score;
-        self.score = score;
-        self.terminal = read_ram(ram, GAME_OVER) != 0;
-        self.lives = i32::from(read_ram(ram, SPARE_MISSES)) + 1;
-    }
-
-    fn outcome(&self) -> Outcome {
-        Outcome {
-            reward: self.reward,
-            terminal: self.terminal,
-            lives: self.lives,
-        }
-    }
+fn step(s: &mut State, m: &Memory) {
+    s.score_to(m.bcd(SCORE));
+    s.terminal = m.byte(GAME_OVER) != 0;
+    s.lives = m.int(SPARE_MISSES) + 1;
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::ale::env::Config;
-    use crate::ale::games::{Game, seaquest::Seaquest};
+    use crate::ale::games::Game;
     use crate::ale::load::Rom;
     use crate::emu::cart::{Scheme, detect};
     use crate::util::md5::md5;
@@ -105,7 +50,7 @@ mod tests {
 
     #[test]
     fn md5_and_scheme_are_those_of_the_committed_rom() {
-        assert_eq!(md5(ROM), SPEC.md5);
+        assert_eq!(md5(ROM), SPEC.md5());
         assert_eq!(ROM.len(), 4096);
         assert_eq!(detect(ROM, &md5(ROM)), Ok(Scheme::Rom4K));
         let ids: Vec<u8> = SPEC.minimal_actions.iter().map(|a| a.id()).collect();
@@ -116,33 +61,33 @@ mod tests {
 
     #[test]
     fn score_lives_and_end() {
-        let mut g = Catch::new();
+        let mut g = Game::Catch.rules();
         assert_eq!(g.lives(), 3);
         let mut ram = [0u8; 128];
         ram[0x3B] = 2; // 0xBB: two spare misses
         ram[0x3A] = 0x09; // 0xBA: 9
-        g.step(&ram);
+        g.step_ram(&ram);
         assert_eq!((g.reward(), g.lives(), g.is_terminal()), (9, 3, false));
         ram[0x3A] = 0x10; // 10: one more point
         ram[0x3B] = 0;
-        g.step(&ram);
+        g.step_ram(&ram);
         assert_eq!((g.reward(), g.lives()), (1, 1));
-        g.step(&ram);
+        g.step_ram(&ram);
         assert_eq!(g.reward(), 0);
         ram[0x23] = 1; // 0xA3: game over
-        g.step(&ram);
+        g.step_ram(&ram);
         assert!(g.is_terminal());
         assert_eq!(g.lives(), 0);
         g.reset();
-        assert_eq!(g, Catch::new());
+        assert_eq!(g, Game::Catch.rules());
     }
 
     #[test]
     fn agrees_with_seaquest_rules_on_catch_ram() {
         // What the parity fixture relies on: on any RAM whose 0xB8 and 0xB9 are 0 (as
         // Catch leaves them), Seaquest's rules and ours say the same.
-        let mut ours = Catch::new();
-        let mut theirs = Seaquest::new();
+        let mut ours = Game::Catch.rules();
+        let mut theirs = Game::Seaquest.rules();
         let mut ram = [0u8; 128];
         for (i, &(score, over, spare)) in [
             (0x00, 0, 2),
@@ -158,8 +103,8 @@ mod tests {
             ram[0x3A] = score;
             ram[0x23] = over;
             ram[0x3B] = spare;
-            ours.step(&ram);
-            theirs.step(&ram);
+            ours.step_ram(&ram);
+            theirs.step_ram(&ram);
             let got = (ours.reward(), ours.is_terminal(), ours.lives());
             let want = (theirs.reward(), theirs.is_terminal(), theirs.lives());
             assert_eq!(got, want, "step {i}");

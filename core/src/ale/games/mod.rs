@@ -1,28 +1,29 @@
-//! The seven games of Mnih et al. (2013), with ALE 0.12.1's rules for each, and Catch,
-//! a game of our own that ALE does not know ([`catch`]).
+//! Every single-player game of ALE 0.12.1 that ale-py 0.12.1 ships (104 ROMs), with ALE's
+//! rules for each, and Catch, a game of our own that ALE does not know ([`catch`]).
 //!
-//! A game has two halves:
+//! A game is data plus its quirks. Each file holds one [`GameSpec`]:
 //!
-//! - **static facts** ([`GameSpec`], via [`Game::spec`]): ALE's ROM name and MD5, the
-//!   minimal action set, the actions pressed after every reset, the modes and
-//!   difficulties and how a mode is selected, and the cartridge properties from Stella's
-//!   property table that the console needs (controllers, first displayed line);
-//! - **per-episode state** ([`Rules`], via [`Game::rules`]): the score, reward, terminal
-//!   flag and lives, updated from RAM after every emulated frame, as ALE's
-//!   `RomSettings::step` does. The reward of a frame is the score difference since the
-//!   previous frame.
+//! - **facts** ALE and Stella hold about the ROM: ALE's ROM name and MD5, the minimal
+//!   action set (`getMinimalActionSet`), actions ALE refuses (`isLegal`), the inputs
+//!   played after every reset (`getStartingActions`), the modes and difficulties, and the
+//!   cartridge properties from Stella's table that the console needs (controllers, port
+//!   and paddle swaps, difficulty switches, first displayed line and height, HMOVE
+//!   blanks);
+//! - **rules**: the [`State`] a fresh episode starts from (`RomSettings::reset`) and a
+//!   `step` function that reads the RAM after every emulated frame and updates score,
+//!   reward, terminal flag and lives, as ALE's `RomSettings::step` does. Most games only
+//!   read a BCD score at a few addresses ([`Memory::bcd3`] and friends) and hand it to
+//!   [`State::score_to`], which makes the reward the score difference;
+//! - **mode selection** ([`ModeSelect`]): nothing (mode 0 only), the common "press
+//!   SELECT until a RAM byte shows the mode, then RESET" ([`ModeSelect::ram`]), or a
+//!   game's own procedure written against [`ModeSwitch`].
 //!
-//! Adding a game: one file with a `SPEC` and a state type implementing [`GameRules`], a
-//! variant in [`Game`] and [`Rules`] (in ALE's table order), and its minimal-set test.
-
-pub mod beam_rider;
-pub mod breakout;
-pub mod catch;
-pub mod enduro;
-pub mod pong;
-pub mod qbert;
-pub mod seaquest;
-pub mod space_invaders;
+//! Adding a game: a file `name.rs` with `pub const SPEC: GameSpec = GameSpec { ...,
+//! ..GameSpec::BASE }` and its `step`; one line `name => Variant` in the `games!` list
+//! below (in ALE's table order, `games/Roms.cpp`, which decides identification); golden
+//! fixtures with `fixtures/ale/make_fixtures.py --games name` and a test line in
+//! `tests/ale_parity.rs`. The facts come from ALE's `src/ale/games/supported/*.cpp` and
+//! Stella's property table; the code is ours.
 
 use core::fmt;
 
@@ -33,78 +34,301 @@ use crate::emu::controllers::ControllerKind;
 /// What a game's rules see: the 128 RAM bytes (index 0 is address 0x80).
 pub type Ram = [u8; RAM_SIZE];
 
-/// A RAM byte as ALE's `readRam` reads it: the address is taken modulo 128, so both
-/// 0x00..0x7F and the CPU's view 0x80..0xFF work.
-#[inline]
-pub fn read_ram(ram: &Ram, addr: u8) -> u8 {
-    ram[usize::from(addr & 0x7F)]
+/// The memory a game's rules read after a frame: RIOT RAM and, for cartridges with
+/// extra RAM (Superchip), that RAM's read port.
+#[derive(Clone, Copy)]
+pub struct Memory<'a> {
+    ram: &'a Ram,
+    cart_ram: Option<&'a [u8; 128]>,
 }
 
-/// Two decimal digits packed in one byte (high nibble tens, low nibble units), as ALE's
-/// one-byte `getDecimalScore`. Nibbles above 9 are not rejected: they count as 10..15,
-/// exactly as in ALE.
-#[inline]
-pub fn decimal_byte(ram: &Ram, addr: u8) -> i32 {
-    let v = read_ram(ram, addr);
-    i32::from(v >> 4) * 10 + i32::from(v & 0x0F)
+impl<'a> Memory<'a> {
+    pub fn new(ram: &'a Ram, cart_ram: Option<&'a [u8; 128]>) -> Self {
+        Memory { ram, cart_ram }
+    }
+
+    /// A RAM byte as ALE's `readRam` reads it: the address is taken modulo 128, so both
+    /// 0x00..0x7F and the CPU's view 0x80..0xFF work.
+    #[inline]
+    pub fn byte(&self, addr: u8) -> u8 {
+        self.ram[usize::from(addr & 0x7F)]
+    }
+
+    /// [`Memory::byte`] widened.
+    #[inline]
+    pub fn int(&self, addr: u8) -> i32 {
+        i32::from(self.byte(addr))
+    }
+
+    /// ALE's `readMappedRam` for the cartridge RAM's read port ($x080-$x0FF): the byte
+    /// of the cartridge RAM at `addr & 0x7F`; 0 when the cartridge has none (or `addr`
+    /// is elsewhere).
+    pub fn cart(&self, addr: u16) -> i32 {
+        match self.cart_ram {
+            Some(r) if addr & 0x1F80 == 0x1080 => i32::from(r[usize::from(addr & 0x7F)]),
+            _ => 0,
+        }
+    }
+
+    /// Two decimal digits packed in one byte (high nibble tens, low nibble units), as
+    /// ALE's one-byte `getDecimalScore`. Nibbles above 9 are not rejected: they count as
+    /// 10..15, exactly as in ALE.
+    #[inline]
+    pub fn bcd(&self, addr: u8) -> i32 {
+        let v = self.byte(addr);
+        i32::from(v >> 4) * 10 + i32::from(v & 0x0F)
+    }
+
+    /// Four digits in two bytes, `lo` holding the two lowest (two-index `getDecimalScore`).
+    #[inline]
+    pub fn bcd2(&self, lo: u8, hi: u8) -> i32 {
+        self.bcd(lo) + 100 * self.bcd(hi)
+    }
+
+    /// Six digits in three bytes, lowest first (three-index `getDecimalScore`).
+    #[inline]
+    pub fn bcd3(&self, lo: u8, mid: u8, hi: u8) -> i32 {
+        self.bcd2(lo, mid) + 10_000 * self.bcd(hi)
+    }
+
+    /// A score kept one digit per byte in the low nibble, lowest digit first, where the
+    /// value 0xA is a blank shown for a leading zero (Defender, Road Runner, Star Gunner).
+    pub fn blank_digits(&self, first: u8, count: u8, step: u8) -> i32 {
+        let mut score = 0;
+        let mut scale = 1;
+        for k in 0..count {
+            let d = self.byte(first.wrapping_add(k * step)) & 0x0F;
+            score += scale * if d == 0x0A { 0 } else { i32::from(d) };
+            scale *= 10;
+        }
+        score
+    }
 }
 
-/// Four digits in two bytes, `lo` holding the two lowest (ALE's two-index
-/// `getDecimalScore`).
-#[inline]
-pub fn decimal_2(ram: &Ram, lo: u8, hi: u8) -> i32 {
-    decimal_byte(ram, lo) + 100 * decimal_byte(ram, hi)
-}
-
-/// Six digits in three bytes, lowest first (ALE's three-index `getDecimalScore`).
-#[inline]
-pub fn decimal_3(ram: &Ram, lo: u8, mid: u8, hi: u8) -> i32 {
-    decimal_2(ram, lo, mid) + 10_000 * decimal_byte(ram, hi)
-}
-
-/// How a game's mode is chosen: press SELECT until a RAM byte shows the mode, then
-/// press RESET (ALE's per-game `setMode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct ModeSelect {
-    /// RAM address holding the current mode.
-    pub ram_addr: u8,
-    /// Frames SELECT is held per press (`pressSelect(n)`); one released frame follows.
-    pub frames_per_press: u32,
-}
-
-/// The static facts ALE and Stella hold about one game.
+/// The per-episode state of a game's rules. `score`, `reward`, `terminal` and `lives`
+/// mean what they mean in ALE; `started` and `memo` are scratch a game's `step` keeps
+/// between frames (each game names its slots).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct State {
+    pub score: i32,
+    pub reward: i32,
+    pub terminal: bool,
+    pub lives: i32,
+    pub started: bool,
+    pub memo: [i32; 6],
+}
+
+impl State {
+    /// Everything zero, as most games' `reset` leaves it.
+    pub const ZERO: State = State {
+        score: 0,
+        reward: 0,
+        terminal: false,
+        lives: 0,
+        started: false,
+        memo: [0; 6],
+    };
+
+    /// A fresh episode with `lives` lives.
+    pub const fn lives(lives: i32) -> State {
+        State { lives, ..State::ZERO }
+    }
+
+    /// The score is now `score`: the reward is the difference to the previous one.
+    #[inline]
+    pub fn score_to(&mut self, score: i32) {
+        self.reward = score - self.score;
+        self.score = score;
+    }
+}
+
+/// What [`Rules::lives`] reports once the game has ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LivesAtEnd {
+    /// 0 (`isTerminal() ? 0 : m_lives`, and ALE's default `lives()`).
+    Zero,
+    /// Whatever the rules last counted (`return m_lives`).
+    Kept,
+}
+
+/// One input of a game's starting actions: a player-A action, or ALE's `RESET`
+/// pseudo-action (the console's RESET switch).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    Player(Action),
+    ResetSwitch,
+}
+
+/// The mode switch gave up: the game never showed the requested mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stuck;
+
+/// What a game's `setMode` may do to the environment (ALE's `StellaEnvironmentWrapper`).
+/// Every call counts towards a bound, past which it returns [`Stuck`] (ALE would loop
+/// for ever), so a selection loop always ends.
+pub trait ModeSwitch {
+    /// The memory as the rules see it.
+    fn memory(&self) -> Memory<'_>;
+    /// `pressSelect(frames)`: SELECT held `frames` frames, then one released frame
+    /// (stepped and counted).
+    fn press_select(&mut self, frames: u32) -> Result<(), Stuck>;
+    /// `act(action)`: a full `act` with the environment's frame skip and sticky actions.
+    fn act(&mut self, action: Action) -> Result<(), Stuck>;
+    /// `softReset`: RESET held 4 frames.
+    fn soft_reset(&mut self);
+    /// The next number of the environment's generator (`getEnvironmentRNG().next()`).
+    fn next_random(&mut self) -> u32;
+    /// The rules' state (some games set lives or flags while selecting).
+    fn state(&mut self) -> &mut State;
+}
+
+/// A game's own mode selection: `(environment, mode)`.
+pub type SelectFn = fn(&mut dyn ModeSwitch, u32) -> Result<(), Stuck>;
+
+/// How a game's mode is chosen (ALE's per-game `setMode`).
+#[derive(Clone, Copy, Debug)]
+pub enum ModeSelect {
+    /// Mode 0 only; nothing is pressed (ALE's base `setMode`).
+    None,
+    /// Press SELECT (`frames` held per press) until the RAM byte at `addr` equals
+    /// `scale * mode + offset`, then soft-reset (also when no press was needed).
+    Ram {
+        addr: u8,
+        frames: u32,
+        scale: u32,
+        offset: u32,
+    },
+    /// The game's own procedure.
+    Custom(SelectFn),
+}
+
+impl ModeSelect {
+    /// The common case: the byte at `addr` holds the mode number itself.
+    pub const fn ram(addr: u8, frames: u32) -> ModeSelect {
+        ModeSelect::Ram {
+            addr,
+            frames,
+            scale: 1,
+            offset: 0,
+        }
+    }
+
+    /// Runs the selection of `mode`.
+    pub fn run(self, env: &mut dyn ModeSwitch, mode: u32) -> Result<(), Stuck> {
+        match self {
+            ModeSelect::None => Ok(()),
+            ModeSelect::Ram {
+                addr,
+                frames,
+                scale,
+                offset,
+            } => {
+                press_until(env, frames, |m| {
+                    u32::from(m.byte(addr)) == scale * mode + offset
+                })?;
+                env.soft_reset();
+                Ok(())
+            }
+            ModeSelect::Custom(f) => f(env, mode),
+        }
+    }
+}
+
+/// Presses SELECT (`frames` held each time) until `done` holds; checks first.
+pub fn press_until(
+    env: &mut dyn ModeSwitch,
+    frames: u32,
+    done: impl Fn(&Memory) -> bool,
+) -> Result<(), Stuck> {
+    while !done(&env.memory()) {
+        env.press_select(frames)?;
+    }
+    Ok(())
+}
+
+/// One game's static facts and rules.
+#[derive(Clone, Copy, Debug)]
 pub struct GameSpec {
     /// ALE's ROM name (`RomSettings::rom`), also the ROM file's stem.
     pub name: &'static str,
     /// MD5 of the supported ROM (`RomSettings::md5`), lowercase hex.
     pub md5_hex: &'static str,
-    /// The same digest as bytes.
-    pub md5: [u8; 16],
     /// `getMinimalActionSet`: ascending ids, as ALE scans 0..17.
     pub minimal_actions: &'static [Action],
-    /// `getStartingActions`: one frame each, after the last soft reset.
-    pub starting_actions: &'static [Action],
+    /// Actions `isLegal` refuses: played as NOOP by `act`.
+    pub illegal_actions: &'static [Action],
+    /// `getStartingActions`, run-length coded: each input for that many frames, after
+    /// the last soft reset.
+    pub starting_actions: &'static [(Input, u32)],
     /// `getAvailableModes`; the first is the default (`getDefaultMode`).
     pub modes: &'static [u32],
     /// `getAvailableDifficulties`.
     pub difficulties: &'static [u32],
-    /// How a mode is selected; `None` when the game has mode 0 only (ALE's base
-    /// `setMode`, which does nothing for mode 0).
-    pub mode_select: Option<ModeSelect>,
+    /// How a mode is selected.
+    pub mode_select: ModeSelect,
     /// Stella property `Controller.Left`.
     pub left_controller: ControllerKind,
     /// Stella property `Controller.Right`.
     pub right_controller: ControllerKind,
     /// Stella property `Controller.SwapPaddles`.
     pub swap_paddles: bool,
+    /// Stella property `Console.SwapPorts`.
+    pub swap_ports: bool,
+    /// Stella properties `Console.LeftDifficulty` / `RightDifficulty` = A (the switches'
+    /// position until the environment first sets them).
+    pub left_difficulty_a: bool,
+    pub right_difficulty_a: bool,
     /// Stella property `Display.YStart`: the first scanline in the frame buffer.
     pub y_start: u32,
-    /// Stella property `Display.Height`: lines in the frame buffer.
+    /// Stella property `Display.Height`: lines in the frame buffer (250 replaces 210
+    /// when the console detects a PAL ROM, as Stella does).
     pub height: u32,
+    /// Stella property `Emulation.HmoveBlanks`.
+    pub hmove_blanks: bool,
+    /// The paddles' highest resistance (ALE's `paddle_max`, which two games change in
+    /// `modifyEnvironmentSettings`).
+    pub paddle_max: i32,
+    /// The state `RomSettings::reset` leaves.
+    pub initial: State,
+    /// `RomSettings::step`.
+    pub step: fn(&mut State, &Memory),
+    /// What `lives()` says after the end.
+    pub lives_at_end: LivesAtEnd,
 }
 
+fn no_rules(_: &mut State, _: &Memory) {}
+
 impl GameSpec {
+    /// Stella's and ALE's defaults; a game's SPEC overrides what differs.
+    pub const BASE: GameSpec = GameSpec {
+        name: "",
+        md5_hex: "00000000000000000000000000000000",
+        minimal_actions: &[],
+        illegal_actions: &[],
+        starting_actions: &[],
+        modes: &[0],
+        difficulties: &[0],
+        mode_select: ModeSelect::None,
+        left_controller: ControllerKind::Joystick,
+        right_controller: ControllerKind::Joystick,
+        swap_paddles: false,
+        swap_ports: false,
+        left_difficulty_a: false,
+        right_difficulty_a: false,
+        y_start: DEFAULT_Y_START,
+        height: DEFAULT_HEIGHT,
+        hmove_blanks: true,
+        paddle_max: crate::ale::env::PADDLE_MAX,
+        initial: State::lives(1),
+        step: no_rules,
+        lives_at_end: LivesAtEnd::Zero,
+    };
+
+    /// The supported ROM's MD5 as bytes.
+    pub const fn md5(&self) -> [u8; 16] {
+        md5_from_hex(self.md5_hex)
+    }
+
     /// ALE drives a game with paddles when either port holds paddles.
     pub const fn uses_paddles(&self) -> bool {
         matches!(self.left_controller, ControllerKind::Paddles)
@@ -117,6 +341,17 @@ impl GameSpec {
             Some(m) => *m,
             None => 0,
         }
+    }
+
+    /// The default difficulty: ALE's state starts at 0 whatever the game offers (only
+    /// Backgammon, whose one difficulty is 3, offers no 0).
+    pub const fn default_difficulty(&self) -> u32 {
+        0
+    }
+
+    /// Frames of starting actions.
+    pub fn starting_frames(&self) -> u32 {
+        self.starting_actions.iter().map(|&(_, n)| n).sum()
     }
 }
 
@@ -140,6 +375,17 @@ pub(crate) const fn md5_from_hex(hex: &str) -> [u8; 16] {
     out
 }
 
+/// The actions with these ids (for the SPEC tables; an id above 17 fails the build).
+pub const fn actions<const N: usize>(ids: [u8; N]) -> [Action; N] {
+    let mut out = [Action::Noop; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = Action::ALL[ids[i] as usize];
+        i += 1;
+    }
+    out
+}
+
 /// Default Stella display properties (`Display.YStart`, `Display.Height`).
 pub(crate) const DEFAULT_Y_START: u32 = 34;
 pub(crate) const DEFAULT_HEIGHT: u32 = 210;
@@ -149,48 +395,165 @@ pub(crate) const DEFAULT_HEIGHT: u32 = 210;
 pub struct Outcome {
     pub reward: i32,
     pub terminal: bool,
-    /// Lives shown by the game (0 for games ALE reports no lives for).
+    /// Lives as `lives()` reports them.
     pub lives: i32,
 }
 
-/// The per-frame rules every game implements (ALE's `RomSettings` virtuals).
-pub trait GameRules {
-    /// Back to the start of an episode (`RomSettings::reset`).
-    fn reset(&mut self);
-    /// Reads the RAM after one emulated frame (`RomSettings::step`).
-    fn step(&mut self, ram: &Ram);
-    /// The reward, end and lives the last step found.
-    fn outcome(&self) -> Outcome;
-    /// The reward of the last stepped frame (`getReward`).
-    fn reward(&self) -> i32 {
-        self.outcome().reward
-    }
-    /// Whether the game has ended (`isTerminal`).
-    fn is_terminal(&self) -> bool {
-        self.outcome().terminal
-    }
-    /// Lives left (`lives`): none once the game has ended.
-    fn lives(&self) -> i32 {
-        let o = self.outcome();
-        if o.terminal { 0 } else { o.lives }
-    }
+/// What the game modules share.
+mod prelude {
+    pub use super::{
+        GameSpec, Input, LivesAtEnd, Memory, ModeSelect, ModeSwitch, State, Stuck, actions,
+        press_until,
+    };
+    pub use crate::ale::action::Action;
+    pub use crate::emu::controllers::ControllerKind;
 }
 
-/// One of the seven supported ALE games, in ALE's table order (`games/Roms.cpp`), or
-/// one of our own.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum Game {
-    BeamRider,
-    Breakout,
-    Enduro,
-    Pong,
-    Qbert,
-    Seaquest,
-    SpaceInvaders,
-    /// Our own game (`fixtures/roms/catch.asm`); not in ALE's table.
-    Catch,
+/// The game list: module and `Game` variant, in ALE's table order, then ours.
+macro_rules! games {
+    ($($module:ident => $variant:ident,)* ; $($own:ident => $own_variant:ident,)*) => {
+        $(pub mod $module;)*
+        $(pub mod $own;)*
+
+        /// One of the supported ALE games, in ALE's table order (`games/Roms.cpp`), or one
+        /// of our own.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+        pub enum Game {
+            $($variant,)*
+            $($own_variant,)*
+        }
+
+        impl Game {
+            /// Every ALE game, in ALE's table order.
+            pub const ALL: &'static [Game] = &[$(Game::$variant,)*];
+
+            /// Our own games, which ALE does not know; identified after ALE's.
+            pub const OURS: &'static [Game] = &[$(Game::$own_variant,)*];
+
+            /// The game's facts and rules.
+            pub const fn spec(self) -> &'static GameSpec {
+                match self {
+                    $(Game::$variant => &$module::SPEC,)*
+                    $(Game::$own_variant => &$own::SPEC,)*
+                }
+            }
+        }
+    };
 }
+
+games! {
+    adventure => Adventure,
+    air_raid => AirRaid,
+    alien => Alien,
+    amidar => Amidar,
+    assault => Assault,
+    asterix => Asterix,
+    asteroids => Asteroids,
+    atlantis => Atlantis,
+    atlantis2 => Atlantis2,
+    backgammon => Backgammon,
+    bank_heist => BankHeist,
+    basic_math => BasicMath,
+    battle_zone => BattleZone,
+    beam_rider => BeamRider,
+    berzerk => Berzerk,
+    blackjack => Blackjack,
+    bowling => Bowling,
+    boxing => Boxing,
+    breakout => Breakout,
+    carnival => Carnival,
+    casino => Casino,
+    centipede => Centipede,
+    chopper_command => ChopperCommand,
+    crazy_climber => CrazyClimber,
+    crossbow => Crossbow,
+    darkchambers => Darkchambers,
+    defender => Defender,
+    demon_attack => DemonAttack,
+    donkey_kong => DonkeyKong,
+    double_dunk => DoubleDunk,
+    earthworld => Earthworld,
+    elevator_action => ElevatorAction,
+    enduro => Enduro,
+    entombed => Entombed,
+    et => Et,
+    fishing_derby => FishingDerby,
+    flag_capture => FlagCapture,
+    freeway => Freeway,
+    frogger => Frogger,
+    frostbite => Frostbite,
+    galaxian => Galaxian,
+    gopher => Gopher,
+    gravitar => Gravitar,
+    hangman => Hangman,
+    haunted_house => HauntedHouse,
+    hero => Hero,
+    human_cannonball => HumanCannonball,
+    ice_hockey => IceHockey,
+    jamesbond => Jamesbond,
+    journey_escape => JourneyEscape,
+    kaboom => Kaboom,
+    kangaroo => Kangaroo,
+    keystone_kapers => KeystoneKapers,
+    king_kong => KingKong,
+    klax => Klax,
+    koolaid => Koolaid,
+    krull => Krull,
+    kung_fu_master => KungFuMaster,
+    laser_gates => LaserGates,
+    lost_luggage => LostLuggage,
+    mario_bros => MarioBros,
+    miniature_golf => MiniatureGolf,
+    montezuma_revenge => MontezumaRevenge,
+    mr_do => MrDo,
+    ms_pacman => MsPacman,
+    name_this_game => NameThisGame,
+    othello => Othello,
+    pacman => Pacman,
+    phoenix => Phoenix,
+    pitfall => Pitfall,
+    pitfall2 => Pitfall2,
+    pong => Pong,
+    pooyan => Pooyan,
+    private_eye => PrivateEye,
+    qbert => Qbert,
+    riverraid => Riverraid,
+    road_runner => RoadRunner,
+    robotank => Robotank,
+    seaquest => Seaquest,
+    sir_lancelot => SirLancelot,
+    skiing => Skiing,
+    solaris => Solaris,
+    space_invaders => SpaceInvaders,
+    space_war => SpaceWar,
+    star_gunner => StarGunner,
+    superman => Superman,
+    surround => Surround,
+    tennis => Tennis,
+    tetris => Tetris,
+    tic_tac_toe_3d => TicTacToe3d,
+    time_pilot => TimePilot,
+    trondead => Trondead,
+    turmoil => Turmoil,
+    tutankham => Tutankham,
+    up_n_down => UpNDown,
+    venture => Venture,
+    video_checkers => VideoCheckers,
+    video_chess => VideoChess,
+    video_cube => VideoCube,
+    video_pinball => VideoPinball,
+    wizard_of_wor => WizardOfWor,
+    word_zapper => WordZapper,
+    yars_revenge => YarsRevenge,
+    zaxxon => Zaxxon,
+    ;
+    catch => Catch,
+}
+
+/// ROMs ale-py ships that ALE only plays with two or more players (ale-py's
+/// `MultiAgentEnv`): they are not single-player games, so they are not here.
+pub const MULTI_AGENT_ONLY: [&str; 4] = ["combat", "joust", "maze_craze", "warlords"];
 
 /// A ROM matched to a game (see [`Game::identify`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -202,81 +565,83 @@ pub struct Identified {
 }
 
 impl Game {
-    /// Every ALE game, in ALE's table order.
-    pub const ALL: [Game; 7] = [
-        Game::BeamRider,
-        Game::Breakout,
-        Game::Enduro,
-        Game::Pong,
-        Game::Qbert,
-        Game::Seaquest,
-        Game::SpaceInvaders,
-    ];
-
-    /// Our own games, which ALE does not know; identified after ALE's.
-    pub const OURS: [Game; 1] = [Game::Catch];
-
-    /// The game's static facts.
-    pub const fn spec(self) -> &'static GameSpec {
-        match self {
-            Game::BeamRider => &beam_rider::SPEC,
-            Game::Breakout => &breakout::SPEC,
-            Game::Enduro => &enduro::SPEC,
-            Game::Pong => &pong::SPEC,
-            Game::Qbert => &qbert::SPEC,
-            Game::Seaquest => &seaquest::SPEC,
-            Game::SpaceInvaders => &space_invaders::SPEC,
-            Game::Catch => &catch::SPEC,
-        }
-    }
-
     /// ALE's ROM name: `"beam_rider"`, `"space_invaders"`, ...
     pub const fn name(self) -> &'static str {
         self.spec().name
     }
 
-    /// The game with ALE ROM name (or, for ours, name) `name` (ASCII case ignored).
+    /// Every game this crate runs: ALE's, then ours.
+    pub fn every() -> impl Iterator<Item = Game> {
+        Game::ALL.iter().chain(Game::OURS).copied()
+    }
+
+    /// The game a name stands for, ASCII case ignored: ale-py's ROM name
+    /// (`montezuma_revenge`, or ours, `catch`) or a Gymnasium id
+    /// (`ALE/MontezumaRevenge-v5`, `PongNoFrameskip-v4`, `SpaceInvaders-ram-v4`,
+    /// `BreakoutDeterministic-v4`): the id's `ALE/` prefix, `-vN` version, `-ram`
+    /// observation and `NoFrameskip`/`Deterministic` suffix are dropped and what is
+    /// left is compared with the ROM name without its underscores.
     pub fn from_name(name: &str) -> Option<Game> {
-        Game::ALL
-            .into_iter()
-            .chain(Game::OURS)
-            .find(|g| g.name().eq_ignore_ascii_case(name))
+        if let Some(g) = Game::every().find(|g| g.name().eq_ignore_ascii_case(name)) {
+            return Some(g);
+        }
+        let id = match name.get(..4) {
+            Some(p) if p.eq_ignore_ascii_case("ALE/") => &name[4..],
+            _ => name,
+        };
+        let id = match id.rfind("-v") {
+            Some(at) if at + 2 < id.len() && id[at + 2..].bytes().all(|b| b.is_ascii_digit()) => {
+                &id[..at]
+            }
+            _ => id,
+        };
+        let id = id.strip_suffix("-ram").unwrap_or(id);
+        let id = strip_suffix_ignore_case(id, "NoFrameskip")
+            .or_else(|| strip_suffix_ignore_case(id, "Deterministic"))
+            .unwrap_or(id);
+        if id.is_empty() || id.contains('_') {
+            return None;
+        }
+        Game::every().find(|g| {
+            let mut stem = g.name().bytes().filter(|&b| b != b'_');
+            let mut other = id.bytes();
+            loop {
+                match (stem.next(), other.next()) {
+                    (None, None) => return true,
+                    (Some(a), Some(b)) if a.eq_ignore_ascii_case(&b) => {}
+                    _ => return false,
+                }
+            }
+        })
     }
 
     /// Which game a ROM is, as ale-py 0.12.1 decides (`buildRomRLWrapper`): ALE walks its
     /// table in order and takes the first game whose MD5 equals the ROM's *or* whose name
     /// equals the lower-cased stem of the ROM's file name (the name without its last
     /// extension: `"Pong"` for `Pong.bin`). The MD5 is then compared once more to decide
-    /// whether to warn.
-    ///
-    /// Only these seven games are known here, so a ROM that ALE would match to an earlier
-    /// entry of its full table (another game's MD5 under one of these names) is matched
-    /// by name instead. Our own games come after ALE's table: under an ALE game's name
+    /// whether to warn. Our own games come after ALE's table: under an ALE game's name
     /// their ROM is that game, as in ALE.
     pub fn identify(file_stem: &str, md5: &[u8; 16]) -> Option<Identified> {
-        Game::ALL
-            .into_iter()
-            .chain(Game::OURS)
-            .find(|g| g.spec().md5 == *md5 || g.name().eq_ignore_ascii_case(file_stem))
+        Game::every()
+            .find(|g| g.spec().md5() == *md5 || g.name().eq_ignore_ascii_case(file_stem))
             .map(|game| Identified {
                 game,
-                md5_matches: game.spec().md5 == *md5,
+                md5_matches: game.spec().md5() == *md5,
             })
     }
 
     /// Fresh per-episode state for this game (as ALE's constructor leaves it).
     pub fn rules(self) -> Rules {
-        match self {
-            Game::BeamRider => Rules::BeamRider(beam_rider::BeamRider::new()),
-            Game::Breakout => Rules::Breakout(breakout::Breakout::new()),
-            Game::Enduro => Rules::Enduro(enduro::Enduro::new()),
-            Game::Pong => Rules::Pong(pong::Pong::new()),
-            Game::Qbert => Rules::Qbert(qbert::Qbert::new()),
-            Game::Seaquest => Rules::Seaquest(seaquest::Seaquest::new()),
-            Game::SpaceInvaders => Rules::SpaceInvaders(space_invaders::SpaceInvaders::new()),
-            Game::Catch => Rules::Catch(catch::Catch::new()),
+        Rules {
+            game: self,
+            state: self.spec().initial,
         }
     }
+}
+
+fn strip_suffix_ignore_case<'a>(s: &'a str, suffix: &str) -> Option<&'a str> {
+    let cut = s.len().checked_sub(suffix.len())?;
+    (s.is_char_boundary(cut) && s[cut..].eq_ignore_ascii_case(suffix)).then(|| &s[..cut])
 }
 
 impl fmt::Display for Game {
@@ -285,203 +650,67 @@ impl fmt::Display for Game {
     }
 }
 
-/// The per-episode state of whichever game is loaded (static dispatch over the games).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Rules {
-    BeamRider(beam_rider::BeamRider),
-    Breakout(breakout::Breakout),
-    Enduro(enduro::Enduro),
-    Pong(pong::Pong),
-    Qbert(qbert::Qbert),
-    Seaquest(seaquest::Seaquest),
-    SpaceInvaders(space_invaders::SpaceInvaders),
-    Catch(catch::Catch),
-}
-
-macro_rules! each_rules {
-    ($self:expr, $r:ident => $body:expr) => {
-        match $self {
-            Rules::BeamRider($r) => $body,
-            Rules::Breakout($r) => $body,
-            Rules::Enduro($r) => $body,
-            Rules::Pong($r) => $body,
-            Rules::Qbert($r) => $body,
-            Rules::Seaquest($r) => $body,
-            Rules::SpaceInvaders($r) => $body,
-            Rules::Catch($r) => $body,
-        }
-    };
+/// The per-episode state of whichever game is loaded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rules {
+    game: Game,
+    state: State,
 }
 
 impl Rules {
     /// Which game these rules are for.
     pub fn game(&self) -> Game {
-        match self {
-            Rules::BeamRider(_) => Game::BeamRider,
-            Rules::Breakout(_) => Game::Breakout,
-            Rules::Enduro(_) => Game::Enduro,
-            Rules::Pong(_) => Game::Pong,
-            Rules::Qbert(_) => Game::Qbert,
-            Rules::Seaquest(_) => Game::Seaquest,
-            Rules::SpaceInvaders(_) => Game::SpaceInvaders,
-            Rules::Catch(_) => Game::Catch,
+        self.game
+    }
+
+    /// Back to the start of an episode (`RomSettings::reset`).
+    pub fn reset(&mut self) {
+        self.state = self.game.spec().initial;
+    }
+
+    /// Reads the memory after one emulated frame (`RomSettings::step`).
+    #[inline]
+    pub fn step(&mut self, memory: &Memory) {
+        (self.game.spec().step)(&mut self.state, memory);
+    }
+
+    /// [`Rules::step`] on RAM alone.
+    pub fn step_ram(&mut self, ram: &Ram) {
+        self.step(&Memory::new(ram, None));
+    }
+
+    /// The state, for a game's mode selection.
+    pub fn state_mut(&mut self) -> &mut State {
+        &mut self.state
+    }
+
+    /// The reward of the last stepped frame (`getReward`).
+    pub fn reward(&self) -> i32 {
+        self.state.reward
+    }
+
+    /// Whether the game has ended (`isTerminal`).
+    pub fn is_terminal(&self) -> bool {
+        self.state.terminal
+    }
+
+    /// Lives left (`lives()`).
+    pub fn lives(&self) -> i32 {
+        match self.game.spec().lives_at_end {
+            LivesAtEnd::Zero if self.state.terminal => 0,
+            _ => self.state.lives,
         }
     }
-}
 
-impl GameRules for Rules {
-    fn reset(&mut self) {
-        each_rules!(self, r => r.reset())
-    }
-    fn step(&mut self, ram: &Ram) {
-        each_rules!(self, r => r.step(ram))
-    }
-    fn outcome(&self) -> Outcome {
-        each_rules!(self, r => r.outcome())
+    /// Reward, end and lives together.
+    pub fn outcome(&self) -> Outcome {
+        Outcome {
+            reward: self.reward(),
+            terminal: self.is_terminal(),
+            lives: self.lives(),
+        }
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn ids(actions: &[Action]) -> Vec<u8> {
-        actions.iter().map(|a| a.id()).collect()
-    }
-
-    #[test]
-    fn minimal_action_sets_match_ale_py() {
-        // `[a.value for a in ALEInterface.getMinimalActionSet()]` after loadROM, ale-py
-        // 0.12.1 with the ROMs it ships.
-        let expected: [(Game, &[u8]); 7] = [
-            (Game::BeamRider, &[0, 1, 2, 3, 4, 6, 7, 11, 12]),
-            (Game::Breakout, &[0, 1, 3, 4]),
-            (Game::Enduro, &[0, 1, 3, 4, 5, 8, 9, 11, 12]),
-            (Game::Pong, &[0, 1, 3, 4, 11, 12]),
-            (Game::Qbert, &[0, 1, 2, 3, 4, 5]),
-            (
-                Game::Seaquest,
-                &[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17],
-            ),
-            (Game::SpaceInvaders, &[0, 1, 3, 4, 11, 12]),
-        ];
-        for (game, set) in expected {
-            assert_eq!(ids(game.spec().minimal_actions), set, "{game}");
-        }
-    }
-
-    #[test]
-    fn modes_difficulties_and_lives_match_ale_py() {
-        // getAvailableModes / getAvailableDifficulties / lives() right after loadROM,
-        // ale-py 0.12.1.
-        let expected: [(Game, &[u32], &[u32], i32); 7] = [
-            (Game::BeamRider, &[0], &[0, 1], 3),
-            (
-                Game::Breakout,
-                &[0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44],
-                &[0, 1],
-                5,
-            ),
-            (Game::Enduro, &[0], &[0], 0),
-            (Game::Pong, &[0, 1], &[0, 1, 2, 3], 0),
-            (Game::Qbert, &[0], &[0, 1], 4),
-            (Game::Seaquest, &[0], &[0, 1], 4),
-            (
-                Game::SpaceInvaders,
-                &(0..16).collect::<Vec<_>>(),
-                &[0, 1],
-                3,
-            ),
-        ];
-        for (game, modes, diffs, lives) in expected {
-            let spec = game.spec();
-            assert_eq!(spec.modes, modes, "{game}");
-            assert_eq!(spec.difficulties, diffs, "{game}");
-            assert_eq!(spec.default_mode(), 0, "{game}");
-            // Fresh rules report ALE's initial lives (before any frame is stepped).
-            assert_eq!(game.rules().lives(), lives, "{game}");
-        }
-    }
-
-    #[test]
-    fn md5s_are_those_of_ale_py_roms() {
-        // hashlib.md5 of ale_py/roms/<name>.bin, ale-py 0.12.1.
-        let expected = [
-            (Game::BeamRider, "79ab4123a83dc11d468fb2108ea09e2e"),
-            (Game::Breakout, "f34f08e5eb96e500e851a80be3277a56"),
-            (Game::Enduro, "94b92a882f6dbaa6993a46e2dcc58402"),
-            (Game::Pong, "60e0ea3cbe0913d39803477945e9e5ec"),
-            (Game::Qbert, "484b0076816a104875e00467d431c2d2"),
-            (Game::Seaquest, "240bfbac5163af4df5ae713985386f92"),
-            (Game::SpaceInvaders, "72ffbef6504b75e69ee1045af9075f66"),
-        ];
-        for (game, hex) in expected {
-            assert_eq!(game.spec().md5_hex, hex);
-            assert_eq!(game.spec().md5, md5_from_hex(hex));
-        }
-        assert_eq!(Game::Pong.spec().md5[0], 0x60);
-        assert_eq!(Game::Pong.spec().md5[15], 0xec);
-    }
-
-    #[test]
-    fn identification_follows_build_rom_rl_wrapper() {
-        let pong = Game::Pong.spec().md5;
-        let unknown = [0u8; 16];
-        assert_eq!(
-            Game::identify("whatever", &pong),
-            Some(Identified {
-                game: Game::Pong,
-                md5_matches: true
-            })
-        );
-        assert_eq!(
-            Game::identify("Space_Invaders", &unknown),
-            Some(Identified {
-                game: Game::SpaceInvaders,
-                md5_matches: false
-            })
-        );
-        // Table order decides: Breakout's MD5 under Pong's name is Breakout.
-        let breakout = Game::Breakout.spec().md5;
-        assert_eq!(
-            Game::identify("pong", &breakout).map(|i| i.game),
-            Some(Game::Breakout)
-        );
-        assert_eq!(Game::identify("tetris", &unknown), None);
-        assert_eq!(Game::from_name("QBERT"), Some(Game::Qbert));
-        assert_eq!(Game::from_name("q*bert"), None);
-    }
-
-    #[test]
-    fn controllers_and_display_properties() {
-        for game in Game::ALL {
-            let spec = game.spec();
-            let paddles = matches!(game, Game::Breakout | Game::Pong);
-            assert_eq!(spec.uses_paddles(), paddles, "{game}");
-            assert_eq!(spec.height, 210);
-            let y = if game == Game::Qbert { 40 } else { 34 };
-            assert_eq!(spec.y_start, y, "{game}");
-        }
-        assert!(Game::Pong.spec().swap_paddles);
-        assert_eq!(Game::Pong.spec().right_controller, ControllerKind::Paddles);
-        assert_eq!(
-            Game::Breakout.spec().right_controller,
-            ControllerKind::Joystick
-        );
-    }
-
-    #[test]
-    fn decimal_helpers() {
-        let mut ram = [0u8; RAM_SIZE];
-        ram[0x3A] = 0x56; // address 0xBA
-        ram[0x39] = 0x34; // 0xB9
-        ram[0x38] = 0x12; // 0xB8
-        assert_eq!(decimal_byte(&ram, 0xBA), 56);
-        assert_eq!(decimal_byte(&ram, 0x3A), 56);
-        assert_eq!(decimal_2(&ram, 0xBA, 0xB9), 3456);
-        assert_eq!(decimal_3(&ram, 0xBA, 0xB9, 0xB8), 123_456);
-        // Non-decimal nibbles count as 10..15, as in ALE.
-        ram[0] = 0xFA;
-        assert_eq!(decimal_byte(&ram, 0x80), 160);
-    }
-}
+mod tests;

@@ -333,13 +333,23 @@ impl Tia {
         self.frames
     }
 
-    /// The screen: the first 210 lines of the current frame buffer, 160 palette indices
-    /// (colour & $FE) each.
-    pub fn screen(&self) -> &[u8; SCREEN_PIXELS] {
-        const { assert!(WIDTH * HEIGHT <= BUFFER_SIZE) };
-        self.buffers[self.current]
-            .first_chunk()
-            .expect("the buffer is longer than the screen")
+    /// The screen: the first `height` lines of the current frame buffer (the game's
+    /// `Display.Height`, at most [`BUFFER_LINES`]), 160 palette indices (colour & $FE)
+    /// each.
+    pub fn screen(&self) -> &[u8] {
+        let lines = (self.display.height as usize).min(BUFFER_LINES);
+        &self.buffers[self.current][..lines * WIDTH]
+    }
+
+    /// The display settings in use.
+    pub fn display(&self) -> Display {
+        self.display
+    }
+
+    /// New display settings (Stella re-reads the properties at the next reset, which
+    /// the caller runs next).
+    pub fn set_display(&mut self, display: Display) {
+        self.display = display;
     }
 
     // ---- drawing --------------------------------------------------------------------
