@@ -14,7 +14,6 @@ use crate::emu::console::Console;
 use crate::emu::event::Events;
 pub use crate::emu::riot::RAM_SIZE;
 
-
 /// The primitives ALE's environment layer needs from an Atari 2600.
 pub trait Machine {
     /// ALE: `console().system().reset()`.

@@ -131,7 +131,10 @@ impl State {
 
     /// A fresh episode with `lives` lives.
     pub const fn lives(lives: i32) -> State {
-        State { lives, ..State::ZERO }
+        State {
+            lives,
+            ..State::ZERO
+        }
     }
 
     /// The score is now `score`: the reward is the difference to the previous one.
