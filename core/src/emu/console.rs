@@ -85,6 +85,7 @@ impl System<'_> {
     fn reset_cycles(&mut self) {
         self.tia.system_cycles_reset(self.cycles);
         self.riot.system_cycles_reset(self.cycles);
+        self.cart.system_cycles_reset(self.cycles);
         self.cycles = 0;
     }
 }
@@ -93,7 +94,7 @@ impl cpu::Bus for System<'_> {
     #[inline(always)]
     fn read(&mut self, addr: u16) -> u8 {
         let value = if addr & 0x1000 != 0 {
-            self.cart.read(addr)
+            self.cart.read(addr, self.cycles)
         } else if addr & 0x0080 != 0 {
             self.riot.read(addr, self.cycles, &self.events)
         } else {

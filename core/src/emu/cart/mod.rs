@@ -37,6 +37,7 @@
 //!    cover its size.
 
 pub mod detect;
+pub mod dpc;
 pub mod e0;
 pub mod f4;
 pub mod f6;
@@ -50,6 +51,7 @@ use core::fmt;
 
 use crate::util::rng::Mt19937;
 pub use detect::{MAX_ROM_SIZE, detect};
+pub use dpc::Dpc;
 pub use e0::E0;
 pub use f4::F4;
 pub use f6::F6;
@@ -75,10 +77,10 @@ pub enum Scheme {
     F4SC,
     E0,
     FE,
+    DPC,
     // Known to ALE, not implemented here:
     AR,
     CV,
-    DPC,
     E7,
     FASC,
     MB,
@@ -124,6 +126,7 @@ impl Scheme {
             Scheme::F8 | Scheme::F8Swapped | Scheme::F8SC | Scheme::E0 | Scheme::FE => Some(8192),
             Scheme::F6 | Scheme::F6SC => Some(16384),
             Scheme::F4 | Scheme::F4SC => Some(32768),
+            Scheme::DPC => Some(10240),
             _ => None,
         }
     }
@@ -228,6 +231,8 @@ impl<'rom> Cart<'rom> {
             Board::F6SC(..) => (0x100, 0x0ff6),
             Board::F4(_) => (0, 0x0ff4),
             Board::F4SC(..) => (0x100, 0x0ff4),
+            // The chip's register pages and the hotspot page go to the board.
+            Board::Dpc(_) => (0x080, 0xfc0),
             // Segments of 1 KiB (E0) or banks chosen by A13 (FE): always the board.
             Board::E0(_) | Board::FE(_) => (0, 0),
         };
@@ -274,21 +279,29 @@ impl<'rom> Cart<'rom> {
         self.board.peek(addr)
     }
 
-    /// A read at the full address `addr` (A12 = 1).
+    /// A read at the full address `addr` (A12 = 1), at system clock `cycles` (which only
+    /// DPC's music fetchers look at).
     #[inline(always)]
-    pub fn read(&mut self, addr: u16) -> u8 {
+    pub fn read(&mut self, addr: u16, cycles: u32) -> u8 {
         let a = addr & 0x0fff;
         if a.wrapping_sub(self.fast_from) < self.fast_len {
             return self.window[usize::from(a)];
         }
-        self.read_board(addr)
+        self.read_board(addr, cycles)
     }
 
     #[inline(never)]
-    fn read_board(&mut self, addr: u16) -> u8 {
-        let byte = self.board.read(addr);
+    fn read_board(&mut self, addr: u16, cycles: u32) -> u8 {
+        let byte = self.board.read(addr, cycles);
         self.follow_board();
         byte
+    }
+
+    /// The system clock is about to go back to 0 from `cycles`.
+    pub fn system_cycles_reset(&mut self, cycles: u32) {
+        if let Board::Dpc(c) = &mut self.board {
+            c.system_cycles_reset(cycles);
+        }
     }
 
     /// A write at the full address `addr` (A12 = 1): hotspots and Superchip RAM.
@@ -324,6 +337,7 @@ enum Board<'rom> {
     F4SC(F4<'rom>, SuperChip),
     E0(E0<'rom>),
     FE(FE<'rom>),
+    Dpc(Dpc<'rom>),
 }
 
 impl<'rom> Board<'rom> {
@@ -344,6 +358,7 @@ impl<'rom> Board<'rom> {
             Scheme::F4SC => F4::new(rom, false).map(|c| Board::F4SC(c, SuperChip::new())),
             Scheme::E0 => E0::new(rom).map(Board::E0),
             Scheme::FE => FE::new(rom).map(Board::FE),
+            Scheme::DPC => Dpc::new(rom).map(Board::Dpc),
             other => return Err(RomError::Unsupported(other)),
         };
         cart.ok_or(RomError::TooShort(scheme, rom.len()))
@@ -363,6 +378,7 @@ impl<'rom> Board<'rom> {
             Board::F4SC(..) => Scheme::F4SC,
             Board::E0(_) => Scheme::E0,
             Board::FE(_) => Scheme::FE,
+            Board::Dpc(_) => Scheme::DPC,
         }
     }
 
@@ -386,6 +402,8 @@ impl<'rom> Board<'rom> {
                 c.reset();
             }
             Board::E0(c) => c.reset(),
+            // Right after the system clock went to 0.
+            Board::Dpc(c) => c.reset(0),
         }
     }
 
@@ -403,6 +421,7 @@ impl<'rom> Board<'rom> {
             Board::F4(_) => !(0xff4..=0xffb).contains(&a),
             Board::F4SC(..) => no_ram && !(0xff4..=0xffb).contains(&a),
             Board::E0(_) => a < 0xfe0,
+            Board::Dpc(_) => Dpc::is_plain_rom(addr),
         }
     }
 
@@ -419,12 +438,13 @@ impl<'rom> Board<'rom> {
             Board::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.peek(addr)),
             Board::E0(c) => c.peek(addr),
             Board::FE(c) => c.read(addr),
+            Board::Dpc(c) => c.peek(addr),
         }
     }
 
-    /// A read at the full address `addr` (A12 = 1).
+    /// A read at the full address `addr` (A12 = 1) at system clock `cycles`.
     #[inline(always)]
-    fn read(&mut self, addr: u16) -> u8 {
+    fn read(&mut self, addr: u16, cycles: u32) -> u8 {
         match self {
             Board::Rom2K(c) => c.read(addr),
             Board::Rom4K(c) => c.read(addr),
@@ -436,6 +456,7 @@ impl<'rom> Board<'rom> {
             Board::F4SC(c, ram) => ram.read(addr).unwrap_or_else(|| c.read(addr)),
             Board::E0(c) => c.read(addr),
             Board::FE(c) => c.read(addr),
+            Board::Dpc(c) => c.read(addr, cycles),
         }
     }
 
@@ -463,6 +484,7 @@ impl<'rom> Board<'rom> {
                 }
             }
             Board::E0(c) => c.write(addr),
+            Board::Dpc(c) => c.write(addr, value),
         }
     }
 
@@ -475,6 +497,7 @@ impl<'rom> Board<'rom> {
             Board::F6(c) | Board::F6SC(c, _) => c.bank(),
             Board::F4(c) | Board::F4SC(c, _) => c.bank(),
             Board::E0(c) => usize::from(c.slices()[0]),
+            Board::Dpc(c) => c.bank(),
         }
     }
 
@@ -506,10 +529,10 @@ mod tests {
         let rom = image::<2048>();
         let mut c = Cart::from_rom(&rom).unwrap();
         assert_eq!(c.scheme(), Scheme::Rom2K);
-        assert_eq!(c.read(0xf123), rom[0x123]);
-        assert_eq!(c.read(0xf923), rom[0x123]);
+        assert_eq!(c.read(0xf123, 0), rom[0x123]);
+        assert_eq!(c.read(0xf923, 0), rom[0x123]);
         c.write(0x1000, 0xff);
-        assert_eq!(c.read(0x1000), rom[0]);
+        assert_eq!(c.read(0x1000, 0), rom[0]);
     }
 
     #[test]
@@ -520,11 +543,11 @@ mod tests {
         let mut rng = Mt19937::new(1);
         c.reset(&mut rng);
         assert_eq!(c.bank(), 1);
-        assert_eq!(c.read(0xf000), rom[0x1000]);
+        assert_eq!(c.read(0xf000, 0), rom[0x1000]);
         // Reading $1FF8 switches to bank 0 and returns bank 0's byte.
-        assert_eq!(c.read(0x1ff8), rom[0x0ff8]);
+        assert_eq!(c.read(0x1ff8, 0), rom[0x0ff8]);
         assert_eq!(c.bank(), 0);
-        assert_eq!(c.read(0xf000), rom[0]);
+        assert_eq!(c.read(0xf000, 0), rom[0]);
         // A write of $FFF9 (a mirror) switches back.
         c.write(0xfff9, 0);
         assert_eq!(c.bank(), 1);
@@ -541,7 +564,7 @@ mod tests {
         assert_eq!(c.bank(), 1); // as installed
         c.reset(&mut Mt19937::new(1));
         assert_eq!(c.bank(), 0);
-        assert_eq!(c.read(0x1000), rom[0]);
+        assert_eq!(c.read(0x1000, 0), rom[0]);
         assert_eq!(
             Cart::new(&rom[..4096], &md5),
             Err(RomError::TooShort(Scheme::F8Swapped, 4096))
@@ -556,7 +579,7 @@ mod tests {
         assert_eq!(c.bank(), 0);
         for (hotspot, bank) in [(0x1ff9u16, 3usize), (0x1ff7, 1), (0x1ff8, 2), (0x1ff6, 0)] {
             assert_eq!(
-                c.read(hotspot),
+                c.read(hotspot, 0),
                 rom[bank * 4096 + usize::from(hotspot & 0xfff)]
             );
             assert_eq!(c.bank(), bank);
@@ -568,7 +591,7 @@ mod tests {
         let mut c = Cart::with_scheme(&rom, Scheme::F4).unwrap();
         c.write(0x1ffb, 0);
         assert_eq!(c.bank(), 7);
-        assert_eq!(c.read(0x1ff5), rom[0x1ff5]);
+        assert_eq!(c.read(0x1ff5, 0), rom[0x1ff5]);
         assert_eq!(c.bank(), 1);
     }
 
@@ -589,12 +612,12 @@ mod tests {
         assert_eq!(c.bank(), 1);
         // Write window stores, read window returns; reading the write window gives ROM.
         c.write(0x1005, 0x42);
-        assert_eq!(c.read(0x1085), 0x42);
-        assert_eq!(c.read(0x1005), 0xbb);
+        assert_eq!(c.read(0x1085, 0), 0x42);
+        assert_eq!(c.read(0x1005, 0), 0xbb);
         c.write(0x1085, 0x99); // the read window ignores writes
-        assert_eq!(c.read(0x1085), 0x42);
+        assert_eq!(c.read(0x1085, 0), 0x42);
         // The hotspots still work.
-        assert_eq!(c.read(0x1ff8), rom[0x0ff8]);
+        assert_eq!(c.read(0x1ff8, 0), rom[0x0ff8]);
         assert_eq!(c.bank(), 0);
     }
 
@@ -609,7 +632,7 @@ mod tests {
         c.reset(&mut Mt19937::new(3));
         c.write(0x1ff7, 0);
         assert_eq!(c.bank(), 0);
-        c.read(0x1ff7);
+        c.read(0x1ff7, 0);
         assert_eq!(c.bank(), 3);
     }
 
@@ -617,25 +640,25 @@ mod tests {
     fn e0_segments() {
         let rom = image::<8192>();
         let mut c = Cart::with_scheme(&rom, Scheme::E0).unwrap();
-        assert_eq!(c.read(0x1000), rom[4 * 1024]);
-        assert_eq!(c.read(0x1c00), rom[7 * 1024]);
-        c.read(0x1fe2); // segment 0 <- slice 2
+        assert_eq!(c.read(0x1000, 0), rom[4 * 1024]);
+        assert_eq!(c.read(0x1c00, 0), rom[7 * 1024]);
+        c.read(0x1fe2, 0); // segment 0 <- slice 2
         c.write(0x1fe9, 0); // segment 1 <- slice 1
-        c.read(0x1ff7); // segment 2 <- slice 7
-        assert_eq!(c.read(0x1003), rom[2 * 1024 + 3]);
-        assert_eq!(c.read(0x1403), rom[1024 + 3]);
-        assert_eq!(c.read(0x1803), rom[7 * 1024 + 3]);
+        c.read(0x1ff7, 0); // segment 2 <- slice 7
+        assert_eq!(c.read(0x1003, 0), rom[2 * 1024 + 3]);
+        assert_eq!(c.read(0x1403, 0), rom[1024 + 3]);
+        assert_eq!(c.read(0x1803, 0), rom[7 * 1024 + 3]);
         c.reset(&mut Mt19937::new(1));
-        assert_eq!(c.read(0x1403), rom[5 * 1024 + 3]);
+        assert_eq!(c.read(0x1403, 0), rom[5 * 1024 + 3]);
     }
 
     #[test]
     fn fe_follows_a13() {
         let rom = image::<8192>();
         let mut c = Cart::with_scheme(&rom, Scheme::FE).unwrap();
-        assert_eq!(c.read(0xf010), rom[0x0010]);
-        assert_eq!(c.read(0xd010), rom[0x1010]);
-        assert_eq!(c.read(0x1010), rom[0x1010]);
+        assert_eq!(c.read(0xf010, 0), rom[0x0010]);
+        assert_eq!(c.read(0xd010, 0), rom[0x1010]);
+        assert_eq!(c.read(0x1010, 0), rom[0x1010]);
     }
 
     #[test]
@@ -697,7 +720,7 @@ mod tests {
                             let r = rng.next_u32();
                             let addr = r as u16;
                             if r & 0x1_0000 == 0 {
-                                let _ = cart.read(addr);
+                                let _ = cart.read(addr, 0);
                             } else {
                                 cart.write(addr, (r >> 24) as u8);
                             }
