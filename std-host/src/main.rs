@@ -5,6 +5,8 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 use std_host::{bench, bench_emu, eval, infer, play, plot, record, train};
 
+mod games;
+
 /// Deep Q-learning on the Atari 2600 (Mnih et al., 2013), on a bit-exact ALE emulator.
 #[derive(Parser, Debug)]
 #[command(name = "std-host", version, about, long_about = None)]
@@ -30,6 +32,9 @@ enum Command {
     /// PNG plots of runs' average reward per episode and average max Q against agent
     /// steps (the paper's Figure 2), one line per run directory.
     Plot(plot::PlotArgs),
+    /// Every supported game: ROM name, Gymnasium id, action count, controller, modes
+    /// and difficulties.
+    Games(games::GamesArgs),
     /// Benchmarks (medians of several runs).
     Bench {
         #[command(subcommand)]
@@ -62,6 +67,7 @@ fn main() -> ExitCode {
         Some(Command::Eval(args)) => eval::run(args),
         Some(Command::Play(args)) => play::run(args),
         Some(Command::Plot(args)) => plot::run(args),
+        Some(Command::Games(args)) => games::run(args),
         Some(Command::Bench {
             what: BenchCommand::Net(args),
         }) => bench::run(args),
