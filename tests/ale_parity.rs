@@ -1,10 +1,14 @@
 //! Golden suite: our emulator and ALE layer against ale-py 0.12.1, step for step.
 //!
-//! `fixtures/ale/golden/GAME.SEQ.{actions,digest}` hold, for each of the seven games, a
-//! sequence of held random actions at frame skip 1 (3,000 steps) and one at frame skip 4
-//! (5,000 steps, through game overs and resets), with ale-py's per-step digest: FNV-1a 64
-//! of the screen and of the RAM, reward, game_over, lives and episode frame number
-//! (format in `fixtures/ale/README.md`). Every field of every step must match.
+//! `fixtures/ale/golden/GAME.SEQ.{actions,digest}` hold, for each of ALE's 104
+//! single-player games, a sequence of held random actions at frame skip 1 and one at
+//! frame skip 4 (through a game over and a reset where random play reaches one; the
+//! paper's seven games: 3,000 and 5,000 steps, the others 1,500 and up to 4,000 cut 150
+//! steps after the first game over), and for games with modes or difficulties one more
+//! at frame skip 4 in the last mode and difficulty (`fs4m<mode>d<difficulty>`), with
+//! ale-py's per-step digest: FNV-1a 64 of the screen (all `Display.Height` lines) and of
+//! the RAM, reward, game_over, lives and episode frame number (format in
+//! `fixtures/ale/README.md`). Every field of every step must match.
 //!
 //! ROMs come from `ATARI_ROM_DIR` (ale-py's `roms` directory). On a mismatch the test
 //! names game, step and field; when a Python with ale-py is at hand (`ALE_PYTHON`, else
@@ -95,6 +99,21 @@ fn config(frame_skip: u32) -> Config {
     }
 }
 
+/// Mode and difficulty of a sequence named `fs4m<mode>d<difficulty>` (either part may be
+/// missing); `None` for the default sequences.
+fn mode_and_difficulty(seq: &str) -> (Option<u32>, Option<u32>) {
+    let rest = seq.trim_start_matches("fs1").trim_start_matches("fs4");
+    let (mode, diff) = match rest.find('d') {
+        Some(at) => (&rest[..at], Some(&rest[at + 1..])),
+        None => (rest, None),
+    };
+    let mode = mode
+        .strip_prefix('m')
+        .map(|m| m.parse().expect("mode in sequence name"));
+    let diff = diff.map(|d| d.parse().expect("difficulty in sequence name"));
+    (mode, diff)
+}
+
 fn step_digest<M: Machine>(env: &Env<M>, reward: i32) -> StepDigest {
     StepDigest {
         screen: fnv1a64(env.screen()),
@@ -133,7 +152,16 @@ fn ale_py_trace(
     rom: &Path,
     actions: &Path,
     frame_skip: u32,
+    seq: &str,
 ) -> Result<Vec<u8>, String> {
+    let (mode, difficulty) = mode_and_difficulty(seq);
+    let mut extra = Vec::new();
+    if let Some(m) = mode {
+        extra.extend(["--mode".to_string(), m.to_string()]);
+    }
+    if let Some(d) = difficulty {
+        extra.extend(["--difficulty".to_string(), d.to_string()]);
+    }
     let out = std::env::temp_dir().join(format!(
         "ale_parity_{}_{}.trace",
         std::process::id(),
@@ -149,6 +177,7 @@ fn ale_py_trace(
         .arg(&out)
         .arg("--frame-skip")
         .arg(frame_skip.to_string())
+        .args(&extra)
         .output()
         .map_err(|e| format!("cannot run {python}: {e}"))?;
     if !status.status.success() {
@@ -162,11 +191,38 @@ fn ale_py_trace(
     bytes
 }
 
-/// Our trace of a sequence, as `std-host record` writes it.
-fn our_trace(rom_bytes: &[u8], game: &str, actions: &[Action], frame_skip: u32) -> Vec<u8> {
+/// The environment a sequence runs in: ale-py's `loadROM`, and for a mode or difficulty
+/// `setMode`/`setDifficulty` and one `reset_game`, as `fixtures/ale/aletrace.py` does.
+fn sequence_env<'r>(
+    rom_bytes: &'r [u8],
+    game: &str,
+    frame_skip: u32,
+    seq: &str,
+) -> Result<Env<dqn_core::emu::console::Console<'r>>, String> {
+    let (mode, difficulty) = mode_and_difficulty(seq);
+    let config = Config {
+        mode,
+        difficulty,
+        ..config(frame_skip)
+    };
     let mut env = Rom::identify(rom_bytes, game)
-        .and_then(|r| r.env(config(frame_skip)))
-        .unwrap_or_else(|e| panic!("{game}: {e}"));
+        .and_then(|r| r.env(config))
+        .map_err(|e| format!("{game}: {e}"))?;
+    if mode.is_some() || difficulty.is_some() {
+        env.reset().map_err(|e| format!("{game}: reset: {e}"))?;
+    }
+    Ok(env)
+}
+
+/// Our trace of a sequence, as `std-host record` writes it.
+fn our_trace(
+    rom_bytes: &[u8],
+    game: &str,
+    actions: &[Action],
+    frame_skip: u32,
+    seq: &str,
+) -> Vec<u8> {
+    let mut env = sequence_env(rom_bytes, game, frame_skip, seq).unwrap_or_else(|e| panic!("{e}"));
     record(&mut env, actions)
 }
 
@@ -188,9 +244,7 @@ fn check_sequence(
         actions.len(),
         "{game}.{seq}: actions and digest lengths"
     );
-    let mut env = Rom::identify(&rom, game)
-        .and_then(|r| r.env(config(frame_skip)))
-        .map_err(|e| format!("{game}: {e}"))?;
+    let mut env = sequence_env(&rom, game, frame_skip, seq)?;
     for (step, (&action, want)) in actions.iter().zip(&expected).enumerate() {
         let reward = env.act(action);
         let got = step_digest(&env, reward);
@@ -213,9 +267,9 @@ fn check_sequence(
                 fields.join(", ")
             );
             match ale_python() {
-                Some(py) => match ale_py_trace(&py, rom_path, &actions_path, frame_skip) {
+                Some(py) => match ale_py_trace(&py, rom_path, &actions_path, frame_skip, seq) {
                     Ok(theirs) => {
-                        let ours = our_trace(&rom, game, &actions, frame_skip);
+                        let ours = our_trace(&rom, game, &actions, frame_skip, seq);
                         if let Some(d) = first_difference(&ours, &theirs) {
                             msg.push_str(&format!("; first difference in the full traces: {d}"));
                         }
@@ -235,11 +289,32 @@ fn check_sequence(
     Ok(actions.len())
 }
 
+/// The golden sequences of `game`: `fs1`, `fs4`, then any mode sequences.
+fn sequences(game: &str) -> Vec<String> {
+    let dir = workspace_root().join("fixtures/ale/golden");
+    let prefix = format!("{game}.");
+    let mut seqs: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            let seq = name.strip_prefix(&prefix)?.strip_suffix(".actions")?;
+            Some(seq.to_string())
+        })
+        .collect();
+    seqs.sort();
+    assert!(
+        seqs.iter().any(|s| s == "fs1") && seqs.iter().any(|s| s == "fs4"),
+        "{game}: fixtures/ale/golden lacks its fs1 and fs4 sequences"
+    );
+    seqs
+}
+
 fn check_game(game: &str) {
     let Some(dir) = rom_dir() else { return };
     let mut failures = Vec::new();
     let rom_path = dir.join(format!("{game}.bin"));
-    for seq in ["fs1", "fs4"] {
+    for seq in &sequences(game) {
+        let seq = seq.as_str();
         match check_sequence(&rom_path, game, game, seq) {
             Ok(steps) => println!("{game}.{seq}: {steps} steps match ale-py"),
             Err(e) => failures.push(e),
@@ -248,39 +323,132 @@ fn check_game(game: &str) {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-#[test]
-fn beam_rider() {
-    check_game("beam_rider");
+/// One test per game, in ALE's table order.
+macro_rules! parity {
+    ($($(#[$attr:meta])* $game:ident,)*) => {
+        $(
+            #[test]
+            $(#[$attr])*
+            fn $game() {
+                check_game(stringify!($game));
+            }
+        )*
+
+        /// Every ALE game has its test above (the list is the core's `Game::ALL`).
+        #[test]
+        fn every_game_has_a_parity_test() {
+            let tested = [$(stringify!($game)),*];
+            let all: Vec<&str> = dqn_core::ale::Game::ALL.iter().map(|g| g.name()).collect();
+            assert_eq!(tested.as_slice(), all.as_slice());
+        }
+    };
 }
 
-#[test]
-fn breakout() {
-    check_game("breakout");
-}
-
-#[test]
-fn enduro() {
-    check_game("enduro");
-}
-
-#[test]
-fn pong() {
-    check_game("pong");
-}
-
-#[test]
-fn qbert() {
-    check_game("qbert");
-}
-
-#[test]
-fn seaquest() {
-    check_game("seaquest");
-}
-
-#[test]
-fn space_invaders() {
-    check_game("space_invaders");
+parity! {
+    adventure,
+    air_raid,
+    alien,
+    amidar,
+    assault,
+    asterix,
+    asteroids,
+    atlantis,
+    atlantis2,
+    backgammon,
+    bank_heist,
+    basic_math,
+    battle_zone,
+    beam_rider,
+    berzerk,
+    blackjack,
+    bowling,
+    boxing,
+    breakout,
+    carnival,
+    casino,
+    centipede,
+    chopper_command,
+    crazy_climber,
+    crossbow,
+    darkchambers,
+    defender,
+    demon_attack,
+    donkey_kong,
+    double_dunk,
+    earthworld,
+    elevator_action,
+    enduro,
+    entombed,
+    et,
+    fishing_derby,
+    flag_capture,
+    freeway,
+    frogger,
+    frostbite,
+    galaxian,
+    gopher,
+    gravitar,
+    hangman,
+    haunted_house,
+    hero,
+    human_cannonball,
+    ice_hockey,
+    jamesbond,
+    journey_escape,
+    kaboom,
+    kangaroo,
+    keystone_kapers,
+    king_kong,
+    klax,
+    koolaid,
+    krull,
+    kung_fu_master,
+    laser_gates,
+    lost_luggage,
+    mario_bros,
+    miniature_golf,
+    montezuma_revenge,
+    mr_do,
+    ms_pacman,
+    name_this_game,
+    othello,
+    pacman,
+    phoenix,
+    pitfall,
+    pitfall2,
+    pong,
+    pooyan,
+    private_eye,
+    qbert,
+    riverraid,
+    road_runner,
+    robotank,
+    seaquest,
+    sir_lancelot,
+    skiing,
+    solaris,
+    space_invaders,
+    space_war,
+    star_gunner,
+    superman,
+    surround,
+    tennis,
+    tetris,
+    tic_tac_toe_3d,
+    time_pilot,
+    trondead,
+    turmoil,
+    tutankham,
+    up_n_down,
+    venture,
+    video_checkers,
+    video_chess,
+    video_cube,
+    video_pinball,
+    wizard_of_wor,
+    word_zapper,
+    yars_revenge,
+    zaxxon,
 }
 
 /// Our own game, Catch (`fixtures/roms/catch.bin`, so no `ATARI_ROM_DIR` needed). ale-py
@@ -345,8 +513,8 @@ fn record_is_byte_identical_to_ale_py() {
         let rom =
             std::fs::read(&rom_path).unwrap_or_else(|e| panic!("{}: {e}", rom_path.display()));
         let actions = read_actions(&actions_path).unwrap();
-        let ours = our_trace(&rom, &game, &actions, frame_skip);
-        let theirs = ale_py_trace(&python, &rom_path, &actions_path, frame_skip).unwrap();
+        let ours = our_trace(&rom, &game, &actions, frame_skip, "u");
+        let theirs = ale_py_trace(&python, &rom_path, &actions_path, frame_skip, "u").unwrap();
         match first_difference(&ours, &theirs) {
             None => println!(
                 "{name}: {} steps, {} trace bytes identical",

@@ -186,7 +186,7 @@ impl fmt::Display for EnvError {
             }
             EnvError::ModeNotReached { game, mode } => write!(
                 f,
-                "{game}: mode {mode} not reached after {MAX_SELECT_PRESSES} SELECT presses"
+                "{game}: mode {mode} not reached after {MAX_SELECT_PRESSES} SELECT presses and acts"
             ),
         }
     }

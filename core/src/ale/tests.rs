@@ -252,6 +252,66 @@ fn mode_selection_presses_select() {
     assert_eq!((env.frame_number(), env.episode_frame_number()), (2, 2));
 }
 
+/// Berzerk's mode byte (0x80) counts up once per SELECT press.
+fn berzerk_select(ram: &mut [u8; RAM_SIZE], seen: &Seen, last: Option<&Seen>) {
+    if seen.select && !last.is_some_and(|l| l.select) {
+        ram[0] = ram[0].wrapping_add(1);
+    }
+}
+
+#[test]
+fn a_mode_selection_that_acts_counts_its_frames() {
+    // Berzerk: 20 NOOP `act`s (frame skip 2 here: 40 frames, counted), then SELECT
+    // (2 frames held, one released) until 0x80 shows the mode.
+    let config = Config {
+        mode: Some(3),
+        frame_skip: 2,
+        ..no_sticky()
+    };
+    let mut env = Env::new(Mock::new(berzerk_select), Game::Berzerk, config).unwrap();
+    env.machine_mut().log.clear();
+    env.reset().unwrap();
+    let idle = Seen::joystick_idle();
+    let reset = idle.with(|s| s.reset = true);
+    let select = idle.with(|s| s.select = true);
+    let mut expected = vec![Log::PowerOn];
+    expected.extend(frames(60, idle));
+    expected.extend(frames(4, reset));
+    expected.extend(frames(40, idle));
+    for _ in 0..3 {
+        expected.extend(frames(2, select));
+        expected.push(Log::Frame(idle));
+    }
+    expected.extend(frames(8, reset));
+    assert_eq!(env.machine().log, expected);
+    assert_eq!(env.episode_frame_number(), 43);
+}
+
+#[test]
+fn backgammon_keeps_ales_difficulty_0_and_its_wide_paddle_range() {
+    // Backgammon offers only difficulty 3, yet ALE starts at 0 (its state's default);
+    // it asks for paddle_max 1,000,000, so the paddles centre higher.
+    // (Its mode 0 is reached when 0xDC reads 3.)
+    let board = || Mock::new(|ram, _, _| ram[0xDC & 0x7F] = 3);
+    let env = Env::new(board(), Game::Backgammon, Config::default()).unwrap();
+    assert_eq!(env.difficulty(), 0);
+    let centre = (PADDLE_MIN + 1_000_000) / 2;
+    assert_eq!(
+        env.machine().events.get(EventType::PaddleZeroResistance),
+        centre
+    );
+    let three = Config {
+        difficulty: Some(3),
+        ..Config::default()
+    };
+    assert_eq!(
+        Env::new(board(), Game::Backgammon, three)
+            .unwrap()
+            .difficulty(),
+        3
+    );
+}
+
 #[test]
 fn a_mode_that_never_shows_is_an_error() {
     let config = Config {
