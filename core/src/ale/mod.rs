@@ -21,10 +21,12 @@
 //!
 //! **Reset** (`reset_game`): episode frame counter to 0; paddles centred; power-on
 //! reset of the console; 60 frames with nothing pressed; RESET held 4 frames; the game's
-//! rules reset; mode selection (Breakout, Pong and Space Invaders: SELECT pressed until a
-//! RAM byte shows the mode, each press a held frame or two plus one released frame that
-//! is counted, then RESET held 4 frames, even when no press was needed); RESET held 4
-//! frames; the game's starting actions (Beam Rider: RIGHT, Enduro: FIRE), one frame each.
+//! rules reset; the game's mode selection (for most games with modes: SELECT pressed
+//! until a RAM byte shows the mode, each press some held frames plus one released frame
+//! that is counted, then RESET held 4 frames, even when no press was needed; a few games
+//! also `act` through a menu, see [`games::ModeSelect`]); RESET held 4 frames; the game's
+//! starting actions (Beam Rider: RIGHT, Enduro: FIRE, Keystone Kapers: the RESET switch,
+//! ...), one frame each.
 //! After every emulated frame the game's rules read RAM, so score changes during the
 //! reset are absorbed without becoming rewards.
 //!
