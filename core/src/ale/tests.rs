@@ -635,3 +635,16 @@ fn draws_continue_after_the_episode_ends_and_across_resets() {
         assert_eq!(seen.fire, held.fire(), "frame {i}");
     }
 }
+
+#[test]
+fn multi_agent_roms_are_refused_by_name_with_the_reason() {
+    use super::load::{LoadError, Rom};
+    let rom = [0u8; 2048];
+    let err = Rom::identify(&rom, "Warlords").unwrap_err();
+    assert_eq!(err, LoadError::MultiAgentOnly("warlords"));
+    assert!(err.to_string().contains("two or more players"), "{err}");
+    assert_eq!(
+        Rom::identify(&rom, "tetris2").unwrap_err(),
+        LoadError::UnknownGame
+    );
+}
