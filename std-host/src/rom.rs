@@ -69,12 +69,15 @@ fn resolve(spec: &str) -> Result<PathBuf, String> {
     if direct.is_file() {
         return Ok(direct.to_path_buf());
     }
+    // A Gymnasium id (`ALE/Pong-v5`, `PongNoFrameskip-v4`) or a name in any case.
+    let known = Game::from_name(spec)
+        .map(|g| g.name())
+        .or_else(|| known_game(spec));
     let looks_like_name =
         !spec.is_empty() && !spec.contains(['/', '\\']) && direct.extension().is_none();
-    if !looks_like_name {
+    if known.is_none() && !looks_like_name {
         return Err(format!("ROM file {spec} does not exist"));
     }
-    let known = known_game(spec);
     let name = known.map_or_else(|| spec.to_string(), str::to_string);
     let file = format!("{name}.bin");
     let mut tried = Vec::new();
@@ -121,7 +124,7 @@ fn squash(name: &str) -> String {
 
 /// Every game name the core knows (ALE's, then ours).
 fn game_names() -> impl Iterator<Item = &'static str> {
-    Game::ALL.into_iter().chain(Game::OURS).map(Game::name)
+    Game::ALL.iter().chain(Game::OURS).map(|g| g.name())
 }
 
 /// The core's name of the game `spec` names, ignoring case and separators.

@@ -5,7 +5,7 @@
 //! - [`machine`]: the five console primitives ALE's environment uses (the console
 //!   implements them here).
 //! - [`action`]: the 18 actions with ALE's ids.
-//! - [`games`]: per-game facts and rules for the seven games of the DQN paper.
+//! - [`games`]: per-game facts and rules for ALE's 104 single-player games and Catch.
 //! - [`env`]: [`Env`], ALE's `StellaEnvironment` + `ALEInterface` for one player.
 //! - [`screen`]: ALE's NTSC palette and the greyscale / RGB conversions.
 //!
@@ -21,10 +21,12 @@
 //!
 //! **Reset** (`reset_game`): episode frame counter to 0; paddles centred; power-on
 //! reset of the console; 60 frames with nothing pressed; RESET held 4 frames; the game's
-//! rules reset; mode selection (Breakout, Pong and Space Invaders: SELECT pressed until a
-//! RAM byte shows the mode, each press a held frame or two plus one released frame that
-//! is counted, then RESET held 4 frames, even when no press was needed); RESET held 4
-//! frames; the game's starting actions (Beam Rider: RIGHT, Enduro: FIRE), one frame each.
+//! rules reset; the game's mode selection (for most games with modes: SELECT pressed
+//! until a RAM byte shows the mode, each press some held frames plus one released frame
+//! that is counted, then RESET held 4 frames, even when no press was needed; a few games
+//! also `act` through a menu, see [`games::ModeSelect`]); RESET held 4 frames; the game's
+//! starting actions (Beam Rider: RIGHT, Enduro: FIRE, Keystone Kapers: the RESET switch,
+//! ...), one frame each.
 //! After every emulated frame the game's rules read RAM, so score changes during the
 //! reset are absorbed without becoming rewards.
 //!
@@ -54,7 +56,7 @@ pub mod screen;
 
 pub use action::{Action, ActionError};
 pub use env::{Config, Env, EnvError};
-pub use games::{Game, GameRules, GameSpec, Rules};
+pub use games::{Game, GameSpec, Rules};
 pub use load::{LoadError, Rom};
 pub use machine::{Machine, RAM_SIZE};
 pub use screen::{SCREEN_HEIGHT, SCREEN_PIXELS, SCREEN_WIDTH};

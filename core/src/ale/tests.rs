@@ -138,8 +138,8 @@ impl Machine for Mock {
     fn ram(&self) -> &[u8; RAM_SIZE] {
         &self.ram
     }
-    fn frame_buffer(&self) -> &[u8; SCREEN_PIXELS] {
-        &self.screen
+    fn frame_buffer(&self) -> &[u8] {
+        &self.screen[..]
     }
 }
 
@@ -252,6 +252,66 @@ fn mode_selection_presses_select() {
     assert_eq!((env.frame_number(), env.episode_frame_number()), (2, 2));
 }
 
+/// Berzerk's mode byte (0x80) counts up once per SELECT press.
+fn berzerk_select(ram: &mut [u8; RAM_SIZE], seen: &Seen, last: Option<&Seen>) {
+    if seen.select && !last.is_some_and(|l| l.select) {
+        ram[0] = ram[0].wrapping_add(1);
+    }
+}
+
+#[test]
+fn a_mode_selection_that_acts_counts_its_frames() {
+    // Berzerk: 20 NOOP `act`s (frame skip 2 here: 40 frames, counted), then SELECT
+    // (2 frames held, one released) until 0x80 shows the mode.
+    let config = Config {
+        mode: Some(3),
+        frame_skip: 2,
+        ..no_sticky()
+    };
+    let mut env = Env::new(Mock::new(berzerk_select), Game::Berzerk, config).unwrap();
+    env.machine_mut().log.clear();
+    env.reset().unwrap();
+    let idle = Seen::joystick_idle();
+    let reset = idle.with(|s| s.reset = true);
+    let select = idle.with(|s| s.select = true);
+    let mut expected = vec![Log::PowerOn];
+    expected.extend(frames(60, idle));
+    expected.extend(frames(4, reset));
+    expected.extend(frames(40, idle));
+    for _ in 0..3 {
+        expected.extend(frames(2, select));
+        expected.push(Log::Frame(idle));
+    }
+    expected.extend(frames(8, reset));
+    assert_eq!(env.machine().log, expected);
+    assert_eq!(env.episode_frame_number(), 43);
+}
+
+#[test]
+fn backgammon_keeps_ales_difficulty_0_and_its_wide_paddle_range() {
+    // Backgammon offers only difficulty 3, yet ALE starts at 0 (its state's default);
+    // it asks for paddle_max 1,000,000, so the paddles centre higher.
+    // (Its mode 0 is reached when 0xDC reads 3.)
+    let board = || Mock::new(|ram, _, _| ram[0xDC & 0x7F] = 3);
+    let env = Env::new(board(), Game::Backgammon, Config::default()).unwrap();
+    assert_eq!(env.difficulty(), 0);
+    let centre = (PADDLE_MIN + 1_000_000) / 2;
+    assert_eq!(
+        env.machine().events.get(EventType::PaddleZeroResistance),
+        centre
+    );
+    let three = Config {
+        difficulty: Some(3),
+        ..Config::default()
+    };
+    assert_eq!(
+        Env::new(board(), Game::Backgammon, three)
+            .unwrap()
+            .difficulty(),
+        3
+    );
+}
+
 #[test]
 fn a_mode_that_never_shows_is_an_error() {
     let config = Config {
@@ -279,7 +339,7 @@ fn bad_modes_and_difficulties_are_refused() {
         Err(EnvError::UnsupportedMode { mode: 1, .. })
     ));
     let difficulty = Config {
-        difficulty: 1,
+        difficulty: Some(1),
         ..Config::default()
     };
     assert!(matches!(
@@ -574,4 +634,17 @@ fn draws_continue_after_the_episode_ends_and_across_resets() {
         };
         assert_eq!(seen.fire, held.fire(), "frame {i}");
     }
+}
+
+#[test]
+fn multi_agent_roms_are_refused_by_name_with_the_reason() {
+    use super::load::{LoadError, Rom};
+    let rom = [0u8; 2048];
+    let err = Rom::identify(&rom, "Warlords").unwrap_err();
+    assert_eq!(err, LoadError::MultiAgentOnly("warlords"));
+    assert!(err.to_string().contains("two or more players"), "{err}");
+    assert_eq!(
+        Rom::identify(&rom, "tetris2").unwrap_err(),
+        LoadError::UnknownGame
+    );
 }
