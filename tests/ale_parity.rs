@@ -530,3 +530,61 @@ fn record_is_byte_identical_to_ale_py() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// `std-host record` itself against ale-py's `record.py`, where the trace differs from
+/// the 210-line default: a game in a mode and difficulty (set, then one reset, as
+/// ale-py), and a screen taller than 210 lines.
+#[test]
+#[cfg_attr(
+    no_atari_roms,
+    ignore = "needs the Atari ROMs: set ATARI_ROM_DIR or pip install ale-py==0.12.1 into .venv"
+)]
+fn record_command_matches_ale_py_in_a_mode_and_on_a_tall_screen() {
+    let Some(dir) = rom_dir() else { return };
+    let Some(python) = ale_python() else {
+        assert!(
+            !is_ci(),
+            "no Python with ale-py (set ALE_PYTHON); CI=true, so this is a failure"
+        );
+        eprintln!("NOTICE: no Python with ale-py (set ALE_PYTHON); the check did NOT run.");
+        return;
+    };
+    let tmp = std::env::temp_dir().join(format!("ale_parity_record_{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    // 300 pseudo-random actions among the first 6 ids.
+    let mut x = 12345u32;
+    let ids: Vec<String> = (0..300)
+        .map(|_| {
+            x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            ((x >> 16) % 6).to_string()
+        })
+        .collect();
+    let actions = tmp.join("actions.txt");
+    std::fs::write(&actions, ids.join(" ")).unwrap();
+    for (game, mode, difficulty) in [("space_invaders", Some(3), Some(1)), ("pooyan", None, None)] {
+        let out = tmp.join(format!("{game}.trace"));
+        std_host::record::run(std_host::record::RecordArgs {
+            rom: game.to_string(),
+            actions: actions.clone(),
+            out: out.clone(),
+            frame_skip: 4,
+            variant: std_host::args::GameVariant { mode, difficulty },
+        })
+        .unwrap_or_else(|e| panic!("{game}: record: {e}"));
+        let ours = std::fs::read(&out).unwrap();
+        let seq = match (mode, difficulty) {
+            (Some(m), Some(d)) => format!("fs4m{m}d{d}"),
+            _ => "u".to_string(),
+        };
+        let theirs =
+            ale_py_trace(&python, &dir.join(format!("{game}.bin")), &actions, 4, &seq).unwrap();
+        if let Some(d) = first_difference(&ours, &theirs) {
+            panic!("{game} (mode {mode:?}, difficulty {difficulty:?}): {d}");
+        }
+        println!(
+            "{game} (mode {mode:?}, difficulty {difficulty:?}): {} trace bytes identical",
+            ours.len()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+}

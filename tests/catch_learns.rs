@@ -49,6 +49,7 @@ fn play(run: &Path, epsilon: f64, precision: PrecisionArg) -> (f64, i64, u64) {
         noop_max: None,
         sticky_actions: None,
         precision,
+        variant: Default::default(),
         json: false,
     })
     .unwrap_or_else(|e| panic!("eval (epsilon {epsilon}): {e}"));

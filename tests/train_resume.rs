@@ -255,6 +255,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         noop_max: None,
         sticky_actions: None,
         precision: std_host::args::PrecisionArg::F32,
+        variant: Default::default(),
         json: false,
     };
     let fin = run.join("final");
@@ -345,6 +346,7 @@ fn another_games_roms_are_refused() {
         noop_max: None,
         sticky_actions: None,
         precision: std_host::args::PrecisionArg::F32,
+        variant: Default::default(),
         json: false,
     };
     // A checkpoint of another game (Catch has 3 actions, Breakout 4): refused, naming both.

@@ -1,6 +1,32 @@
 //! Value parsers and value types the subcommands' flags share.
 
+use dqn_core::ale::env::Config;
 use dqn_core::learn::net::Precision;
+
+/// The game's mode and difficulty (`--mode`, `--difficulty`), as ALE's `setMode` and
+/// `setDifficulty`; `std-host games` lists each game's.
+#[derive(clap::Args, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GameVariant {
+    /// Game mode (ALE's setMode; `std-host games` lists each game's) [default: the
+    /// game's default mode].
+    #[arg(long)]
+    pub mode: Option<u32>,
+    /// Difficulty switches (ALE's setDifficulty: bit 0 the left switch, bit 1 the
+    /// right; `std-host games` lists each game's) [default: the game's, 0].
+    #[arg(long)]
+    pub difficulty: Option<u32>,
+}
+
+impl GameVariant {
+    /// `c` with this mode and difficulty.
+    pub fn apply(self, c: Config) -> Config {
+        Config {
+            mode: self.mode,
+            difficulty: self.difficulty,
+            ..c
+        }
+    }
+}
 
 /// Arithmetic of the network's matrix products (`--precision`).
 #[derive(

@@ -55,6 +55,9 @@ pub struct EvalArgs {
     /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     pub precision: PrecisionArg,
+    /// Mode and difficulty [default: the checkpoint's, else the game's].
+    #[command(flatten)]
+    pub variant: crate::args::GameVariant,
     /// Print one JSON object instead of a sentence.
     #[arg(long)]
     pub json: bool,
@@ -114,6 +117,7 @@ pub struct Loaded {
     pub sticky: f32,
     pub max_episode_frames: u32,
     pub precision: Precision,
+    pub variant: crate::args::GameVariant,
 }
 
 impl Loaded {
@@ -121,7 +125,8 @@ impl Loaded {
     pub fn factory(&self) -> Result<EnvFactory<'_>, String> {
         Rom::identify(&self.rom.bytes, &self.rom.stem())
             .and_then(|r| {
-                EnvFactory::new(r, agent::env_config(self.sticky, self.max_episode_frames))
+                let c = agent::env_config(self.sticky, self.max_episode_frames);
+                EnvFactory::new(r, self.variant.apply(c))
             })
             .map_err(|e| format!("ROM {}: {e}", self.rom.path.display()))
     }
@@ -252,6 +257,10 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         sticky,
         max_episode_frames: base.max_episode_frames,
         precision: args.precision.precision(),
+        variant: crate::args::GameVariant {
+            mode: args.variant.mode.or(base.mode),
+            difficulty: args.variant.difficulty.or(base.difficulty),
+        },
     })
 }
 

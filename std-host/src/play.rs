@@ -58,6 +58,9 @@ pub struct PlayArgs {
     /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
     #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
     pub precision: crate::args::PrecisionArg,
+    /// Mode and difficulty [default: the checkpoint's, else the game's].
+    #[command(flatten)]
+    pub variant: crate::args::GameVariant,
     /// Pixel scale of the GIF (1: ALE's 160x210 screen).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub scale: u32,
@@ -142,6 +145,7 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, String> {
         noop_max: args.noop_max,
         sticky_actions: None,
         precision: args.precision,
+        variant: args.variant,
         json: false,
     };
     let l = eval::load(&eval_args)?;

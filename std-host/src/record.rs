@@ -2,7 +2,7 @@
 //! same file `fixtures/ale/record.py` writes with ale-py.
 //!
 //! Format (little-endian): `b"ALETRACE"`, u32 version = 1, u32 steps, u32 width = 160,
-//! u32 height = 210; then per step the screen (`getScreen`, height*width bytes), the 128
+//! u32 height (210, or the game's own: 250 for PAL ROMs); then per step the screen (`getScreen`, height*width bytes), the 128
 //! RAM bytes, i32 reward, u8 game_over, i32 lives, u32 episode frame number. After a step
 //! that ends the game, the game is reset before the next action.
 
@@ -18,16 +18,18 @@ use std::path::{Path, PathBuf};
 pub struct RecordArgs {
     /// ROM file, or a game name looked up in $ATARI_ROM_DIR and ale-py's ROMs.
     #[arg(long)]
-    rom: String,
+    pub rom: String,
     /// Text file of whitespace-separated ALE action ids (0..17), one `act` each.
     #[arg(long)]
-    actions: PathBuf,
+    pub actions: PathBuf,
     /// Trace file to write.
     #[arg(long)]
-    out: PathBuf,
+    pub out: PathBuf,
     /// Emulator frames per action (ALE's frame_skip).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    frame_skip: u32,
+    pub frame_skip: u32,
+    #[command(flatten)]
+    pub variant: crate::args::GameVariant,
 }
 
 /// Reads whitespace-separated action ids, naming the position of a bad one.
@@ -53,14 +55,19 @@ pub fn read_actions(path: &Path) -> Result<Vec<Action>, String> {
 pub fn run(args: RecordArgs) -> Result<(), String> {
     let rom = rom::load(&args.rom)?;
     let actions = read_actions(&args.actions)?;
-    let config = Config {
+    let config = args.variant.apply(Config {
         frame_skip: args.frame_skip,
         repeat_action_probability: 0.0,
         ..Config::default()
-    };
+    });
     let mut env = Rom::identify(&rom.bytes, &rom.stem())
         .and_then(|r| r.env(config))
         .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    if args.variant != crate::args::GameVariant::default() {
+        // As ale-py: setMode / setDifficulty after loading take effect at one reset_game.
+        env.reset()
+            .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    }
     let trace = record(&mut env, &actions);
     write_atomically(&args.out, &trace)
         .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
@@ -75,11 +82,24 @@ pub fn run(args: RecordArgs) -> Result<(), String> {
 }
 
 pub const WIDTH: usize = 160;
-pub const HEIGHT: usize = 210;
-/// Bytes of one step: screen, RAM, reward, game_over, lives, frame number.
-pub const STEP_BYTES: usize = WIDTH * HEIGHT + 128 + 4 + 1 + 4 + 4;
 /// Bytes before the first step.
 pub const HEADER_BYTES: usize = 8 + 16;
+
+/// Bytes of one step of a screen `height` lines tall: screen, RAM, reward, game_over,
+/// lives, frame number.
+pub const fn step_bytes(height: usize) -> usize {
+    WIDTH * height + 128 + 4 + 1 + 4 + 4
+}
+
+/// The screen height a trace's header gives (210, or the game's own: 250 for PAL).
+fn trace_height(trace: &[u8]) -> usize {
+    trace
+        .get(20..24)
+        .map_or(210, |b| {
+            u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize
+        })
+        .max(1)
+}
 
 /// Where two traces first differ, named as step, field and pixel or byte; `None` if
 /// they are identical.
@@ -98,20 +118,21 @@ pub fn first_difference(ours: &[u8], theirs: &[u8]) -> Option<String> {
     if at < HEADER_BYTES {
         return Some(format!("header byte {at}"));
     }
-    let step = (at - HEADER_BYTES) / STEP_BYTES;
-    let k = (at - HEADER_BYTES) % STEP_BYTES;
+    let height = trace_height(ours);
+    let step = (at - HEADER_BYTES) / step_bytes(height);
+    let k = (at - HEADER_BYTES) % step_bytes(height);
     let (a, b) = (ours[at], theirs[at]);
-    let field = if k < WIDTH * HEIGHT {
+    let field = if k < WIDTH * height {
         format!(
             "screen pixel (row {}, column {}): {a} vs {b}",
             k / WIDTH,
             k % WIDTH
         )
-    } else if k < WIDTH * HEIGHT + 128 {
-        let i = k - WIDTH * HEIGHT;
+    } else if k < WIDTH * height + 128 {
+        let i = k - WIDTH * height;
         format!("RAM byte {i} (${:02X}): {a} vs {b}", 0x80 + i)
     } else {
-        let name = match k - WIDTH * HEIGHT - 128 {
+        let name = match k - WIDTH * height - 128 {
             0..=3 => "reward",
             4 => "game_over",
             5..=8 => "lives",
@@ -127,9 +148,10 @@ pub fn record<M: dqn_core::ale::machine::Machine>(
     env: &mut dqn_core::ale::env::Env<M>,
     actions: &[Action],
 ) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER_BYTES + STEP_BYTES * actions.len());
+    let height = env.screen_height();
+    let mut out = Vec::with_capacity(HEADER_BYTES + step_bytes(height) * actions.len());
     out.extend_from_slice(b"ALETRACE");
-    for v in [1u32, actions.len() as u32, WIDTH as u32, HEIGHT as u32] {
+    for v in [1u32, actions.len() as u32, WIDTH as u32, height as u32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     for &action in actions {
@@ -151,6 +173,9 @@ pub fn record<M: dqn_core::ale::machine::Machine>(
 
 fn trace_game_overs(trace: &[u8], steps: usize) -> Vec<usize> {
     (0..steps)
-        .filter(|i| trace[HEADER_BYTES + i * STEP_BYTES + WIDTH * HEIGHT + 128 + 4] == 1)
+        .filter(|i| {
+            let h = trace_height(trace);
+            trace.get(HEADER_BYTES + i * step_bytes(h) + WIDTH * h + 128 + 4) == Some(&1)
+        })
         .collect()
 }

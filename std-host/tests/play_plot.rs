@@ -53,6 +53,7 @@ fn play_args(checkpoint: &Path, out: &Path) -> PlayArgs {
         max_steps: 12,
         values: true,
         precision: std_host::args::PrecisionArg::F32,
+        variant: Default::default(),
         scale: 1,
         arch: None,
         phi: None,
@@ -136,6 +137,7 @@ fn play_shows_the_game_eval_plays_first() {
         noop_max: None,
         sticky_actions: None,
         precision: std_host::args::PrecisionArg::F32,
+        variant: Default::default(),
         json: false,
     })
     .unwrap();

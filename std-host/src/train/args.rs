@@ -131,6 +131,8 @@ pub struct TrainArgs {
     /// Sticky-action probability (ALE's repeat_action_probability).
     #[arg(long, value_parser = parse_unit_f32)]
     pub sticky_actions: Option<f32>,
+    #[command(flatten)]
+    pub variant: crate::args::GameVariant,
     /// Episodes start with 1..=N no-op frames; 0: none.
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=10_000))]
     pub noop_max: Option<u32>,
@@ -242,6 +244,8 @@ impl TrainArgs {
             c.target_network = true;
         }
         c.checkpoint_replay = self.checkpoint_replay;
+        c.mode = self.variant.mode;
+        c.difficulty = self.variant.difficulty;
         c
     }
 }

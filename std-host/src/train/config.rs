@@ -217,6 +217,12 @@ pub struct RunConfig {
     pub precision: PrecisionArg,
     pub checkpoint_every: u64,
     pub checkpoint_replay: bool,
+    /// ALE's game mode; `None` is the game's default (runs from before it existed).
+    #[serde(default)]
+    pub mode: Option<u32>,
+    /// ALE's difficulty switches; `None` is the game's default.
+    #[serde(default)]
+    pub difficulty: Option<u32>,
 }
 
 impl RunConfig {
@@ -266,6 +272,8 @@ impl RunConfig {
             // A checkpoint per epoch.
             checkpoint_every: h.epoch_steps,
             checkpoint_replay: false,
+            mode: None,
+            difficulty: None,
         }
     }
 

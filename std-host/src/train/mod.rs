@@ -297,8 +297,9 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
         }
         None => {
             let rom = load_rom(args.rom.as_deref())?;
+            // Checks the mode and difficulty too, before anything is written.
             let factory = Rom::identify(&rom.bytes, &rom.stem)
-                .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
+                .and_then(|r| EnvFactory::new(r, args.variant.apply(agent::env_config(0.0, 0))))
                 .map_err(|e| format!("ROM {}: {e}", rom.path))?;
             let mut config = args.config(factory.game());
             config.rom_path = rom.path.clone();
@@ -378,7 +379,14 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let c = &ctx.config;
     let rom = &ctx.rom;
     let factory = Rom::identify(&rom.bytes, &rom.stem)
-        .and_then(|r| EnvFactory::new(r, agent::env_config(c.sticky_actions, c.max_episode_frames)))
+        .and_then(|r| {
+            let env = agent::env_config(c.sticky_actions, c.max_episode_frames);
+            let variant = crate::args::GameVariant {
+                mode: c.mode,
+                difficulty: c.difficulty,
+            };
+            EnvFactory::new(r, variant.apply(env))
+        })
         .map_err(|e| format!("ROM {}: {e}", rom.path))?;
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
