@@ -198,7 +198,8 @@ mod tests {
         assert_eq!(known_game("SpaceInvaders"), Some("space_invaders"));
         assert_eq!(known_game("space-invaders"), Some("space_invaders"));
         assert_eq!(known_game("BEAM_RIDER"), Some("beam_rider"));
-        assert_eq!(known_game("tetris"), None);
+        assert_eq!(known_game("tetris"), Some("tetris"));
+        assert_eq!(known_game("minecraft"), None);
     }
 
     #[test]
