@@ -6,7 +6,7 @@
 //!   implements them here).
 //! - [`action`]: the 18 actions with ALE's ids.
 //! - [`games`]: per-game facts and rules for ALE's 104 single-player games and Catch.
-//! - [`env`]: [`Env`], ALE's `StellaEnvironment` + `ALEInterface` for one player.
+//! - [`env`](mod@env): [`Env`], ALE's `StellaEnvironment` + `ALEInterface` for one player.
 //! - [`screen`]: ALE's NTSC palette and the greyscale / RGB conversions.
 //!
 //! # The protocol (ALE `environment/stella_environment.cpp`, `ale_state.cpp`)

@@ -10,7 +10,7 @@
 //! in pages that go through it, and writes always do, so "every access of a hotspot
 //! switches" is exactly what a game observes.
 //!
-//! [`Cart::new`] picks the scheme as ALE's detector does ([`detect`]); schemes ALE knows
+//! [`Cart::new`] picks the scheme as ALE's detector does ([`detect`](mod@detect)); schemes ALE knows
 //! but this crate does not implement yield [`RomError::Unsupported`]. No ROM bytes make
 //! anything here panic: every index is masked into an array whose size the type fixes.
 //!
