@@ -227,7 +227,8 @@ impl<'a> TensorView<'a> {
     /// unsupported dtype).
     pub fn get_f64(&self, i: usize) -> Option<f64> {
         let s = self.dtype.size();
-        let c = self.data.get(i.checked_mul(s)?..i.checked_mul(s)? + s)?;
+        let start = i.checked_mul(s)?;
+        let c = self.data.get(start..start.checked_add(s)?)?;
         let mut b = [0u8; 8];
         b[..s].copy_from_slice(c);
         Some(match self.dtype {

@@ -262,6 +262,19 @@ fn safetensors_round_trip_and_corruption() {
             r.load_safetensors(&buf).unwrap_err(),
             safetensors::Error::WrongShape("out.weight")
         );
+        // An element index past the tensor is `None`, whatever its size (no overflow).
+        let st = safetensors::SafeTensors::parse(&buf).unwrap();
+        let w = st.tensor("fc.bias").unwrap();
+        assert!(w.get_f64(0).is_some());
+        for i in [
+            256,
+            usize::MAX / 4,
+            usize::MAX / 4 + 1,
+            usize::MAX - 1,
+            usize::MAX,
+        ] {
+            assert_eq!(w.get_f64(i), None, "element {i}");
+        }
         let e = safetensors::SafeTensors::parse(b"\x02\0\0\0\0\0\0\0{}").unwrap();
         assert!(e.find("x").unwrap().is_none());
         assert!(safetensors::SafeTensors::parse(b"\x05\0\0\0\0\0\0\0{\"a\":").is_err());
