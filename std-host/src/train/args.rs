@@ -401,6 +401,24 @@ mod tests {
     }
 
     #[test]
+    fn learning_starts_below_a_minibatch_is_refused_before_the_run() {
+        let check = |v: &str| {
+            parse(&["--learning-starts", v, "--batch-size", "32"])
+                .unwrap()
+                .config(Game::Catch)
+                .validate()
+        };
+        for bad in ["0", "31"] {
+            let e = check(bad).unwrap_err();
+            assert!(
+                e.contains("--learning-starts") && e.contains("--batch-size 32"),
+                "{e}"
+            );
+        }
+        assert_eq!(check("32"), Ok(()));
+    }
+
+    #[test]
     fn the_help_shows_each_presets_default() {
         let cmd = with_preset_defaults(<Cli as clap::CommandFactory>::command());
         let help = |id: &str| {

@@ -351,6 +351,15 @@ impl RunConfig {
 
     /// Checks what the parser cannot (relations between values).
     pub fn validate(&self) -> Result<(), String> {
+        // The first minibatch is drawn once more than `learning_starts` transitions are
+        // stored; fewer than a minibatch's worth (0 included) leaves nothing to sample.
+        if self.learning_starts < self.batch_size as u64 {
+            return Err(format!(
+                "--learning-starts {} must be at least --batch-size {} (the first minibatch is \
+                 drawn from the transitions stored by then)",
+                self.learning_starts, self.batch_size
+            ));
+        }
         if self.learning_starts >= self.replay_size as u64 {
             return Err(format!(
                 "--learning-starts {} must be below --replay-size {}",
