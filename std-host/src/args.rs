@@ -59,6 +59,9 @@ impl PrecisionArg {
     }
 }
 
+/// The most no-op frames an episode may start with (`--noop-max`).
+pub const MAX_NOOP: u32 = 10_000;
+
 /// A probability or fraction in [0, 1].
 pub fn parse_unit(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;

@@ -46,8 +46,8 @@ pub struct EvalArgs {
     /// Frames per agent step [default: the checkpoint's, else the preset's].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub frame_skip: Option<u32>,
-    /// No-op starts 1..=N [default: the checkpoint's, else the preset's].
-    #[arg(long)]
+    /// No-op starts 1..=N, N at most 10,000 [default: the checkpoint's, else the preset's].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=crate::args::MAX_NOOP as i64))]
     pub noop_max: Option<u32>,
     /// Sticky-action probability [default: the checkpoint's, else 0].
     #[arg(long, value_parser = parse_unit_f32)]
@@ -244,6 +244,14 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let phi = args.phi.unwrap_or(base.phi);
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
     let noop_max = args.noop_max.unwrap_or(base.noop_max);
+    if noop_max > crate::args::MAX_NOOP {
+        // A config.json edited by hand: each no-op is an emulated frame.
+        return Err(format!(
+            "{}: noop_max {noop_max} is above {} (give --noop-max)",
+            net_path.display(),
+            crate::args::MAX_NOOP
+        ));
+    }
     let sticky = args.sticky_actions.unwrap_or(base.sticky_actions);
     Ok(Loaded {
         rom,
@@ -304,4 +312,24 @@ fn play<A: Arch, const P: usize, const S: usize>(
         trainer: &mut trainer,
     };
     agent::evaluate(factory, config, &mut learner, seed).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: EvalArgs,
+    }
+
+    #[test]
+    fn a_noop_max_beyond_the_bound_is_refused() {
+        let parse = |n: &str| Cli::try_parse_from(["eval", "--checkpoint", "x", "--noop-max", n]);
+        assert!(parse("4000000000").is_err());
+        assert!(parse("10001").is_err());
+        assert_eq!(parse("30").unwrap().args.noop_max, Some(30));
+    }
 }

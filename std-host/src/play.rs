@@ -73,8 +73,8 @@ pub struct PlayArgs {
     /// Frames per agent step [default: the checkpoint's, else the preset's].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub frame_skip: Option<u32>,
-    /// No-op starts 1..=N [default: the checkpoint's, else the preset's].
-    #[arg(long)]
+    /// No-op starts 1..=N, N at most 10,000 [default: the checkpoint's, else the preset's].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=crate::args::MAX_NOOP as i64))]
     pub noop_max: Option<u32>,
 }
 

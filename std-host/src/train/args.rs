@@ -134,7 +134,7 @@ pub struct TrainArgs {
     #[command(flatten)]
     pub variant: crate::args::GameVariant,
     /// Episodes start with 1..=N no-op frames; 0: none.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=10_000))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=crate::args::MAX_NOOP as i64))]
     pub noop_max: Option<u32>,
     /// A lost life is terminal for learning.
     #[arg(long)]
