@@ -41,6 +41,20 @@ pub fn load(spec: &str) -> Result<Rom, String> {
         return Ok(built_in());
     }
     let path = resolve(spec)?;
+    // The size from the file's metadata, before reading: a huge (or sparse) file is
+    // refused without being read into memory.
+    let meta =
+        std::fs::metadata(&path).map_err(|e| format!("cannot read ROM {}: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(format!("ROM {} is not a regular file", path.display()));
+    }
+    if meta.len() > MAX_ROM_BYTES as u64 {
+        return Err(format!(
+            "ROM {} is {} bytes, more than the {MAX_ROM_BYTES} any supported cartridge has",
+            path.display(),
+            meta.len()
+        ));
+    }
     let bytes =
         std::fs::read(&path).map_err(|e| format!("cannot read ROM {}: {e}", path.display()))?;
     if bytes.is_empty() {
@@ -190,6 +204,24 @@ mod tests {
         assert_eq!(rom.stem(), "catch");
         assert_eq!(rom.bytes, builtin::ROM);
         assert_eq!(load("CATCH").unwrap().stem(), "catch");
+    }
+
+    #[test]
+    fn a_huge_file_is_refused_by_its_size_without_being_read() {
+        let p = std::env::temp_dir().join(format!("std-host-huge-{}.bin", std::process::id()));
+        let f = std::fs::File::create(&p).unwrap();
+        // 64 GiB, sparse: more than the machine's memory, so reading it would abort the
+        // process; its metadata says the size.
+        f.set_len(64 << 30).unwrap();
+        drop(f);
+        let t = std::time::Instant::now();
+        let e = load(p.to_str().unwrap()).err().unwrap();
+        let _ = std::fs::remove_file(&p);
+        assert!(e.contains("8589934592 bytes, more than the 524288"), "{e}");
+        assert!(
+            t.elapsed() < std::time::Duration::from_secs(1),
+            "read the file?"
+        );
     }
 
     #[test]
