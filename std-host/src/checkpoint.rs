@@ -306,6 +306,32 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
     Ok(dst)
 }
 
+/// Removes what a run killed while writing a checkpoint left in `checkpoints`: its
+/// `.NAME.tmp-PID` and `.NAME.old-PID` directories (each can hold a replay memory of
+/// gigabytes). Returns how many were removed.
+pub fn remove_leftovers(checkpoints: &Path) -> usize {
+    let Ok(entries) = fs::read_dir(checkpoints) else {
+        return 0;
+    };
+    let mine = std::process::id().to_string();
+    let mut removed = 0;
+    for e in entries.filter_map(|e| e.ok()) {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix('.') else {
+            continue;
+        };
+        let pid = rest
+            .rsplit_once(".tmp-")
+            .or_else(|| rest.rsplit_once(".old-"));
+        if let Some((_, pid)) = pid {
+            if pid != mine && fs::remove_dir_all(e.path()).is_ok() {
+                removed += 1;
+            }
+        }
+    }
+    removed
+}
+
 /// Removes resumable `step-*` checkpoints older than the newest `keep` (never `current`).
 fn prune(checkpoints: &Path, current: &str, keep: usize) {
     let Ok(entries) = fs::read_dir(checkpoints) else {
@@ -550,4 +576,35 @@ pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf), String> {
         .filter(|d| d.join("state.json").is_file())
         .map(Path::to_path_buf);
     Ok((dir, arg.to_path_buf()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_killed_writers_temporary_directories_are_removed_and_nothing_else() {
+        let d = std::env::temp_dir().join(format!("std-host-leftovers-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        let mine = format!(".step-0000000300.tmp-{}", std::process::id());
+        for name in [
+            "step-0000000100",
+            ".step-0000000200.tmp-999999",
+            ".step-0000000200.old-999998",
+            mine.as_str(),
+            ".hidden",
+        ] {
+            fs::create_dir_all(d.join(name).join("x")).unwrap();
+        }
+        assert_eq!(remove_leftovers(&d), 2);
+        let mut left: Vec<String> = fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        let mut want = vec![".hidden".to_string(), mine, "step-0000000100".to_string()];
+        want.sort();
+        assert_eq!(left, want);
+        let _ = fs::remove_dir_all(&d);
+    }
 }

@@ -417,6 +417,14 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let metrics_path = ctx.run_dir.join(metrics::FILE);
     let mut metrics = Metrics::open(&ctx.run_dir)?;
     let checkpoints = ctx.run_dir.join("checkpoints");
+    let leftovers = checkpoint::remove_leftovers(&checkpoints);
+    if leftovers > 0 {
+        eprintln!(
+            "removed {leftovers} unfinished checkpoint director{} a killed run left in {}",
+            if leftovers == 1 { "y" } else { "ies" },
+            checkpoints.display()
+        );
+    }
     let arch_name = A::NAME;
     let game_name = game.name().to_string();
 
