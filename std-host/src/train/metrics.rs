@@ -17,6 +17,7 @@ use crate::files::write_atomically;
 /// Appends JSON lines to `metrics.jsonl` and scalars to the TensorBoard event file.
 pub struct Metrics {
     file: File,
+    path: std::path::PathBuf,
     events: EventWriter,
 }
 
@@ -39,18 +40,27 @@ impl Metrics {
             }
         }
         events.flush()?;
-        Ok(Metrics { file, events })
+        Ok(Metrics { file, path, events })
     }
 
-    pub fn write(&mut self, steps: u64, frames: u64, fields: serde_json::Value) {
+    /// Appends one line; a failed write (a full disk) is an error naming the file, so
+    /// that no line is dropped silently. The TensorBoard copy only warns.
+    pub fn write(
+        &mut self,
+        steps: u64,
+        frames: u64,
+        fields: serde_json::Value,
+    ) -> Result<(), String> {
         let mut obj = json!({"global_step": steps, "emulator_frames": frames});
         if let (Some(o), serde_json::Value::Object(f)) = (obj.as_object_mut(), fields) {
             o.extend(f);
         }
-        let _ = writeln!(self.file, "{obj}");
+        writeln!(self.file, "{obj}")
+            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
         if let Err(e) = self.events.line(&obj).and_then(|()| self.events.flush()) {
             eprintln!("note: {e}");
         }
+        Ok(())
     }
 }
 
@@ -108,6 +118,24 @@ mod tests {
              {\"global_step\":90,\"a\":4}\n"
         );
         assert_eq!(truncate_after(&p, 100).unwrap(), 0);
+        let _ = fs::remove_dir_all(&dir);
+    }
+
+    /// A full disk (Linux's `/dev/full` fails every write with ENOSPC) is an error that
+    /// names the file, not a dropped line.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_failed_write_is_an_error() {
+        let dir = std::env::temp_dir().join(format!("dqn-metrics-full-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let full = std::path::PathBuf::from("/dev/full");
+        let mut m = Metrics {
+            file: OpenOptions::new().write(true).open(&full).unwrap(),
+            path: full,
+            events: EventWriter::create(&dir).unwrap(),
+        };
+        let e = m.write(1, 4, json!({"a": 1})).unwrap_err();
+        assert!(e.starts_with("cannot write /dev/full"), "{e}");
         let _ = fs::remove_dir_all(&dir);
     }
 }

@@ -490,7 +490,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                 state.counters.frames,
                 json!({"event": "resume", "checkpoint": dir.display().to_string(),
                        "replay_restored": m.replay.is_some_and(|i| i.capacity == c.replay_size)}),
-            );
+            )?;
             (replay, Some(state))
         }
     };
@@ -585,7 +585,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
         if start_steps == 0 {
             // The untrained network on the held-out states.
             let q = agent::average_max_q(&mut learner, &q_states).map_err(|e| e.to_string())?;
-            metrics.write(0, 0, json!({"eval/avg_max_q": q, "epoch": 0}));
+            metrics.write(0, 0, json!({"eval/avg_max_q": q, "epoch": 0}))?;
         }
         while agent.counters().steps < c.steps {
             let r = agent
@@ -610,7 +610,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                                "losses/q_values": loss_sum.1 / k,
                                "charts/SPS": sps.round(),
                                "charts/epsilon": r.epsilon}),
-                    );
+                    )?;
                     loss_sum = (0.0, 0.0, 0);
                 }
             }
@@ -623,7 +623,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                            "charts/episodic_length": ep.steps,
                            "charts/episodic_frames": ep.frames,
                            "charts/epsilon": r.epsilon}),
-                );
+                )?;
             }
             if n.steps % c.epoch_steps == 0 {
                 let t = Instant::now();
@@ -657,7 +657,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                            "eval/best_score": e.best, "eval/episodes": e.episodes,
                            "eval/partial_episode": e.partial, "eval/avg_max_q": q,
                            "epoch": epoch}),
-                );
+                )?;
                 if let Err(e) = crate::plot::plot_run(&ctx.run_dir) {
                     eprintln!("note: plots not drawn: {e}");
                 }
@@ -673,7 +673,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                            "perf/learn": times.learn as f64 / total,
                            "perf/rss_bytes": rss, "perf/peak_rss_bytes": hwm,
                            "perf/train_seconds": start.elapsed().as_secs_f64() - eval_time.as_secs_f64()}),
-                );
+                )?;
             }
             if n.steps >= next_checkpoint {
                 if let Some(state) = agent.boundary_state() {
@@ -771,7 +771,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     };
     if stopping.is_some() {
         // Stopped early: the checkpoint above is where the run goes on; no final/.
-        metrics.write(n.steps, n.frames, json!({"event": "stopped"}));
+        metrics.write(n.steps, n.frames, json!({"event": "stopped"}))?;
         return Ok(summary);
     }
     let final_dir = checkpoint::save(
@@ -794,7 +794,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
         n.frames,
         json!({"event": "end", "final": final_dir.display().to_string(),
                "perf/peak_rss_bytes": summary.peak_rss}),
-    );
+    )?;
     summary.checkpoint = Some(final_dir);
     Ok(summary)
 }
