@@ -303,6 +303,15 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         e.contains("network.safetensors") && e.contains("truncated"),
         "{e}"
     );
+    // One counter edited in otherwise valid JSON: caught by state.json's own digest.
+    let state = fs::read_to_string(ckpt.join("state.json")).unwrap();
+    let at = state.find("\"steps\": ").unwrap() + "\"steps\": ".len();
+    let digit = state.as_bytes()[at];
+    let mut edited = state.clone().into_bytes();
+    edited[at] = if digit == b'9' { b'8' } else { digit + 1 };
+    fs::write(ckpt.join("state.json"), &edited).unwrap();
+    let e = train(resume.clone()).err().unwrap();
+    assert!(e.contains("state.json") && e.contains("edited"), "{e}");
     fs::write(ckpt.join("state.json"), b"{\"format\": 1, \"arch\": ").unwrap();
     let e = train(resume).err().unwrap();
     assert!(e.contains("state.json") && e.contains("corrupt"), "{e}");

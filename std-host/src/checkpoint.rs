@@ -8,9 +8,10 @@
 //!   target.safetensors     the target network
 //!   optimizer.safetensors  the optimizer moments, `m.<tensor>` and `v.<tensor>`
 //!   replay.bin             with --checkpoint-replay: the stored frames, then metadata
-//!   state.json             written last: format, game, ROM MD5, architecture, action
-//!                          count, counters, the agent's RNG key, the run config, and
-//!                          the size and digest of every file above
+//!   state.json             format, game, ROM MD5, architecture, action count,
+//!                          counters, the agent's RNG key, the run config, and the
+//!                          size and digest of every file above
+//!   state.digest           written last: the digest of state.json
 //! checkpoints/latest       name of the newest resumable checkpoint
 //! ```
 //!
@@ -35,6 +36,9 @@ use crate::files::write_atomically;
 pub const FORMAT: u32 = 1;
 /// Name of the pointer file to the newest resumable checkpoint.
 pub const LATEST: &str = "latest";
+
+/// The file holding `state.json`'s digest.
+const STATE_DIGEST: &str = "state.digest";
 
 /// A file of a checkpoint, as `state.json` records it.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -274,11 +278,18 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
             config: req.config.clone(),
         };
         let json = serde_json::to_vec_pretty(&manifest).map_err(|e| e.to_string())?;
-        let p = tmp.join("state.json");
-        let mut f = File::create(&p).map_err(|e| ctx(e, &p))?;
-        f.write_all(&json)
-            .and_then(|()| f.sync_all())
-            .map_err(|e| ctx(e, &p))?;
+        // state.json, then its own digest: an edited counter is caught like a damaged file.
+        let state_digest = digest(&json);
+        for (name, bytes) in [
+            ("state.json", &json[..]),
+            (STATE_DIGEST, state_digest.as_bytes()),
+        ] {
+            let p = tmp.join(name);
+            let mut f = File::create(&p).map_err(|e| ctx(e, &p))?;
+            f.write_all(bytes)
+                .and_then(|()| f.sync_all())
+                .map_err(|e| ctx(e, &p))?;
+        }
         Ok::<(), String>(())
     })();
     if let Err(e) = result {
@@ -372,6 +383,14 @@ pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
 pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
     let p = dir.join("state.json");
     let text = fs::read(&p).map_err(|e| format!("checkpoint {}: {e}", p.display()))?;
+    let dp = dir.join(STATE_DIGEST);
+    let want = fs::read_to_string(&dp).map_err(|e| format!("checkpoint {}: {e}", dp.display()))?;
+    if digest(&text) != want.trim() {
+        return Err(format!(
+            "checkpoint {}: corrupt or edited state.json (its digest is not the one in {STATE_DIGEST})",
+            p.display()
+        ));
+    }
     let m: Manifest = serde_json::from_slice(&text)
         .map_err(|e| format!("checkpoint {}: corrupt state.json: {e}", p.display()))?;
     if m.format != FORMAT {
