@@ -230,7 +230,10 @@ pub fn run(args: TrainArgs) -> Result<(), String> {
 
 /// A fresh run directory: the one asked for (which must not hold a run), or
 /// `runs/GAME-PRESET-sSEED` numbered until free.
-fn new_run_dir(asked: Option<&Path>, c: &RunConfig) -> Result<PathBuf, String> {
+fn new_run_dir(
+    asked: Option<&Path>,
+    c: &RunConfig,
+) -> Result<(PathBuf, crate::files::RunLock), String> {
     let holds_run = |d: &Path| {
         d.join("config.json").exists()
             || d.join("metrics.jsonl").exists()
@@ -238,6 +241,9 @@ fn new_run_dir(asked: Option<&Path>, c: &RunConfig) -> Result<PathBuf, String> {
     };
     let dir = match asked {
         Some(d) => {
+            // Locked first, so that of two runs started on one directory only one gets it.
+            fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+            let lock = crate::files::lock_run_dir(d)?;
             if holds_run(d) {
                 return Err(format!(
                     "run directory {} already holds a run; use --resume {} to continue it, \
@@ -246,7 +252,7 @@ fn new_run_dir(asked: Option<&Path>, c: &RunConfig) -> Result<PathBuf, String> {
                     d.display()
                 ));
             }
-            d.to_path_buf()
+            return Ok((d.to_path_buf(), lock));
         }
         None => {
             let base = format!("runs/{}-{}-s{}", c.game, c.preset.name(), c.seed);
@@ -260,13 +266,20 @@ fn new_run_dir(asked: Option<&Path>, c: &RunConfig) -> Result<PathBuf, String> {
         }
     };
     fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    Ok(dir)
+    let lock = crate::files::lock_run_dir(&dir)?;
+    Ok((dir, lock))
 }
 
 /// Trains (or resumes) and returns the summary.
 pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
-    let (config, run_dir, resume_from, rom) = match &args.resume {
+    let (config, run_dir, resume_from, rom, _lock) = match &args.resume {
         Some(dir) => {
+            // Held until this process ends; a missing directory is reported below.
+            let lock = if dir.is_dir() {
+                Some(crate::files::lock_run_dir(dir)?)
+            } else {
+                None
+            };
             let given = args.settings_given();
             if !given.is_empty() {
                 return Err(format!(
@@ -293,7 +306,7 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
                     dir.display()
                 ));
             };
-            (config, dir.clone(), Some(ckpt), rom)
+            (config, dir.clone(), Some(ckpt), rom, lock)
         }
         None => {
             let rom = load_rom(args.rom.as_deref())?;
@@ -305,12 +318,12 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             config.rom_path = rom.path.clone();
             config.rom_md5 = hex(&md5(&rom.bytes));
             config.validate()?;
-            let dir = new_run_dir(args.run_dir.as_deref(), &config)?;
+            let (dir, lock) = new_run_dir(args.run_dir.as_deref(), &config)?;
             let json = serde_json::to_vec_pretty(&config).map_err(|e| e.to_string())?;
             let p = dir.join("config.json");
             write_atomically(&p, &json)
                 .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
-            (config, dir, None, rom)
+            (config, dir, None, rom, Some(lock))
         }
     };
     if args.resume.is_some() {
