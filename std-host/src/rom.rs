@@ -83,6 +83,14 @@ fn resolve(spec: &str) -> Result<PathBuf, String> {
     if direct.is_file() {
         return Ok(direct.to_path_buf());
     }
+    if direct.is_dir() {
+        return Err(format!("ROM {spec} is a directory, not a ROM file"));
+    }
+    if direct.exists() {
+        return Err(format!(
+            "ROM {spec} is not a regular file (a device or a pipe?)"
+        ));
+    }
     // A Gymnasium id (`ALE/Pong-v5`, `PongNoFrameskip-v4`) or a name in any case.
     let known = Game::from_name(spec)
         .map(|g| g.name())
@@ -217,6 +225,18 @@ mod tests {
         let e = load(p.to_str().unwrap()).err().unwrap();
         let _ = std::fs::remove_file(&p);
         assert!(e.contains("68719476736 bytes, more than the 524288"), "{e}");
+    }
+
+    #[test]
+    fn a_directory_or_a_device_is_named_as_such() {
+        let dir = std::env::temp_dir();
+        let e = load(dir.to_str().unwrap()).err().unwrap();
+        assert!(e.contains("is a directory"), "{e}");
+        #[cfg(unix)]
+        {
+            let e = load("/dev/null").err().unwrap();
+            assert!(e.contains("not a regular file"), "{e}");
+        }
     }
 
     #[test]
