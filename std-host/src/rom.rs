@@ -234,8 +234,13 @@ mod tests {
         assert!(e.contains("is a directory"), "{e}");
         #[cfg(unix)]
         {
-            let e = load("/dev/null").err().unwrap();
-            assert!(e.contains("not a regular file"), "{e}");
+            use std::os::unix::fs::FileTypeExt;
+            // Only where /dev/null is the device (some machines here have had a file).
+            let dev = std::fs::metadata("/dev/null").map(|m| m.file_type().is_char_device());
+            if dev.unwrap_or(false) {
+                let e = load("/dev/null").err().unwrap();
+                assert!(e.contains("not a regular file"), "{e}");
+            }
         }
     }
 
