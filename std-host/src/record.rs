@@ -172,10 +172,8 @@ pub fn record<M: dqn_core::ale::machine::Machine>(
 }
 
 fn trace_game_overs(trace: &[u8], steps: usize) -> Vec<usize> {
+    let h = trace_height(trace);
     (0..steps)
-        .filter(|i| {
-            let h = trace_height(trace);
-            trace.get(HEADER_BYTES + i * step_bytes(h) + WIDTH * h + 128 + 4) == Some(&1)
-        })
+        .filter(|i| trace.get(HEADER_BYTES + i * step_bytes(h) + WIDTH * h + 128 + 4) == Some(&1))
         .collect()
 }
