@@ -262,6 +262,27 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     evaluate(&eval(&fin, "catch")).unwrap();
     evaluate(&eval(&run, "catch")).unwrap();
 
+    // A checkpoint written before state.digest existed (format 1) loads with a note; a
+    // format-2 one without it is incomplete and refused.
+    let old = scratch("format1");
+    fs::create_dir_all(&old).unwrap();
+    for f in fs::read_dir(&fin).unwrap() {
+        let f = f.unwrap().path();
+        fs::copy(&f, old.join(f.file_name().unwrap())).unwrap();
+    }
+    fs::remove_file(old.join("state.digest")).unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    assert!(e.contains("state.digest") && e.contains("missing"), "{e}");
+    let state = fs::read_to_string(old.join("state.json")).unwrap();
+    assert!(state.contains("\"format\": 2"), "{state}");
+    fs::write(
+        old.join("state.json"),
+        state.replace("\"format\": 2", "\"format\": 1"),
+    )
+    .unwrap();
+    evaluate(&eval(&old, "catch")).unwrap();
+    let _ = fs::remove_dir_all(&old);
+
     // Another architecture.
     let mut other = eval(&fin, "catch");
     other.arch = Some(NetArch::Nature2015);

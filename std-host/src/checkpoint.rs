@@ -32,8 +32,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::files::write_atomically;
 
-/// Version of the checkpoint layout.
-pub const FORMAT: u32 = 1;
+/// Version of the checkpoint layout. Format 2 added `state.digest`; format 1
+/// checkpoints (identical otherwise) still load, with a note that their `state.json`
+/// is not covered by a digest.
+pub const FORMAT: u32 = 2;
+/// The last format written without `state.digest`.
+const FORMAT_WITHOUT_DIGEST: u32 = 1;
 /// Name of the pointer file to the newest resumable checkpoint.
 pub const LATEST: &str = "latest";
 
@@ -384,8 +388,14 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
     let p = dir.join("state.json");
     let text = fs::read(&p).map_err(|e| format!("checkpoint {}: {e}", p.display()))?;
     let dp = dir.join(STATE_DIGEST);
-    let want = fs::read_to_string(&dp).map_err(|e| format!("checkpoint {}: {e}", dp.display()))?;
-    if digest(&text) != want.trim() {
+    let want = match fs::read_to_string(&dp) {
+        Ok(w) => Some(w),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(format!("checkpoint {}: {e}", dp.display())),
+    };
+    if let Some(want) = &want
+        && digest(&text) != want.trim()
+    {
         return Err(format!(
             "checkpoint {}: corrupt or edited state.json (its digest is not the one in {STATE_DIGEST})",
             p.display()
@@ -393,12 +403,27 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
     }
     let m: Manifest = serde_json::from_slice(&text)
         .map_err(|e| format!("checkpoint {}: corrupt state.json: {e}", p.display()))?;
-    if m.format != FORMAT {
-        return Err(format!(
-            "checkpoint {}: format {} is not the supported {FORMAT}",
-            p.display(),
-            m.format
-        ));
+    match (m.format, want.is_some()) {
+        (FORMAT, true) => {}
+        (FORMAT_WITHOUT_DIGEST, false) => eprintln!(
+            "note: checkpoint {} has format {FORMAT_WITHOUT_DIGEST}, written before {STATE_DIGEST} \
+             existed: its state.json is not covered by a digest",
+            dir.display()
+        ),
+        (FORMAT, false) => {
+            return Err(format!(
+                "checkpoint {}: {STATE_DIGEST} is missing (format {FORMAT} writes it last, so the \
+                 checkpoint is incomplete)",
+                dp.display()
+            ));
+        }
+        (f, _) => {
+            return Err(format!(
+                "checkpoint {}: format {f} is not one this build reads \
+                 ({FORMAT_WITHOUT_DIGEST} or {FORMAT})",
+                p.display()
+            ));
+        }
     }
     for f in &m.files {
         if f.name.contains(['/', '\\']) || f.name.starts_with('.') {
