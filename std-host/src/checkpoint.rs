@@ -393,9 +393,7 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => return Err(format!("checkpoint {}: {e}", dp.display())),
     };
-    if let Some(want) = &want
-        && digest(&text) != want.trim()
-    {
+    if want.as_ref().is_some_and(|w| digest(&text) != w.trim()) {
         return Err(format!(
             "checkpoint {}: corrupt or edited state.json (its digest is not the one in {STATE_DIGEST})",
             p.display()
