@@ -320,7 +320,9 @@ fn pixel(v: u8) -> u16 {
 
 /// The first layer's `S` from u8 states: `S[b q² + y q + x][c s² + dy s + dx] =
 /// state[b][c][y s + dy][x s + dx]`, as bf16 integers; rows past `n` samples zero.
-/// Each frame line is converted once (in vector code), then cut into its `q` runs of `s`.
+/// With stride 4 and AVX2, four cells at a time are transposed and widened in vector
+/// registers; otherwise (and for the cells left over) each frame line is converted once,
+/// then cut into its `q` runs of `s`.
 /// Samples are split over the threads.
 #[inline(never)]
 fn s2d_frames(par: Option<&dyn Parallel>, sbuf: &mut [u16], states: &[u8], n: usize, g: &ConvGeo) {
@@ -336,14 +338,32 @@ fn s2d_frames(par: Option<&dyn Parallel>, sbuf: &mut [u16], states: &[u8], n: us
             for y in 0..q {
                 let rows = &mut out[y * q * cp..][..q * cp];
                 for c in 0..g.ci {
+                    let line = |dy: usize| &state[(c * side + y * s + dy) * side..][..side];
+                    let col = c * s * s;
+                    // Stride 4 (both architectures): whole groups of 4 cells in vector code.
+                    let groups = q / 4;
+                    let done = if s == 4
+                        && simd::s2d4_pixels(
+                            rows,
+                            cp,
+                            col,
+                            [line(0), line(1), line(2), line(3)],
+                            groups,
+                        ) {
+                        4 * groups
+                    } else {
+                        0
+                    };
                     for dy in 0..s {
-                        let line = &state[(c * side + y * s + dy) * side..][..side];
-                        for (d, &v) in line16[..side].iter_mut().zip(line) {
+                        let line = &line(dy)[done * s..];
+                        let line16 = &mut line16[..side - done * s];
+                        for (d, &v) in line16.iter_mut().zip(line) {
                             *d = pixel(v);
                         }
-                        let col = c * s * s + dy * s;
+                        let col = col + dy * s;
+                        let rows = &mut rows[done * cp..];
                         if s == 4 {
-                            // Fixed-size moves of 4 pixels (the stride of both architectures).
+                            // Fixed-size moves of 4 pixels.
                             for (row, run) in rows.chunks_exact_mut(cp).zip(line16.chunks_exact(4))
                             {
                                 let run: &[u16; 4] = run.try_into().expect("chunks of 4");
@@ -1136,6 +1156,30 @@ mod tests {
     extern crate std;
     use super::*;
     use std::vec::Vec;
+
+    #[test]
+    fn first_layer_space_to_depth_holds_its_definition() {
+        use crate::learn::net::arch::ArchKind;
+        for arch in ArchKind::ALL {
+            let g = ConvGeo::new(&arch.layout().convs[0], true);
+            let n = 3;
+            let states: Vec<u8> = (0..n * STATE_LEN).map(|i| (i * 7919 % 251) as u8).collect();
+            let mut sbuf = std::vec![0xffffu16; g.s_rows_read(n) * g.cp];
+            s2d_frames(None, &mut sbuf, &states, n, &g);
+            let (s, q, side) = (g.s, g.q, g.q * g.s);
+            for b in 0..n {
+                for (y, x, c, dy, dx) in (0..q * q * g.ci * s * s).map(|i| {
+                    let (cell, d) = (i / (g.ci * s * s), i % (g.ci * s * s));
+                    (cell / q, cell % q, d / (s * s), d / s % s, d % s)
+                }) {
+                    let v = states[b * STATE_LEN + (c * side + y * s + dy) * side + x * s + dx];
+                    let got = sbuf[(b * q * q + y * q + x) * g.cp + c * s * s + dy * s + dx];
+                    assert_eq!(got, pixel(v), "{arch:?} sample {b} cell ({y}, {x}) c {c}");
+                }
+            }
+            assert!(sbuf[g.positions(n) * g.cp..].iter().all(|&v| v == 0));
+        }
+    }
 
     #[test]
     fn transpose_holds_its_definition_at_every_edge() {

@@ -49,6 +49,12 @@ pub(super) fn transpose16_u16(_: &mut [u16], _: usize, _: &[u16], _: usize) -> b
     false
 }
 
+/// Without x86_64 the caller's scalar loop does the first layer's space-to-depth.
+#[cfg(not(target_arch = "x86_64"))]
+pub(super) fn s2d4_pixels(_: &mut [u16], _: usize, _: usize, _: [&[u8]; 4], _: usize) -> bool {
+    false
+}
+
 /// One optimizer step compiled for AVX2 where the CPU has it, so that its loops use
 /// 8-lane vectors instead of the x86_64 baseline's 4 (the same IEEE operations on each
 /// lane: the same bits). False (nothing done) elsewhere.
@@ -777,6 +783,70 @@ mod x86 {
                 let hi = _mm256_permute2x128_si256(d[e], d[8 + e], 0x31);
                 _mm256_storeu_si256(dst.add(e * ldd).cast(), lo);
                 _mm256_storeu_si256(dst.add((e + 8) * ldd).cast(), hi);
+            }
+        }
+    }
+
+    /// The first layer's space-to-depth for stride 4, for one input channel of one row
+    /// of output cells: `lines` are the cells' 4 frame lines (`dy` = 0..3), and output
+    /// row `x < 4 groups` gets, at `out[x cp + col..][..16]`, pixels `4x..4x + 4` of each
+    /// line in turn, as bf16 integers. Per 4 cells: the lines' 4-pixel units transposed
+    /// as a 4 x 4 block of u32, then each 16-byte row widened to f32 and its upper
+    /// halves kept (exact for integers up to 256). False (nothing written) without AVX2.
+    pub fn s2d4_pixels(
+        out: &mut [u16],
+        cp: usize,
+        col: usize,
+        lines: [&[u8]; 4],
+        groups: usize,
+    ) -> bool {
+        if detect() < Level::Avx2 {
+            return false;
+        }
+        if groups == 0 {
+            return true;
+        }
+        assert!(out.len() >= (4 * groups - 1) * cp + col + 16);
+        assert!(lines.iter().all(|l| l.len() >= 16 * groups));
+        // SAFETY: the rows written and the 16-byte units read lie inside the slices
+        // (checked above); AVX2 was seen by `detect`.
+        unsafe { s2d4_avx2(out.as_mut_ptr(), cp, col, lines.map(<[u8]>::as_ptr), groups) };
+        true
+    }
+
+    #[target_feature(enable = "avx2")]
+    unsafe fn s2d4_avx2(
+        out: *mut u16,
+        cp: usize,
+        col: usize,
+        lines: [*const u8; 4],
+        groups: usize,
+    ) {
+        unsafe {
+            for g in 0..groups {
+                let l0 = _mm_loadu_si128(lines[0].add(16 * g).cast());
+                let l1 = _mm_loadu_si128(lines[1].add(16 * g).cast());
+                let l2 = _mm_loadu_si128(lines[2].add(16 * g).cast());
+                let l3 = _mm_loadu_si128(lines[3].add(16 * g).cast());
+                // Units (u32 of 4 pixels) of lines 0, 1 and of lines 2, 3 interleaved, then
+                // 64-bit halves paired: cell k holds unit k of lines 0..3.
+                let (a, b) = (_mm_unpacklo_epi32(l0, l1), _mm_unpackhi_epi32(l0, l1));
+                let (c, d) = (_mm_unpacklo_epi32(l2, l3), _mm_unpackhi_epi32(l2, l3));
+                let cells = [
+                    _mm_unpacklo_epi64(a, c),
+                    _mm_unpackhi_epi64(a, c),
+                    _mm_unpacklo_epi64(b, d),
+                    _mm_unpackhi_epi64(b, d),
+                ];
+                for (k, v) in cells.into_iter().enumerate() {
+                    let lo = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(v));
+                    let hi = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_srli_si128(v, 8)));
+                    let lo = _mm256_srli_epi32(_mm256_castps_si256(lo), 16);
+                    let hi = _mm256_srli_epi32(_mm256_castps_si256(hi), 16);
+                    // packus interleaves the 128-bit lanes: put the 64-bit quarters back.
+                    let row = _mm256_permute4x64_epi64(_mm256_packus_epi32(lo, hi), 0xD8);
+                    _mm256_storeu_si256(out.add((4 * g + k) * cp + col).cast(), row);
+                }
             }
         }
     }
