@@ -29,6 +29,8 @@
 //! output gradient shifted the other way. The fully connected layers run transposed
 //! (`H^T = W · X^T`) so that the weight matrix is read in its PyTorch layout.
 
+use core::ops::Range;
+
 use super::arch::{Conv, Layout, MAX_ACTIONS, MAX_BATCH, MAX_CONVS, STATE_LEN};
 use super::bf16::{
     Bf16Kernel, Shape, Term, to_bf16, up16, up32, vnni_from_bf16_rows, vnni_from_rows,
@@ -112,6 +114,10 @@ impl ConvGeo {
     }
 }
 
+/// Copies of the bf16 weights a workspace keeps: the online network's and the target
+/// network's, so that an update's forwards on both do not round either again.
+pub const WEIGHT_SETS: usize = 2;
+
 /// Offsets of every buffer of the mixed-precision passes: `h*` in the bf16 region,
 /// `f*` in the f32 region.
 #[derive(Clone, Copy, Debug)]
@@ -120,8 +126,9 @@ pub struct MixedLayout {
     pub n_convs: usize,
     pub hidden: usize,
     pub flat: usize,
-    // bf16, per conv: S [s_rows][cp], S^T [cp][st_len], forward weights [t²][cp/2][co][2],
-    // backward weights [t²][co/2][cp][2], dY as VNNI over positions [J/2][co][2], dY
+    // bf16, per conv: S [s_rows][cp], S^T [cp][st_len], forward weights [t²][cp/2][co][2]
+    // and backward weights [t²][co/2][cp][2] (each [`WEIGHT_SETS`] times), dY as VNNI over
+    // positions [J/2][co][2], dY
     // padded in front by the largest shift [max_off + J][co].
     h_s: [usize; MAX_CONVS],
     h_st: [usize; MAX_CONVS],
@@ -133,13 +140,15 @@ pub struct MixedLayout {
     /// samples `[BP/2][flat][2]` (weight-gradient B).
     h_xv: usize,
     h_xbv: usize,
-    /// fc weights `[hidden][flat]`, and as VNNI over outputs `[hidden/2][flat][2]`.
+    /// fc weights `[hidden][flat]` (per weight set), and as VNNI over outputs
+    /// `[hidden/2][flat][2]`.
     h_w1: usize,
     h_w1v: usize,
     /// H^T as VNNI `[hidden/2][BP][2]`, H as VNNI over samples `[BP/2][hidden][2]`.
     h_hv: usize,
     h_hbv: usize,
-    /// Output weights `[AP][hidden]` and VNNI over actions `[AP/2][hidden][2]`.
+    /// Output weights `[AP][hidden]` (per weight set) and VNNI over actions
+    /// `[AP/2][hidden][2]`.
     h_w2: usize,
     h_w2v: usize,
     /// dQ `[BP][AP]`, dQ^T `[AP][BP]`, dH `[BP][hidden]`, dH^T `[hidden][BP]`.
@@ -187,9 +196,9 @@ impl MixedLayout {
             h_st[i] = h;
             h += g.cp * g.st_len();
             h_wg[i] = h;
-            h += tt * g.cp * g.co;
+            h += WEIGHT_SETS * tt * g.cp * g.co;
             h_wgt[i] = h;
-            h += tt * g.co * g.cp;
+            h += WEIGHT_SETS * tt * g.co * g.cp;
             h_dyv[i] = h;
             h += j32 * g.co;
             h_dyp[i] = h;
@@ -211,7 +220,7 @@ impl MixedLayout {
         let h_xbv = h;
         h += BP * flat;
         let h_w1 = h;
-        h += hidden * flat;
+        h += WEIGHT_SETS * hidden * flat;
         let h_w1v = h;
         h += hidden * flat;
         let h_hv = h;
@@ -219,7 +228,7 @@ impl MixedLayout {
         let h_hbv = h;
         h += BP * hidden;
         let h_w2 = h;
-        h += AP * hidden;
+        h += WEIGHT_SETS * AP * hidden;
         let h_w2v = h;
         h += AP * hidden;
         let h_dq = h;
@@ -487,9 +496,35 @@ pub struct Mixed<'l> {
     pub kern: Bf16Kernel,
     /// The host's threads, which share every product by bands of output rows.
     pub par: Option<&'l dyn Parallel>,
+    /// Which of the [`WEIGHT_SETS`] bf16 weight copies the passes use.
+    pub wset: usize,
 }
 
 impl Mixed<'_> {
+    /// Layer `i`'s forward weights in the weight set in use.
+    fn wg(&self, i: usize) -> Range<usize> {
+        let g = &self.m.geo[i];
+        self.in_set(self.m.h_wg[i], g.t * g.t * g.cp * g.co)
+    }
+    /// Layer `i`'s backward weights in the weight set in use.
+    fn wgt(&self, i: usize) -> Range<usize> {
+        let g = &self.m.geo[i];
+        self.in_set(self.m.h_wgt[i], g.t * g.t * g.co * g.cp)
+    }
+    /// The fc weights in the weight set in use.
+    fn w1(&self) -> Range<usize> {
+        self.in_set(self.m.h_w1, self.m.hidden * self.m.flat)
+    }
+    /// The output weights in the weight set in use.
+    fn w2(&self) -> Range<usize> {
+        self.in_set(self.m.h_w2, AP * self.m.hidden)
+    }
+    fn in_set(&self, at: usize, len: usize) -> Range<usize> {
+        assert!(self.wset < WEIGHT_SETS);
+        let start = at + self.wset * len;
+        start..start + len
+    }
+
     /// [`Bf16Kernel::gemm`], its output rows split over the threads (every call here has
     /// `ldc == n`, so a band of rows is a contiguous band of `c`).
     fn gemm(&self, s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
@@ -554,22 +589,12 @@ impl Mixed<'_> {
         let (l, m) = (self.l, self.m);
         for i in 0..m.n_convs {
             let (g, slot) = (&m.geo[i], &l.slots[i]);
-            let tt = g.t * g.t;
-            let [wg, wgt] = split(
-                bufs.h,
-                [
-                    m.h_wg[i]..m.h_wg[i] + tt * g.cp * g.co,
-                    m.h_wgt[i]..m.h_wgt[i] + tt * g.co * g.cp,
-                ],
-            );
+            let [wg, wgt] = split(bufs.h, [self.wg(i), self.wgt(i)]);
             conv_weights(wg, wgt, &w[slot.w..slot.w + slot.w_len], g);
         }
         let (fc, out, hidden) = (l.fc(), l.out(), m.hidden);
-        self.round_into(
-            &mut bufs.h[m.h_w1..m.h_w1 + hidden * m.flat],
-            &w[fc.w..fc.w + fc.w_len],
-        );
-        let w2 = &mut bufs.h[m.h_w2..m.h_w2 + AP * hidden];
+        self.round_into(&mut bufs.h[self.w1()], &w[fc.w..fc.w + fc.w_len]);
+        let w2 = &mut bufs.h[self.w2()];
         super::bf16::round_into(
             &mut w2[..n_actions * hidden],
             &w[out.w..out.w + n_actions * hidden],
@@ -605,10 +630,7 @@ impl Mixed<'_> {
             }
             let j = up16(g.positions(n));
             let yr = m.f_y[i]..m.f_y[i] + j * g.co;
-            let (sbuf, wg) = (
-                &bufs.h[sr],
-                &bufs.h[m.h_wg[i]..m.h_wg[i] + tt * g.cp * g.co],
-            );
+            let (sbuf, wg) = (&bufs.h[sr], &bufs.h[self.wg(i)]);
             let mut terms = [Term {
                 a: sbuf,
                 a_row: 0,
@@ -683,7 +705,7 @@ impl Mixed<'_> {
         {
             let ht = &mut bufs.f[m.f_ht..m.f_ht + hidden * nb];
             let t = [Term {
-                a: &bufs.h[m.h_w1..],
+                a: &bufs.h[self.w1().start..],
                 a_row: 0,
                 b: &bufs.h[m.h_xv..m.h_xv + flat * nb],
             }];
@@ -723,7 +745,7 @@ impl Mixed<'_> {
         let out = l.out();
         let qt = &mut bufs.f[m.f_qt..m.f_qt + AP * nb];
         let t = [Term {
-            a: &bufs.h[m.h_w2..],
+            a: &bufs.h[self.w2().start..],
             a_row: 0,
             b: &bufs.h[m.h_hv..m.h_hv + hidden * nb],
         }];
@@ -916,13 +938,7 @@ impl Mixed<'_> {
         // dX = dH · W1 (W1 as VNNI over its outputs).
         // From the bf16 copy the forward made of the same (online) weights.
         {
-            let [w1v, w1] = split(
-                bufs.h,
-                [
-                    m.h_w1v..m.h_w1v + hidden * flat,
-                    m.h_w1..m.h_w1 + hidden * flat,
-                ],
-            );
+            let [w1v, w1] = split(bufs.h, [m.h_w1v..m.h_w1v + hidden * flat, self.w1()]);
             let w1 = &*w1;
             for_bands(
                 self.par,
@@ -1084,7 +1100,7 @@ impl Mixed<'_> {
         {
             let ds = &mut bufs.f[m.f_ds[i]..m.f_ds[i] + j16 * cp];
             let dyp = &bufs.h[m.h_dyp[i]..m.h_dyp[i] + (g.max_off + j16) * co];
-            let wgt = &bufs.h[m.h_wgt[i]..m.h_wgt[i] + tt * co * cp];
+            let wgt = &bufs.h[self.wgt(i)];
             let mut terms = [Term {
                 a: dyp,
                 a_row: 0,

@@ -535,5 +535,18 @@ fn bf16_acting_sees_every_change_of_the_parameters() {
         p.copy_from(&other);
         ws.act(&p, &state).unwrap();
         assert_eq!(ws.last_q(0, 4), &theirs[..]);
+        // Three networks in turn through the two weight sets: each sees its own.
+        let mut third = Box::new(Nips2013Params::zeroed());
+        third.init(7, 4).unwrap();
+        let mut fresh = Box::new(Nips2013Workspace::zeroed());
+        fresh.set_precision(Precision::Bf16).unwrap();
+        fresh.act(&third, &state).unwrap();
+        let thirds: Vec<f32> = fresh.last_q(0, 4).to_vec();
+        for _ in 0..2 {
+            for (net, want) in [(&other, &theirs), (&third, &thirds), (&p, &theirs)] {
+                ws.act(net, &state).unwrap();
+                assert_eq!(ws.last_q(0, 4), &want[..]);
+            }
+        }
     });
 }

@@ -369,9 +369,12 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     kernel: Option<Kernel>,
     precision: Precision,
     bf16: Option<Bf16Kernel>,
-    /// The [`Params::stamp`] of the parameters whose bf16 copies the mixed buffers hold:
-    /// acting reuses them until an update (or a load) changes the parameters.
-    bf16_weights_of: Option<usize>,
+    /// The [`Params::stamp`]s of the parameters whose bf16 copies the mixed buffers'
+    /// weight sets hold: acting, and an update's forward on the target network, reuse
+    /// them until an update (or a load) changes the parameters.
+    bf16_weights_of: [Option<usize>; mixed::WEIGHT_SETS],
+    /// The weight set of the last forward (which backward uses).
+    bf16_wset: usize,
     /// The host's threads, which the bf16 passes split their products over.
     par: Option<&'static dyn Parallel>,
     _arch: PhantomData<A>,
@@ -393,7 +396,8 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
             kernel: None,
             precision: Precision::F32,
             bf16: None,
-            bf16_weights_of: None,
+            bf16_weights_of: [None; mixed::WEIGHT_SETS],
+            bf16_wset: 0,
             par: None,
             _arch: PhantomData,
         }
@@ -458,6 +462,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         mem: &'m mut [f32],
         kern: Bf16Kernel,
         par: Option<&'static dyn Parallel>,
+        wset: usize,
     ) -> (mixed::Mixed<'static>, [&'m mut [f32]; 4]) {
         let l = A::LAYOUT;
         let ml = &A::MIXED;
@@ -477,6 +482,7 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
             m: &A::MIXED,
             kern,
             par,
+            wset,
         };
         (engine, [q, dq, f, h])
     }
@@ -496,15 +502,19 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
             }
             Precision::Bf16 => {
                 let kern = self.bf16_kernel();
-                let key = params.stamp();
-                let fresh = self.bf16_weights_of != Some(key);
-                self.bf16_weights_of = Some(key);
-                let (engine, [q, _, f, h]) = Self::mixed(&mut self.mem, kern, self.par);
+                let key = Some(params.stamp());
+                // The set holding these parameters, else the one the last forward did
+                // not use (an update alternates the target and online networks).
+                let held = self.bf16_weights_of.iter().position(|&k| k == key);
+                let wset = held.unwrap_or((self.bf16_wset + 1) % mixed::WEIGHT_SETS);
+                self.bf16_weights_of[wset] = key;
+                self.bf16_wset = wset;
+                let (engine, [q, _, f, h]) = Self::mixed(&mut self.mem, kern, self.par, wset);
                 let mut bufs = mixed::Bufs {
                     h: simd::as_bf16_mut(h),
                     f,
                 };
-                if fresh {
+                if held.is_none() {
                     engine.prepare_weights(&mut bufs, params.flat(), params.n_actions());
                 }
                 engine.forward(&mut bufs, params.flat(), params.n_actions(), states, n, q);
@@ -527,7 +537,8 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
             }
             Precision::Bf16 => {
                 let kern = self.bf16_kernel();
-                let (engine, [_, dq, f, h]) = Self::mixed(&mut self.mem, kern, self.par);
+                let wset = self.bf16_wset;
+                let (engine, [_, dq, f, h]) = Self::mixed(&mut self.mem, kern, self.par, wset);
                 let mut bufs = mixed::Bufs {
                     h: simd::as_bf16_mut(h),
                     f,
