@@ -3,20 +3,20 @@
 //! forward (acting), with the TD loss and optimizer of the architecture's preset.
 //! `fixtures/torch/bench.py` measures PyTorch the same way.
 //!
-//! With `--threads N` in f32 the minibatch is split into N contiguous slices, each
-//! computed on its own thread into its own workspace, and the gradients are summed in
-//! slice order before the optimizer step (deterministic for a given N). In bf16 the N
-//! threads of a persistent pool share every layer's products and the optimizer step
-//! instead (the same bits for any N).
+//! `--threads N` runs `train`'s learner ([`crate::learner`]): in f32 the minibatch is
+//! split into N contiguous slices, each computed on a pool thread into its own workspace,
+//! and the gradients are summed in slice order (deterministic for a given N); in bf16
+//! the N threads share every layer's products instead (the same bits for any N). Both
+//! share the optimizer step.
 
 use crate::args::PrecisionArg;
 use crate::infer::{ArchArg, on_big_stack};
+use crate::learner::{ThreadedLearner, set_up_threads};
 use clap::Args;
 use dqn_core::ale::Game;
-use dqn_core::learn::agent::Preset;
+use dqn_core::learn::agent::{Preset, QLearner};
 use dqn_core::learn::net::{
-    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, Precision, STATE_LEN, TrainConfig, Trainer,
-    Workspace,
+    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, STATE_LEN, TrainConfig, Trainer,
 };
 use std::time::Instant;
 
@@ -116,53 +116,17 @@ fn bench<A: Arch, const P: usize, const S: usize>(
     };
     let mut trainer = Box::new(Trainer::<A, P, S>::zeroed(config));
     trainer.init(1, N_ACTIONS).map_err(|e| e.to_string())?;
-    let threads = args.threads as usize;
+    // Threads as `train` sets them up, and its learner.
     let precision = args.precision.precision();
-    // bf16 splits inside the layers; f32 splits the minibatch over workspaces.
-    let in_layer = precision == Precision::Bf16 && threads > 1;
-    if in_layer {
-        trainer.workspace.set_parallel(crate::pool::pool(threads)?);
-    }
-    let slices = if in_layer { 1 } else { threads };
-    let mut extra: Vec<Box<Workspace<A, P, S>>> = (1..slices)
-        .map(|_| {
-            let mut ws = Box::new(Workspace::zeroed());
-            ws.set_precision(precision)
-                .expect("a full workspace runs in bf16");
-            ws
-        })
-        .collect();
-    trainer
-        .workspace
-        .set_precision(precision)
-        .map_err(|e| e.to_string())?;
+    let mut extra = set_up_threads(&mut trainer, precision, args.threads as usize)?;
     let kernel = trainer.workspace.kernel_name();
-
     let mut update = |trainer: &mut Trainer<A, P, S>| -> Result<f32, String> {
-        if slices == 1 {
-            return trainer.update(&batch).map_err(|e| e.to_string());
-        }
-        let per = n.div_ceil(slices);
-        let (online, target, td, ws0) = trainer.parts();
-        let loss = std::thread::scope(|s| {
-            let handles: Vec<_> = extra
-                .iter_mut()
-                .enumerate()
-                .map(|(t, ws)| {
-                    let range = ((t + 1) * per).min(n)..((t + 2) * per).min(n);
-                    s.spawn(move || ws.td_gradient(online, target, &batch, range, td))
-                })
-                .collect();
-            let mut loss = ws0.td_gradient(online, target, &batch, 0..per.min(n), td)?;
-            for h in handles {
-                loss += h.join().expect("worker panicked")?;
-            }
-            Ok::<f32, dqn_core::learn::net::NetError>(loss)
-        })
-        .map_err(|e| e.to_string())?;
-        let others: Vec<&Workspace<A, P, S>> = extra.iter().map(|w| &**w).collect();
-        trainer.apply(&others);
-        Ok(loss)
+        let mut learner = ThreadedLearner {
+            trainer,
+            extra: &mut extra,
+        };
+        let stats = learner.update(&batch).map_err(|e| e.to_string())?;
+        Ok(stats.td_loss)
     };
 
     for _ in 0..3 {

@@ -6,7 +6,7 @@
 
 use dqn_core::learn::agent::learner::{greedy_with, max_q_with, slice_q_sum};
 use dqn_core::learn::agent::{QLearner, UpdateStats};
-use dqn_core::learn::net::{Arch, Batch, NetError, TdConfig, Trainer, Workspace};
+use dqn_core::learn::net::{Arch, Batch, NetError, Precision, TdConfig, Trainer, Workspace};
 
 /// A trainer and the extra workspaces of threads 2...
 pub struct ThreadedLearner<'t, A: Arch, const P: usize, const S: usize> {
@@ -21,12 +21,33 @@ impl<A: Arch, const P: usize, const S: usize> ThreadedLearner<'_, A, P, S> {
     }
 }
 
-/// Workspaces for `threads - 1` helper threads.
-pub fn extra_workspaces<A: Arch, const P: usize, const S: usize>(
+/// Sets `trainer` up for `threads` threads in `precision` and returns the workspaces of
+/// the other slices. bf16 shares each layer over the persistent pool (one slice); f32
+/// splits the minibatch over workspaces, one per thread. Either way the pool also
+/// shares the optimizer step (and the sum of the slices' gradients).
+pub fn set_up_threads<A: Arch, const P: usize, const S: usize>(
+    trainer: &mut Trainer<A, P, S>,
+    precision: Precision,
     threads: usize,
-) -> Vec<Box<Workspace<A, P, S>>> {
-    (1..threads.max(1))
-        .map(|_| Box::new(Workspace::zeroed()))
+) -> Result<Vec<Box<Workspace<A, P, S>>>, String> {
+    trainer
+        .workspace
+        .set_precision(precision)
+        .map_err(|e| e.to_string())?;
+    if threads > 1 {
+        trainer.workspace.set_parallel(crate::pool::pool(threads)?);
+    }
+    let slices = if precision == Precision::Bf16 {
+        1
+    } else {
+        threads
+    };
+    (1..slices.max(1))
+        .map(|_| {
+            let mut ws = Box::new(Workspace::zeroed());
+            ws.set_precision(precision).map_err(|e| e.to_string())?;
+            Ok(ws)
+        })
         .collect()
 }
 

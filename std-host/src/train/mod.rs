@@ -15,7 +15,7 @@ use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{
     self, Agent, AgentState, Clock, EnvFactory, Minibatch, PhaseTimes, seeds,
 };
-use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Precision, Trainer};
+use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Trainer};
 use dqn_core::learn::preprocess::STATE_LEN;
 use dqn_core::learn::replay::ReplayMemory;
 use dqn_core::util::md5::md5;
@@ -25,7 +25,7 @@ use serde_json::json;
 use crate::checkpoint::{self, Manifest, SaveRequest};
 use crate::files::write_atomically;
 use crate::infer::on_big_stack;
-use crate::learner::{ThreadedLearner, extra_workspaces};
+use crate::learner::{ThreadedLearner, set_up_threads};
 use crate::rom;
 
 mod args;
@@ -408,20 +408,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     trainer
         .init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)
         .map_err(|e| e.to_string())?;
-    let precision = c.precision.precision();
-    trainer
-        .workspace
-        .set_precision(precision)
-        .map_err(|e| e.to_string())?;
-    // bf16 shares each layer over a persistent pool; f32 splits the minibatch over
-    // workspaces, one per thread.
-    let in_layer = precision == Precision::Bf16 && c.threads > 1;
-    if in_layer {
-        trainer
-            .workspace
-            .set_parallel(crate::pool::pool(c.threads)?);
-    }
-    let mut extra = extra_workspaces::<A, P, S>(if in_layer { 1 } else { c.threads });
+    let mut extra = set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
 
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
     let mut storage = vec![0u8; ReplayMemory::bytes_for(c.replay_size)];

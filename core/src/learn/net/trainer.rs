@@ -96,15 +96,19 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
     }
 
     /// Adds `others`' gradients to the trainer's workspace gradient, in order, then takes
-    /// one optimizer step.
+    /// one optimizer step. With the workspace's threads ([`Workspace::set_parallel`]) both
+    /// run in bands of the parameters: each element gets the same additions in the same
+    /// order, so the bits do not depend on the number of bands.
     pub fn apply(&mut self, others: &[&Workspace<A, P, S>]) {
         let par = self.workspace.parallel();
         let g = &mut self.workspace.grads;
-        for o in others {
-            for (x, y) in g.iter_mut().zip(o.grads.iter()) {
-                *x += *y;
+        let add_others = |g: &mut [f32], at: usize| {
+            for o in others {
+                for (x, y) in g.iter_mut().zip(&o.grads[at..]) {
+                    *x += *y;
+                }
             }
-        }
+        };
         self.steps = self.steps.saturating_add(1);
         let (opt, steps) = (self.config.optimizer, self.steps);
         let threads = par.map_or(1, |p| p.threads()).min(Shares::<f32>::MAX);
@@ -119,11 +123,16 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
                 let v = Shares::new(&mut self.v, band, threads);
                 par.run(&|t| {
                     if t < threads {
-                        opt.step(w.take(t), g.take(t), m.take(t), v.take(t), steps);
+                        let g = g.take(t);
+                        add_others(g, band(t).start);
+                        opt.step(w.take(t), g, m.take(t), v.take(t), steps);
                     }
                 });
             }
-            _ => opt.step(self.online.flat_mut(), g, &mut self.m, &mut self.v, steps),
+            _ => {
+                add_others(g, 0);
+                opt.step(self.online.flat_mut(), g, &mut self.m, &mut self.v, steps)
+            }
         }
     }
 }
