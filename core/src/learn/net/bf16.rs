@@ -100,6 +100,8 @@ pub struct Bf16Kernel(Imp);
 enum Imp {
     Portable,
     #[cfg(target_arch = "x86_64")]
+    Avx2,
+    #[cfg(target_arch = "x86_64")]
     Avx512Bf16,
     #[cfg(target_arch = "x86_64")]
     Amx,
@@ -112,7 +114,7 @@ impl Bf16Kernel {
 
     /// The fastest kernel: AMX if the CPU has it and `amx_permitted` (the host obtained
     /// the OS permission, on Linux `arch_prctl(ARCH_REQ_XCOMP_PERM, XTILEDATA)`), else
-    /// AVX-512-BF16, else portable.
+    /// AVX-512-BF16, else AVX2+FMA (bf16 widened to f32), else portable.
     pub fn detect(amx_permitted: bool) -> Self {
         let all = Self::available(amx_permitted);
         all[all.len() - 1]
@@ -124,11 +126,14 @@ impl Bf16Kernel {
     }
 
     /// Every kernel this CPU runs, slowest (portable) first.
-    pub fn available(amx_permitted: bool) -> heapless::Vec<Bf16Kernel, 3> {
+    pub fn available(amx_permitted: bool) -> heapless::Vec<Bf16Kernel, 4> {
         let mut v = heapless::Vec::new();
         let _ = v.push(Bf16Kernel(Imp::Portable));
         #[cfg(target_arch = "x86_64")]
         {
+            if simd::detect() >= simd::Level::Avx2 {
+                let _ = v.push(Bf16Kernel(Imp::Avx2));
+            }
             let caps = simd::bf16_caps();
             if caps.avx512_bf16 {
                 let _ = v.push(Bf16Kernel(Imp::Avx512Bf16));
@@ -142,10 +147,12 @@ impl Bf16Kernel {
         v
     }
 
-    /// `portable`, `avx512bf16` or `amx`.
+    /// `portable`, `avx2`, `avx512bf16` or `amx`.
     pub const fn name(self) -> &'static str {
         match self.0 {
             Imp::Portable => "portable",
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 => "avx2",
             #[cfg(target_arch = "x86_64")]
             Imp::Avx512Bf16 => "avx512bf16",
             #[cfg(target_arch = "x86_64")]
@@ -158,6 +165,8 @@ impl Bf16Kernel {
         check(&s, terms, c);
         match self.0 {
             Imp::Portable => portable(s, terms, c, accumulate),
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 => simd::gemm_avx2_bf16(s, terms, c, accumulate),
             #[cfg(target_arch = "x86_64")]
             Imp::Avx512Bf16 => simd::gemm_avx512_bf16(s, terms, c, accumulate),
             #[cfg(target_arch = "x86_64")]
@@ -399,6 +408,51 @@ mod tests {
                     assert_eq!(c[i * (n + 1) + n], c0[i * (n + 1) + n]);
                 }
             }
+        }
+    }
+
+    /// The AVX2 kernel adds in the portable kernel's order with exact products, so on
+    /// operands without an all-zero pair of A it gives the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_kernel_gives_the_portable_bits() {
+        if super::simd::detect() < super::simd::Level::Avx2 {
+            return;
+        }
+        let mut seed = 11;
+        let (m, n, k, lda) = (32, 48, 96, 101);
+        let a: Vec<u16> = (0..(m + 1) * lda)
+            .map(|_| to_bf16(lcg(&mut seed) + 2.0))
+            .collect();
+        let bs: Vec<Vec<u16>> = (0..2)
+            .map(|_| (0..k * n).map(|_| to_bf16(lcg(&mut seed) * 3.0)).collect())
+            .collect();
+        let ts = [
+            Term {
+                a: &a,
+                a_row: 0,
+                b: &bs[0],
+            },
+            Term {
+                a: &a,
+                a_row: 1,
+                b: &bs[1],
+            },
+        ];
+        let s = Shape {
+            m,
+            n,
+            k,
+            lda,
+            ldc: n + 3,
+        };
+        let c0: Vec<f32> = (0..m * (n + 3)).map(|_| lcg(&mut seed)).collect();
+        for accumulate in [false, true] {
+            let (mut want, mut got) = (c0.clone(), c0.clone());
+            Bf16Kernel(Imp::Portable).gemm(s, &ts, &mut want, accumulate);
+            Bf16Kernel(Imp::Avx2).gemm(s, &ts, &mut got, accumulate);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "accumulate {accumulate}");
         }
     }
 

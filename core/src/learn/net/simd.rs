@@ -1177,6 +1177,78 @@ mod x86 {
         }
     }
 
+    /// AVX2+FMA kernel for CPUs without bf16 arithmetic: each bf16 widened to its f32
+    /// (a shift or a mask: bf16 is the top half of an f32) and multiplied in f32. Blocks
+    /// of 4 rows x 16 columns (8 accumulators); per depth pair the two B vectors of the
+    /// block are split into their even- and odd-depth halves, and each row's A pair is
+    /// broadcast once and split the same way. The order of the additions is the
+    /// portable kernel's (terms, pairs, the even product before the odd one), and a
+    /// product of two bf16 is exact in f32, so a fused multiply-add rounds exactly as
+    /// the portable kernel's separate multiply and add: the results are its bits, except
+    /// where it skips an all-zero pair of A (which can only change the sign of a zero, or
+    /// an infinite weight times a zero activation).
+    pub fn gemm_avx2_bf16(s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
+        assert!(detect() >= Level::Avx2);
+        // SAFETY: AVX2 and FMA were seen by `detect` (asserted above); `bf16::check`
+        // verified the operands against the shape, and the kernel stays inside it.
+        unsafe { gemm_avx2_bf16_imp(s, terms, c, accumulate) }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn gemm_avx2_bf16_imp(s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
+        // SAFETY (every access below): A rows `t.a_row + i0 .. + 4` hold `s.k` bf16 from
+        // their start, B holds `k / 2` pair rows of `2 n` bf16, and C rows `i0 .. i0 + 4`
+        // hold `n` floats from `ldc` apart, all checked by `bf16::check`; j0 + 16 <= n.
+        unsafe {
+            let high = _mm256_set1_epi32(0xffff_0000u32 as i32);
+            let cp = c.as_mut_ptr();
+            for i0 in (0..s.m).step_by(4) {
+                for j0 in (0..s.n).step_by(16) {
+                    let mut acc = [[_mm256_setzero_ps(); 2]; 4];
+                    if accumulate {
+                        for (r, ar) in acc.iter_mut().enumerate() {
+                            let row = cp.add((i0 + r) * s.ldc + j0);
+                            ar[0] = _mm256_loadu_ps(row);
+                            ar[1] = _mm256_loadu_ps(row.add(8));
+                        }
+                    }
+                    for t in terms {
+                        let a = t.a.as_ptr().add((t.a_row + i0) * s.lda);
+                        let b = t.b.as_ptr().add(2 * j0);
+                        for p2 in 0..s.k / 2 {
+                            let bp = b.add(p2 * 2 * s.n);
+                            let v0 = _mm256_loadu_si256(bp.cast());
+                            let v1 = _mm256_loadu_si256(bp.add(16).cast());
+                            let b_even = [
+                                _mm256_castsi256_ps(_mm256_slli_epi32(v0, 16)),
+                                _mm256_castsi256_ps(_mm256_slli_epi32(v1, 16)),
+                            ];
+                            let b_odd = [
+                                _mm256_castsi256_ps(_mm256_and_si256(v0, high)),
+                                _mm256_castsi256_ps(_mm256_and_si256(v1, high)),
+                            ];
+                            for (r, ar) in acc.iter_mut().enumerate() {
+                                let pair = a.add(r * s.lda + 2 * p2).cast::<i32>().read_unaligned();
+                                let pv = _mm256_set1_epi32(pair);
+                                let a_even = _mm256_castsi256_ps(_mm256_slli_epi32(pv, 16));
+                                let a_odd = _mm256_castsi256_ps(_mm256_and_si256(pv, high));
+                                for q in 0..2 {
+                                    ar[q] = _mm256_fmadd_ps(a_even, b_even[q], ar[q]);
+                                    ar[q] = _mm256_fmadd_ps(a_odd, b_odd[q], ar[q]);
+                                }
+                            }
+                        }
+                    }
+                    for (r, ar) in acc.iter().enumerate() {
+                        let row = cp.add((i0 + r) * s.ldc + j0);
+                        _mm256_storeu_ps(row, ar[0]);
+                        _mm256_storeu_ps(row.add(8), ar[1]);
+                    }
+                }
+            }
+        }
+    }
+
     /// The tile palette: C in tmm0..tmm3 (2 x 2 tiles of 16 x 16 f32), A in tmm4, tmm5
     /// (16 rows x 32 bf16), B in tmm6, tmm7 (16 pairs x 16 columns x 2 bf16): every tile
     /// 16 rows of 64 bytes.
