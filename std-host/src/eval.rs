@@ -6,14 +6,13 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use dqn_core::ale::Rom;
-use dqn_core::learn::agent::{self, EnvFactory, NetLearner};
-use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Precision, Trainer};
+use dqn_core::learn::agent::{self, EnvFactory};
+use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Policy, Precision};
 use dqn_core::util::md5::md5;
 
 use crate::checkpoint;
 use crate::infer::on_big_stack;
 use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
-use dqn_core::learn::agent::Preset as CorePreset;
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -272,31 +271,26 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     })
 }
 
-/// A network for `game` from safetensors bytes (its action count checked).
+/// A network for `game` from safetensors bytes (its action count checked), to act with.
 pub fn load_net<A: Arch, const P: usize, const S: usize>(
     bytes: &[u8],
     path: &Path,
     game: dqn_core::ale::Game,
     precision: Precision,
-) -> Result<Box<Trainer<A, P, S>>, String> {
-    // Only the online network is used (for acting); the training settings are unused.
-    let config = CorePreset::Nips2013.for_game(game).train;
-    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed(config));
-    trainer
-        .workspace
-        .set_precision(precision)
-        .map_err(|e| e.to_string())?;
-    checkpoint::load_network(bytes, path, &mut trainer.online)?;
+) -> Result<Box<Policy<A, P, S>>, String> {
+    let mut policy: Box<Policy<A, P, S>> = Box::new(Policy::zeroed());
+    policy.set_precision(precision).map_err(|e| e.to_string())?;
+    checkpoint::load_network(bytes, path, &mut policy.params)?;
     let want = game.spec().minimal_actions.len();
-    if trainer.online.n_actions() != want {
+    if policy.params.n_actions() != want {
         return Err(format!(
             "{}: the network has {} actions, but {} has {want}",
             path.display(),
-            trainer.online.n_actions(),
+            policy.params.n_actions(),
             game.name()
         ));
     }
-    Ok(trainer)
+    Ok(policy)
 }
 
 fn play<A: Arch, const P: usize, const S: usize>(
@@ -307,11 +301,8 @@ fn play<A: Arch, const P: usize, const S: usize>(
     config: &agent::EvalConfig,
     seed: u64,
 ) -> Result<agent::EvalStats, String> {
-    let mut trainer = load_net::<A, P, S>(bytes, path, factory.game(), precision)?;
-    let mut learner = NetLearner {
-        trainer: &mut trainer,
-    };
-    agent::evaluate(factory, config, &mut learner, seed).map_err(|e| e.to_string())
+    let mut policy = load_net::<A, P, S>(bytes, path, factory.game(), precision)?;
+    agent::evaluate(factory, config, &mut *policy, seed).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use crate::files::write_atomically;
 use clap::{Args, ValueEnum};
 use dqn_core::ale::Game;
 use dqn_core::learn::net::safetensors::SafeTensors;
-use dqn_core::learn::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Params, STATE_LEN, Workspace};
+use dqn_core::learn::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Policy, STATE_LEN};
 use std::path::{Path, PathBuf};
 
 /// The network architecture.
@@ -154,20 +154,21 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
             states.len()
         ));
     }
-    let mut params = Box::new(Params::<A, P>::zeroed());
-    params
+    let mut policy = Box::new(Policy::<A, P, S>::zeroed());
+    policy
+        .params
         .load_safetensors(weights)
         .map_err(|e| format!("{}: not {} weights: {e}", weights_path.display(), A::NAME))?;
-    let a = params.n_actions();
-    let mut ws = Box::new(Workspace::<A, P, S>::zeroed());
-    ws.set_precision(precision).map_err(|e| e.to_string())?;
+    let a = policy.params.n_actions();
+    policy.set_precision(precision).map_err(|e| e.to_string())?;
     let n = states.len() / STATE_LEN;
     let mut q = vec![0.0f32; n * a];
     for (chunk, out) in states
         .chunks(MAX_BATCH * STATE_LEN)
         .zip(q.chunks_mut(MAX_BATCH * a))
     {
-        ws.q_values(&params, chunk, out)
+        policy
+            .q_values(chunk, out)
             .map_err(|e| format!("{}: {e}", states_path.display()))?;
     }
     Ok((q, a))

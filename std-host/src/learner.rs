@@ -5,7 +5,7 @@
 //! rounds differently). The slices run on the process's worker pool ([`crate::pool`]).
 
 use dqn_core::learn::agent::learner::{greedy_with, max_q_with, slice_q_sum};
-use dqn_core::learn::agent::{QLearner, UpdateStats};
+use dqn_core::learn::agent::{QLearner, QPolicy, UpdateStats};
 use dqn_core::learn::net::{Arch, Batch, NetError, Precision, TdConfig, Trainer, Workspace};
 
 /// A trainer and the extra workspaces of threads 2...
@@ -51,7 +51,7 @@ pub fn set_up_threads<A: Arch, const P: usize, const S: usize>(
         .collect()
 }
 
-impl<A: Arch, const P: usize, const S: usize> QLearner for ThreadedLearner<'_, A, P, S> {
+impl<A: Arch, const P: usize, const S: usize> QPolicy for ThreadedLearner<'_, A, P, S> {
     fn n_actions(&self) -> usize {
         self.trainer.online.n_actions()
     }
@@ -65,7 +65,9 @@ impl<A: Arch, const P: usize, const S: usize> QLearner for ThreadedLearner<'_, A
         let (online, _, _, ws) = self.trainer.parts();
         max_q_with(ws, online, states, out)
     }
+}
 
+impl<A: Arch, const P: usize, const S: usize> QLearner for ThreadedLearner<'_, A, P, S> {
     fn update(&mut self, batch: &Batch<'_>) -> Result<UpdateStats, NetError> {
         let n_actions = self.trainer.online.n_actions();
         let n = batch.validate(n_actions)?;

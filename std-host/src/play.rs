@@ -16,7 +16,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use dqn_core::ale::screen::{NTSC_PALETTE, SCREEN_HEIGHT, SCREEN_RGB_BYTES, SCREEN_WIDTH};
-use dqn_core::learn::agent::{Actor, EnvFactory, NetLearner, QLearner, uniform};
+use dqn_core::learn::agent::{Actor, EnvFactory, QPolicy, uniform};
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013};
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::replay::below;
@@ -200,11 +200,8 @@ fn record<A: Arch, const P: usize, const S: usize>(
     factory: &EnvFactory<'_>,
     args: &PlayArgs,
 ) -> Result<Episode, String> {
-    let mut trainer = eval::load_net::<A, P, S>(&l.net_bytes, &l.net_path, l.game, l.precision)?;
-    let mut learner = NetLearner {
-        trainer: &mut trainer,
-    };
-    let n = learner.n_actions() as u64;
+    let mut policy = eval::load_net::<A, P, S>(&l.net_bytes, &l.net_path, l.game, l.precision)?;
+    let n = policy.n_actions() as u64;
     let (mut actor, mut rng) = start(factory, l.phi.mode(), l.frame_skip, l.noop_max, args.seed)?;
     let mut ep = Episode {
         steps: Vec::new(),
@@ -212,7 +209,7 @@ fn record<A: Arch, const P: usize, const S: usize>(
         game_over: false,
     };
     loop {
-        let (greedy, q) = learner.greedy(actor.state()).map_err(|e| e.to_string())?;
+        let (greedy, q) = policy.greedy(actor.state()).map_err(|e| e.to_string())?;
         ep.values.push(q);
         if ep.game_over || ep.steps.len() as u64 >= args.max_steps {
             break;

@@ -1,9 +1,10 @@
-//! The Q-function the agent acts with and learns: a trait, so a host can split each
-//! minibatch over threads, and its single-thread implementation on a [`Trainer`].
+//! The Q-function the agent acts with ([`QPolicy`], implemented by a [`Policy`]) and
+//! learns ([`QLearner`]: a trait, so a host can split each minibatch over threads, and
+//! its single-thread implementation on a [`Trainer`]).
 
 use core::ops::Range;
 
-use crate::learn::net::{Arch, Batch, NetError, Params, TdConfig, Trainer, Workspace};
+use crate::learn::net::{Arch, Batch, NetError, Params, Policy, TdConfig, Trainer, Workspace};
 
 /// What one minibatch update reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -15,14 +16,18 @@ pub struct UpdateStats {
     pub mean_q: f32,
 }
 
-/// A Q-network the agent can act with and train.
-pub trait QLearner {
+/// A Q-network the agent can act with: all that evaluation and play need.
+pub trait QPolicy {
     /// Outputs of the network (the game's minimal action count).
     fn n_actions(&self) -> usize;
     /// The greedy action for one state `[4, 84, 84]` and its Q-value.
     fn greedy(&mut self, state: &[u8]) -> Result<(usize, f32), NetError>;
     /// `max_a Q(s, a)` of each of `states` (`[n, 4, 84, 84]`, `n <= MAX_BATCH`).
     fn max_q(&mut self, states: &[u8], out: &mut [f32]) -> Result<(), NetError>;
+}
+
+/// A Q-network the agent can act with and train.
+pub trait QLearner: QPolicy {
     /// One gradient step on a minibatch.
     fn update(&mut self, batch: &Batch<'_>) -> Result<UpdateStats, NetError>;
     /// Copies the online network into the target network.
@@ -80,7 +85,7 @@ pub struct NetLearner<'t, A: Arch, const P: usize, const S: usize> {
     pub trainer: &'t mut Trainer<A, P, S>,
 }
 
-impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, S> {
+impl<A: Arch, const P: usize, const S: usize> QPolicy for NetLearner<'_, A, P, S> {
     fn n_actions(&self) -> usize {
         self.trainer.online.n_actions()
     }
@@ -94,7 +99,9 @@ impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, 
         let (online, _, _, ws) = self.trainer.parts();
         max_q_with(ws, online, states, out)
     }
+}
 
+impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, S> {
     fn update(&mut self, batch: &Batch<'_>) -> Result<UpdateStats, NetError> {
         let n_actions = self.trainer.online.n_actions();
         let n = batch.validate(n_actions)?;
@@ -111,5 +118,19 @@ impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, 
 
     fn sync_target(&mut self) {
         self.trainer.sync_target();
+    }
+}
+
+impl<A: Arch, const P: usize, const S: usize> QPolicy for Policy<A, P, S> {
+    fn n_actions(&self) -> usize {
+        self.params.n_actions()
+    }
+
+    fn greedy(&mut self, state: &[u8]) -> Result<(usize, f32), NetError> {
+        greedy_with(&mut self.workspace, &self.params, state)
+    }
+
+    fn max_q(&mut self, states: &[u8], out: &mut [f32]) -> Result<(), NetError> {
+        max_q_with(&mut self.workspace, &self.params, states, out)
     }
 }

@@ -43,7 +43,7 @@ use crate::learn::replay::{BatchBuffers, ReplayError, ReplayMemory, Step, below}
 
 pub use actor::{Actor, EnvFactory, Outcome};
 pub use config::{Hyperparameters, Preset};
-pub use learner::{NetLearner, QLearner, UpdateStats};
+pub use learner::{NetLearner, QLearner, QPolicy, UpdateStats};
 
 const _: () = assert!(STATE_LEN == crate::learn::net::STATE_LEN);
 
@@ -327,7 +327,7 @@ pub fn uniform(rng: &mut impl RngCore) -> f64 {
 }
 
 /// Epsilon-greedy: a uniformly random action with probability `epsilon`, else greedy.
-pub fn epsilon_greedy<L: QLearner>(
+pub fn epsilon_greedy<L: QPolicy>(
     learner: &mut L,
     state: &[u8],
     epsilon: f64,
@@ -606,7 +606,7 @@ pub struct EvalStats {
 
 /// Plays epsilon-greedy games with `learner` on a fresh environment seeded with `seed`;
 /// nothing of the training run is touched. Lives are not terminal.
-pub fn evaluate<L: QLearner>(
+pub fn evaluate<L: QPolicy>(
     factory: &EnvFactory<'_>,
     config: &EvalConfig,
     learner: &mut L,
@@ -697,7 +697,7 @@ pub fn collect_random_states(
 }
 
 /// Mean over `states` of `max_a Q(s, a)` (the paper's Figure 2, right).
-pub fn average_max_q<L: QLearner>(learner: &mut L, states: &[u8]) -> Result<f64, NetError> {
+pub fn average_max_q<L: QPolicy>(learner: &mut L, states: &[u8]) -> Result<f64, NetError> {
     let mut total = 0f64;
     let mut n = 0usize;
     let mut q = [0f32; MAX_BATCH];

@@ -18,6 +18,7 @@
 //!   activations, gradients and scratch ([`workspace`], laid out by [`Layout`]), and the
 //!   GEMM packing buffers.
 //! - [`Trainer`]: online and target parameters, the optimizer moments, one workspace.
+//! - [`Policy`]: parameters and one workspace, to act with (evaluation, play, inference).
 //!
 //! The pieces live in [`params`] (parameters, initialisation, safetensors), [`td`] (TD
 //! targets and loss), [`workspace`] (forward and backward), [`trainer`] (the update),
@@ -50,6 +51,7 @@ pub mod mixed;
 pub mod optim;
 pub mod parallel;
 pub mod params;
+pub mod policy;
 pub mod safetensors;
 mod simd;
 pub mod td;
@@ -66,6 +68,7 @@ pub use gemm::{GemmScratch, Kernel};
 pub use optim::Optimizer;
 pub use parallel::Parallel;
 pub use params::{Params, TensorSpec, tensor_specs};
+pub use policy::Policy;
 pub use td::{Batch, Loss, TargetMode, TdConfig};
 pub use trainer::{TrainConfig, Trainer};
 pub use workspace::{Precision, Workspace};
@@ -85,6 +88,10 @@ pub type Nips2013F32Workspace =
 /// A worker of the Nature network that runs in f32 only.
 pub type Nature2015F32Workspace =
     Workspace<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH_F32 }>;
+/// A network to act with, the paper's (either precision).
+pub type Nips2013Policy = Policy<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
+/// A network to act with, Nature's (either precision).
+pub type Nature2015Policy = Policy<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>;
 /// The trainer of the paper's network.
 pub type Nips2013Trainer = Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
 /// The trainer of the Nature network.
