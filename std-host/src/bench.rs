@@ -9,22 +9,20 @@
 //! the N threads share every layer's products instead (the same bits for any N). Both
 //! share the optimizer step.
 
+use crate::arch::{NetArch, with_arch};
 use crate::args::PrecisionArg;
-use crate::infer::{ArchArg, on_big_stack};
 use crate::learner::{ThreadedLearner, set_up_threads};
 use clap::Args;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::{Preset, QLearner};
-use dqn_core::learn::net::{
-    Arch, Batch, MAX_BATCH, Nature2015, Nips2013, STATE_LEN, TrainConfig, Trainer,
-};
+use dqn_core::learn::net::{Arch, Batch, MAX_BATCH, STATE_LEN, TrainConfig, Trainer};
 use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct NetBenchArgs {
     /// Network architecture.
-    #[arg(long, value_enum, default_value_t = ArchArg::Nips2013)]
-    arch: ArchArg,
+    #[arg(long, value_enum, default_value_t = NetArch::Nips2013)]
+    arch: NetArch,
     /// Threads sharing each update's minibatch.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=32))]
     threads: u32,
@@ -44,18 +42,12 @@ pub struct NetBenchArgs {
 }
 
 pub fn run(args: NetBenchArgs) -> Result<(), String> {
-    let (update_ms, forward_us, kernel) = on_big_stack(|| match args.arch {
-        ArchArg::Nips2013 => bench::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
-            &args,
-            Preset::Nips2013.for_game(Game::Pong).train,
-        ),
-        ArchArg::Nature2015 => {
-            bench::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
-                &args,
-                Preset::Nature2015.for_game(Game::Pong).train,
-            )
-        }
-    })?;
+    let preset = match args.arch {
+        NetArch::Nips2013 => Preset::Nips2013,
+        NetArch::Nature2015 => Preset::Nature2015,
+    };
+    let train = preset.for_game(Game::Pong).train;
+    let (update_ms, forward_us, kernel) = with_arch!(args.arch, bench(&args, train))?;
     let arch = args.arch.name();
     if args.json {
         let line = serde_json::json!({

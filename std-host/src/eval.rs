@@ -10,8 +10,8 @@ use dqn_core::learn::agent::{self, EnvFactory};
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Policy, Precision};
 use dqn_core::util::md5::md5;
 
+use crate::arch::with_arch;
 use crate::checkpoint;
-use crate::infer::on_big_stack;
 use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
 
 #[derive(Args, Debug, Clone)]
@@ -64,10 +64,7 @@ pub struct EvalArgs {
 
 /// The architecture of a safetensors network (see [`crate::infer::detect_arch`]).
 fn infer_arch(bytes: &[u8], path: &Path) -> Result<NetArch, String> {
-    Ok(match crate::infer::detect_arch(bytes, path)? {
-        crate::infer::ArchArg::Nips2013 => NetArch::Nips2013,
-        crate::infer::ArchArg::Nature2015 => NetArch::Nature2015,
-    })
+    crate::infer::detect_arch(bytes, path)
 }
 
 /// The result of an evaluation.
@@ -144,24 +141,10 @@ pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
         episodes: args.episodes.unwrap_or(30),
     };
     let (bytes, path) = (&l.net_bytes, &l.net_path);
-    let stats = on_big_stack(|| match l.arch {
-        NetArch::Nips2013 => play::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
-            bytes,
-            path,
-            l.precision,
-            &factory,
-            &config,
-            args.seed,
-        ),
-        NetArch::Nature2015 => play::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
-            bytes,
-            path,
-            l.precision,
-            &factory,
-            &config,
-            args.seed,
-        ),
-    })?;
+    let stats = with_arch!(
+        l.arch,
+        play(bytes, path, l.precision, &factory, &config, args.seed)
+    )?;
     Ok(EvalReport {
         game: l.game.name().to_string(),
         stats,

@@ -5,31 +5,14 @@
 //! `[N, 4, 84, 84]` (as `std-host states` writes them), and writes f32 little-endian
 //! `[N, A]`. The architecture is read from the weights' shapes.
 
+use crate::arch::{NetArch, with_arch};
 use crate::checkpoint;
 use crate::files::write_atomically;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use dqn_core::ale::Game;
 use dqn_core::learn::net::safetensors::SafeTensors;
-use dqn_core::learn::net::{Arch, MAX_BATCH, Nature2015, Nips2013, Policy, STATE_LEN};
+use dqn_core::learn::net::{Arch, MAX_BATCH, Policy, STATE_LEN};
 use std::path::{Path, PathBuf};
-
-/// The network architecture.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ArchArg {
-    /// The paper's: conv 16x8x8/4, conv 32x4x4/2, fc 256.
-    Nips2013,
-    /// Nature 2015: conv 32x8x8/4, conv 64x4x4/2, conv 64x3x3/1, fc 512.
-    Nature2015,
-}
-
-impl ArchArg {
-    pub fn name(self) -> &'static str {
-        match self {
-            ArchArg::Nips2013 => Nips2013::NAME,
-            ArchArg::Nature2015 => Nature2015::NAME,
-        }
-    }
-}
 
 #[derive(Args, Debug)]
 pub struct InferArgs {
@@ -46,39 +29,27 @@ pub struct InferArgs {
     pub out: PathBuf,
     /// Network architecture [default: read from the weights' shapes].
     #[arg(long, value_enum)]
-    pub arch: Option<ArchArg>,
+    pub arch: Option<NetArch>,
     /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
     #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
     pub precision: crate::args::PrecisionArg,
 }
 
 /// The architecture of safetensors weights, from `conv1.weight`'s output channels.
-pub fn detect_arch(bytes: &[u8], path: &Path) -> Result<ArchArg, String> {
+pub fn detect_arch(bytes: &[u8], path: &Path) -> Result<NetArch, String> {
     let st = SafeTensors::parse(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let t = st
         .tensor("conv1.weight")
         .map_err(|e| format!("{}: {e}", path.display()))?;
     match t.shape().first() {
-        Some(16) => Ok(ArchArg::Nips2013),
-        Some(32) => Ok(ArchArg::Nature2015),
+        Some(16) => Ok(NetArch::Nips2013),
+        Some(32) => Ok(NetArch::Nature2015),
         _ => Err(format!(
             "{}: conv1.weight has shape {:?}, neither network's",
             path.display(),
             t.shape()
         )),
     }
-}
-
-/// Runs `f` on a thread whose stack holds the big network structures.
-pub fn on_big_stack<T: Send>(f: impl FnOnce() -> T + Send) -> T {
-    std::thread::scope(|s| {
-        std::thread::Builder::new()
-            .stack_size(256 << 20)
-            .spawn_scoped(s, f)
-            .expect("spawning the worker thread")
-            .join()
-            .unwrap_or_else(|e| std::panic::resume_unwind(e))
-    })
 }
 
 pub fn run(args: InferArgs) -> Result<(), String> {
@@ -103,20 +74,10 @@ pub fn run(args: InferArgs) -> Result<(), String> {
         None => detect_arch(&weights, &net_path)?,
     };
     let precision = args.precision.precision();
-    let (q, a) = on_big_stack(|| match arch {
-        ArchArg::Nips2013 => q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(
-            &weights,
-            &net_path,
-            &states,
-            &args.states,
-            precision,
-        ),
-        ArchArg::Nature2015 => q_values::<
-            Nature2015,
-            { Nature2015::PARAMS },
-            { Nature2015::SCRATCH },
-        >(&weights, &net_path, &states, &args.states, precision),
-    })?;
+    let (q, a) = with_arch!(
+        arch,
+        q_values(&weights, &net_path, &states, &args.states, precision)
+    )?;
     let bytes: Vec<u8> = q.iter().flat_map(|x| x.to_le_bytes()).collect();
     write_atomically(&args.out, &bytes).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let n = q.len() / a.max(1);
@@ -177,6 +138,8 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::arch::on_big_stack;
+    use dqn_core::learn::net::{Nature2015, Nips2013};
 
     fn fixture(name: &str) -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -3,6 +3,7 @@
 //! golden suites in `dqn-tests` call the same code.
 
 pub mod amx;
+pub mod arch;
 pub mod args;
 pub mod bench;
 pub mod bench_emu;

@@ -17,16 +17,16 @@ use std::path::PathBuf;
 use clap::Args;
 use dqn_core::ale::screen::{NTSC_PALETTE, SCREEN_HEIGHT, SCREEN_RGB_BYTES, SCREEN_WIDTH};
 use dqn_core::learn::agent::{Actor, EnvFactory, QPolicy, uniform};
-use dqn_core::learn::net::{Arch, Nature2015, Nips2013};
+use dqn_core::learn::net::Arch;
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::replay::below;
 use rand_core::SeedableRng;
 use rand_xorshift::XorShiftRng;
 
+use crate::arch::with_arch;
 use crate::eval::{self, EvalArgs, Loaded};
 use crate::files::write_atomically;
 use crate::font;
-use crate::infer::on_big_stack;
 use crate::train::{NetArch, PhiArg};
 
 #[derive(Args, Debug, Clone)]
@@ -150,16 +150,7 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, String> {
     };
     let l = eval::load(&eval_args)?;
     let factory = l.factory()?;
-    let episode = on_big_stack(|| match l.arch {
-        NetArch::Nips2013 => {
-            record::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>(&l, &factory, args)
-        }
-        NetArch::Nature2015 => {
-            record::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
-                &l, &factory, args,
-            )
-        }
-    })?;
+    let episode = with_arch!(l.arch, record(&l, &factory, args))?;
     let (gif, width, height) = render(&l, &factory, args, &episode)?;
     write_atomically(&args.out, &gif)
         .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;

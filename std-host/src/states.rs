@@ -107,7 +107,7 @@ mod tests {
 
     #[test]
     fn states_of_catch_feed_infer() {
-        crate::infer::on_big_stack(|| {
+        crate::arch::on_big_stack(|| {
             let dir = std::env::temp_dir().join(format!("std-host-states-{}", std::process::id()));
             std::fs::create_dir_all(&dir).unwrap();
             let actions = dir.join("actions.txt");

@@ -22,9 +22,9 @@ use dqn_core::util::md5::md5;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
+use crate::arch::on_big_stack;
 use crate::checkpoint::{self, Manifest, SaveRequest};
 use crate::files::write_atomically;
-use crate::infer::on_big_stack;
 use crate::learner::{ThreadedLearner, set_up_threads};
 use crate::rom;
 
