@@ -133,7 +133,7 @@ impl Digest {
     }
 
     pub fn hex(&self) -> String {
-        format!("{:016x}", self.0)
+        hex_encode(&self.0.to_be_bytes())
     }
 }
 
@@ -144,18 +144,17 @@ pub fn digest(bytes: &[u8]) -> String {
     d.hex()
 }
 
-fn hex_encode(b: &[u8]) -> String {
-    b.iter().map(|x| format!("{x:02x}")).collect()
+/// `b` as lowercase hex digits (the core's codec).
+pub fn hex_encode(b: &[u8]) -> String {
+    let mut text = vec![0u8; 2 * b.len()];
+    dqn_core::util::hex::encode_into(b, &mut text);
+    text.into_iter().map(char::from).collect()
 }
 
-fn hex_decode(s: &str) -> Option<Vec<u8>> {
-    if s.len() % 2 != 0 {
-        return None;
-    }
-    (0..s.len())
-        .step_by(2)
-        .map(|i| u8::from_str_radix(s.get(i..i + 2)?, 16).ok())
-        .collect()
+/// The bytes of an even number of hex digits (either case), or `None`.
+pub fn hex_decode(s: &str) -> Option<Vec<u8>> {
+    let mut out = vec![0u8; s.len() / 2];
+    dqn_core::util::hex::decode_into(s.as_bytes(), &mut out).then_some(out)
 }
 
 /// The safetensors bytes of a network.

@@ -12,7 +12,7 @@ use dqn_core::util::md5::md5;
 
 use crate::arch::with_arch;
 use crate::checkpoint;
-use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
+use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest};
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -192,7 +192,7 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
     let game = probe.game();
     if let (Some(m), Some(d)) = (&manifest, &dir) {
-        let md5 = hex(&md5(&rom.bytes));
+        let md5 = checkpoint::hex_encode(&md5(&rom.bytes));
         check_manifest(
             m,
             d,

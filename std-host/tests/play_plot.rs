@@ -10,10 +10,10 @@ use dqn_core::learn::agent::{AgentState, Preset};
 use dqn_core::learn::net::{Arch, Nips2013, Trainer};
 use dqn_core::util::md5::md5;
 use std_host::arch::on_big_stack;
+use std_host::builtin;
 use std_host::checkpoint::{self, SaveRequest};
 use std_host::play::{PlayArgs, play};
 use std_host::plot::{self, PlotArgs};
-use std_host::{builtin, train};
 
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("play_plot-{name}-{}", std::process::id()));
@@ -30,7 +30,7 @@ fn tiny_checkpoint(dir: &Path) -> PathBuf {
         let mut t: Box<T> = Box::new(Trainer::zeroed(config));
         let n = Game::Catch.spec().minimal_actions.len();
         t.init(7, n).unwrap();
-        let md5 = train::hex(&md5(builtin::ROM));
+        let md5 = std_host::checkpoint::hex_encode(&md5(builtin::ROM));
         let req = SaveRequest {
             arch: "nips2013",
             game: "catch",

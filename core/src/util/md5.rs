@@ -154,39 +154,13 @@ pub fn md5(bytes: &[u8]) -> [u8; 16] {
 /// Parses a 32-digit hexadecimal digest (either case), as ALE's tables spell them.
 /// `None` for any other length or a non-hex digit.
 pub const fn parse_hex(text: &str) -> Option<[u8; 16]> {
-    let bytes = text.as_bytes();
-    if bytes.len() != 32 {
-        return None;
-    }
-    let mut out = [0u8; 16];
-    let mut i = 0;
-    while i < 16 {
-        let (Some(hi), Some(lo)) = (hex_digit(bytes[2 * i]), hex_digit(bytes[2 * i + 1])) else {
-            return None;
-        };
-        out[i] = (hi << 4) | lo;
-        i += 1;
-    }
-    Some(out)
-}
-
-const fn hex_digit(c: u8) -> Option<u8> {
-    match c {
-        b'0'..=b'9' => Some(c - b'0'),
-        b'a'..=b'f' => Some(c - b'a' + 10),
-        b'A'..=b'F' => Some(c - b'A' + 10),
-        _ => None,
-    }
+    super::hex::decode(text)
 }
 
 /// A digest as 32 lowercase hex digits (for messages; no allocation).
 pub fn to_hex(digest: &[u8; 16]) -> [u8; 32] {
-    const DIGITS: &[u8; 16] = b"0123456789abcdef";
     let mut out = [0u8; 32];
-    for (i, byte) in digest.iter().enumerate() {
-        out[2 * i] = DIGITS[usize::from(byte >> 4)];
-        out[2 * i + 1] = DIGITS[usize::from(byte & 0x0f)];
-    }
+    super::hex::encode_into(digest, &mut out);
     out
 }
 

@@ -92,7 +92,9 @@ fn reload_rom(config: &RunConfig) -> Result<LoadedRom, String> {
             load_rom(Some(spec))
         };
         match r {
-            Ok(r) if hex(&md5(&r.bytes)) == config.rom_md5 => return Ok(r),
+            Ok(r) if crate::checkpoint::hex_encode(&md5(&r.bytes)) == config.rom_md5 => {
+                return Ok(r);
+            }
             Ok(r) => last_err = format!("ROM {} is not the one the run used (MD5 differs)", r.path),
             Err(e) => last_err = e,
         }
@@ -101,10 +103,6 @@ fn reload_rom(config: &RunConfig) -> Result<LoadedRom, String> {
         "cannot find the run's ROM ({}): {last_err}",
         config.rom_path
     ))
-}
-
-pub fn hex(b: &[u8]) -> String {
-    b.iter().map(|x| format!("{x:02x}")).collect()
 }
 
 /// Monotonic nanoseconds.
@@ -316,7 +314,7 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
                 .map_err(|e| format!("ROM {}: {e}", rom.path))?;
             let mut config = args.config(factory.game());
             config.rom_path = rom.path.clone();
-            config.rom_md5 = hex(&md5(&rom.bytes));
+            config.rom_md5 = crate::checkpoint::hex_encode(&md5(&rom.bytes));
             config.validate()?;
             let (dir, lock) = new_run_dir(args.run_dir.as_deref(), &config)?;
             let json = serde_json::to_vec_pretty(&config).map_err(|e| e.to_string())?;
