@@ -460,14 +460,28 @@ pub fn linear_backward(
     }
 }
 
-/// In-place ReLU.
+/// In-place ReLU, PyTorch's: a NaN stays NaN (`max(x, 0)` would hide a NaN weight
+/// behind finite, wrong Q-values), and -0 becomes +0.
 pub fn relu_forward(x: &mut [f32]) {
     for v in x {
-        *v = if *v > 0.0 { *v } else { 0.0 };
+        *v = relu(*v);
     }
 }
 
-/// `dx *= (y > 0)` where `y` is the ReLU's output.
+/// ReLU of one value: 0 for `x <= 0` (-0 included), else `x`, NaN included.
+#[inline(always)]
+pub fn relu(x: f32) -> f32 {
+    if x <= 0.0 { 0.0 } else { x }
+}
+
+/// Whether the ReLU passes the gradient at output `y`: PyTorch's `threshold_backward`
+/// zeroes it only where `y <= 0`, so a NaN output passes it on.
+#[inline(always)]
+pub fn relu_passes(y: f32) -> bool {
+    y > 0.0 || y.is_nan()
+}
+
+/// `dx *= (y > 0)` where `y` is the ReLU's output (NaN passing, as [`relu_passes`]).
 pub fn relu_backward(dx: &mut [f32], y: &[f32]) {
     for (d, &v) in dx.iter_mut().zip(y) {
         if v <= 0.0 {

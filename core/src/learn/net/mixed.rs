@@ -36,6 +36,7 @@ use super::bf16::{
     Bf16Kernel, Shape, Term, to_bf16, up16, up32, vnni_from_bf16_rows, vnni_from_rows,
     vnni_from_transposed,
 };
+use super::layers::{relu, relu_passes};
 use super::parallel::{Parallel, for_bands};
 use super::simd;
 use super::workspace::split;
@@ -659,7 +660,7 @@ impl Mixed<'_> {
                     for (v, b) in row.iter_mut().zip(bias) {
                         // The first layer multiplied the raw pixels: scale the sum.
                         let x = if i == 0 { *v / 255.0 } else { *v } + b;
-                        *v = if x > 0.0 { x } else { 0.0 };
+                        *v = relu(x);
                     }
                 }
             });
@@ -730,7 +731,7 @@ impl Mixed<'_> {
             for b in 0..n {
                 for o in 0..hidden {
                     let x = ht[o * nb + b] + w[fc.b + o];
-                    h[b * hidden + o] = if x > 0.0 { x } else { 0.0 };
+                    h[b * hidden + o] = relu(x);
                 }
             }
             h[n * hidden..].fill(0.0);
@@ -994,7 +995,7 @@ impl Mixed<'_> {
                         let (yy, xx) = (p / g.so, p % g.so);
                         let at = (yy * g.q + xx) * g.co;
                         for c in 0..g.co {
-                            if y[b * per + at + c] > 0.0 {
+                            if relu_passes(y[b * per + at + c]) {
                                 out[at + c] = dx[b * flat + c * so2 + p];
                             }
                         }
@@ -1153,7 +1154,7 @@ impl Mixed<'_> {
                                 let from = &src[(dy * s + dx) * ci..][..ci];
                                 let (o, y) = (&mut out[dst..dst + ci], &yb[dst..dst + ci]);
                                 for ((o, y), v) in o.iter_mut().zip(y).zip(from) {
-                                    if *y > 0.0 {
+                                    if relu_passes(*y) {
                                         *o = *v;
                                     }
                                 }

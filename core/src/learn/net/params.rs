@@ -194,6 +194,10 @@ impl<A: Arch, const P: usize> Params<A, P> {
                 return Err(safetensors::Error::WrongShape(s.name));
             }
             t.check_float(s.name)?;
+            // A diverged run's weights: refused, not played with.
+            if let Some(i) = t.first_non_finite() {
+                return Err(safetensors::Error::NonFinite(s.name, i));
+            }
         }
         let flat = self.flat_mut();
         flat.fill(0.0);

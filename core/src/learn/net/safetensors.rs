@@ -37,6 +37,8 @@ pub enum Error {
     BadOffsets,
     /// The output buffer is too small; this many bytes are needed.
     BufferTooSmall(usize),
+    /// A tensor of this name holds a NaN or an infinity (as f32) at this element.
+    NonFinite(&'static str, usize),
 }
 
 impl fmt::Display for Error {
@@ -54,6 +56,10 @@ impl fmt::Display for Error {
                 "a tensor's data offsets do not fit its shape or the file"
             ),
             Error::BufferTooSmall(n) => write!(f, "output buffer too small ({n} bytes needed)"),
+            Error::NonFinite(name, i) => write!(
+                f,
+                "tensor `{name}` holds a non-finite value (NaN or infinity) at element {i}"
+            ),
         }
     }
 }
@@ -186,6 +192,12 @@ impl<'a> TensorView<'a> {
             Dtype::F32 | Dtype::F16 | Dtype::BF16 => Ok(()),
             _ => Err(Error::WrongDtype(name)),
         }
+    }
+
+    /// The first element that is NaN or infinite as f32 (an F64 beyond f32's range
+    /// counts), if any.
+    pub fn first_non_finite(&self) -> Option<usize> {
+        (0..self.numel()).find(|&i| self.get_f64(i).is_some_and(|x| !(x as f32).is_finite()))
     }
 
     /// Converts F32, F16, BF16 (exactly) or F64 (rounded) elements into `dst`, which

@@ -550,3 +550,75 @@ fn bf16_acting_sees_every_change_of_the_parameters() {
         }
     });
 }
+
+#[test]
+fn a_nan_before_the_last_layer_makes_the_q_values_nan_as_in_pytorch() {
+    big(|| {
+        let state: Vec<u8> = (0..STATE_LEN).map(|i| (i * 31 % 251) as u8).collect();
+        let layout = Nips2013::LAYOUT;
+        // A NaN bias of the first conv and of the hidden layer: PyTorch's ReLU keeps
+        // the NaN, so it reaches every Q-value (a ReLU that maps it to 0 gives finite,
+        // wrong ones).
+        for at in [layout.slots[0].b, layout.fc().b] {
+            for precision in [Precision::F32, Precision::Bf16] {
+                let mut p = Box::new(Nips2013Params::zeroed());
+                p.init(5, 4).unwrap();
+                p.flat_mut()[at] = f32::NAN;
+                let mut ws = Box::new(Nips2013Workspace::zeroed());
+                ws.set_precision(precision).unwrap();
+                let mut q = [0.0f32; 4];
+                ws.q_values(&p, &state, &mut q).unwrap();
+                assert!(q.iter().all(|x| x.is_nan()), "{precision:?} {at}: {q:?}");
+            }
+        }
+    });
+}
+
+#[test]
+fn relu_keeps_nan_and_is_unchanged_on_finite_values() {
+    let mut x = [
+        f32::NAN,
+        -1.0,
+        -0.0,
+        0.0,
+        2.5,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ];
+    layers::relu_forward(&mut x);
+    assert!(x[0].is_nan());
+    // -0 and +0 both give +0, as `x > 0 ? x : 0` did.
+    let bits: Vec<u32> = x[1..].iter().map(|v| v.to_bits()).collect();
+    let want: Vec<u32> = [0.0f32, 0.0, 0.0, 2.5, f32::INFINITY, 0.0]
+        .iter()
+        .map(|v| v.to_bits())
+        .collect();
+    assert_eq!(bits, want);
+    assert!(layers::relu_passes(f32::NAN) && layers::relu_passes(1e-30));
+    assert!(!layers::relu_passes(0.0) && !layers::relu_passes(-0.0));
+}
+
+#[test]
+fn weights_with_a_nan_or_an_infinity_are_refused_naming_the_tensor() {
+    big(|| {
+        let layout = Nips2013::LAYOUT;
+        for (at, bad, name, i) in [
+            (layout.fc().w + 7, f32::NAN, "fc.weight", 7),
+            (layout.slots[1].b + 2, f32::INFINITY, "conv2.bias", 2),
+            (layout.out().w + 5, f32::NEG_INFINITY, "out.weight", 5),
+        ] {
+            let mut p = Box::new(Nips2013Params::zeroed());
+            p.init(3, 4).unwrap();
+            p.flat_mut()[at] = bad;
+            let mut buf = std::vec![0u8; p.safetensors_len()];
+            p.save_safetensors(&mut buf).unwrap();
+            let mut q = Box::new(Nips2013Params::zeroed());
+            q.init(4, 4).unwrap();
+            let before = q.flat().to_vec();
+            let e = q.load_safetensors(&buf).unwrap_err();
+            assert_eq!(e, safetensors::Error::NonFinite(name, i), "{e}");
+            assert!(std::format!("{e}").contains(name));
+            assert_eq!(q.flat()[..], before[..], "the parameters were touched");
+        }
+    });
+}
