@@ -85,11 +85,13 @@ pub fn plot_run(run_dir: &Path) -> Result<PathBuf, String> {
     })
 }
 
-/// The series of `RUN_DIR/metrics.jsonl`. Lines that are not JSON objects (a line cut
-/// by a crash) are skipped; a file with no metric of the plots is an error.
+/// The series of `RUN_DIR/metrics.jsonl`. A last line without its newline that is not
+/// a JSON object (cut by a crash) is skipped with a note; any other line that is not
+/// one is an error naming the file and the line. A file with no metric of the plots is
+/// an error.
 pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
     let p = run_dir.join("metrics.jsonl");
-    let text = fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let bytes = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
     let name = run_dir
         .canonicalize()
         .unwrap_or_else(|_| run_dir.to_path_buf())
@@ -100,9 +102,30 @@ pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
         name,
         ..RunMetrics::default()
     };
-    for line in text.lines() {
-        let Ok(serde_json::Value::Object(o)) = serde_json::from_str(line) else {
+    let lines: Vec<&[u8]> = bytes.split(|&b| b == b'\n').collect();
+    // `split` gives an empty piece after a final newline; a cut line has none after it.
+    let cut = lines.len() - 1;
+    for (i, line) in lines.iter().enumerate() {
+        if line.iter().all(u8::is_ascii_whitespace) {
             continue;
+        }
+        let o = match serde_json::from_slice(line) {
+            Ok(serde_json::Value::Object(o)) => o,
+            parsed => {
+                let why = match parsed {
+                    Err(e) => e.to_string(),
+                    Ok(_) => "not a JSON object".to_string(),
+                };
+                if i == cut {
+                    eprintln!(
+                        "note: {} line {}: skipped, cut short ({why})",
+                        p.display(),
+                        i + 1
+                    );
+                    continue;
+                }
+                return Err(format!("{} line {}: {why}", p.display(), i + 1));
+            }
         };
         let Some(step) = o.get("global_step").and_then(|v| v.as_f64()) else {
             continue;
@@ -455,5 +478,32 @@ mod tests {
         assert_eq!(label(1_500_000.0), "1.5M");
         let m = running_mean(&[(1.0, 2.0), (2.0, 4.0), (3.0, 6.0)], 2);
         assert_eq!(m, vec![(1.0, 2.0), (2.0, 3.0), (3.0, 5.0)]);
+    }
+
+    #[test]
+    fn a_bad_line_is_named_by_file_and_line_and_a_cut_last_line_is_skipped() {
+        let d = std::env::temp_dir().join(format!("std-host-plot-lines-{}", std::process::id()));
+        fs::create_dir_all(&d).unwrap();
+        let p = d.join("metrics.jsonl");
+        let good = "{\"global_step\":1,\"charts/episodic_return\":2.0}\n";
+        fs::write(&p, format!("{good}{good}{{\"global_step\":3,\"charts/epi")).unwrap();
+        assert_eq!(
+            read_metrics(&d).unwrap().episodic_return,
+            vec![(1.0, 2.0); 2]
+        );
+        for bad in ["[1, 2]\n", "{\"global_st\n", "\u{0}\u{ff}\n"] {
+            fs::write(&p, format!("{good}{bad}{good}")).unwrap();
+            let e = read_metrics(&d).unwrap_err();
+            assert!(
+                e.starts_with(&format!("{} line 2: ", p.display())),
+                "{bad:?}: {e}"
+            );
+        }
+        let mut invalid_utf8 = good.as_bytes().to_vec();
+        invalid_utf8.extend_from_slice(b"{\"a\":\"\xff\"}\n");
+        fs::write(&p, &invalid_utf8).unwrap();
+        let e = read_metrics(&d).unwrap_err();
+        assert!(e.contains("metrics.jsonl line 2: "), "{e}");
+        let _ = fs::remove_dir_all(&d);
     }
 }

@@ -251,13 +251,18 @@ fn plot_names_a_run_without_metrics() {
     })
     .unwrap_err();
     assert!(e.contains("metrics.jsonl"), "{e}");
-    fs::write(dir.join("metrics.jsonl"), "garbage\n{\"global_step\":1}\n").unwrap();
-    let e = plot::plot(&PlotArgs {
-        run_dirs: vec![dir.clone()],
-        out: None,
-        window: 20,
-    })
-    .unwrap_err();
+    let bad = |text: &str| {
+        fs::write(dir.join("metrics.jsonl"), text).unwrap();
+        plot::plot(&PlotArgs {
+            run_dirs: vec![dir.clone()],
+            out: None,
+            window: 20,
+        })
+        .unwrap_err()
+    };
+    let e = bad("garbage\n{\"global_step\":1}\n");
+    assert!(e.contains("metrics.jsonl line 1: "), "{e}");
+    let e = bad("{\"global_step\":1}\n");
     assert!(e.contains("metrics.jsonl") && e.contains("no "), "{e}");
     assert!(!dir.join("plots.png").exists());
     let _ = fs::remove_dir_all(&dir);
