@@ -56,6 +56,26 @@ fn tiny(run_dir: &Path, steps: u64, threads: u64) -> TrainArgs {
     }
 }
 
+/// `eval` of `ckpt` on Catch for 50 agent steps.
+fn eval_args(ckpt: &Path) -> EvalArgs {
+    EvalArgs {
+        checkpoint: ckpt.to_path_buf(),
+        rom: Some("catch".to_string()),
+        steps: Some(50),
+        episodes: None,
+        epsilon: 0.05,
+        seed: 0,
+        arch: None,
+        phi: None,
+        frame_skip: None,
+        noop_max: None,
+        sticky_actions: None,
+        precision: std_host::args::PrecisionArg::F32,
+        variant: Default::default(),
+        json: false,
+    }
+}
+
 /// Every file of a run's final state, by name.
 fn final_files(run: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(run.join("final"))
@@ -281,6 +301,15 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     )
     .unwrap();
     evaluate(&eval(&old, "catch")).unwrap();
+    // Its run config, which no digest covers, is checked as train's flags are.
+    let v1 = fs::read_to_string(old.join("state.json")).unwrap();
+    let noop = with_number(&v1, "\"noop_max\": ", "4000000000");
+    fs::write(old.join("state.json"), noop).unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    assert!(
+        e.contains("state.json: noop_max 4000000000 is not in 0..=10000"),
+        "{e}"
+    );
     let _ = fs::remove_dir_all(&old);
 
     // Another architecture.
@@ -391,4 +420,148 @@ fn another_games_roms_are_refused() {
     assert!(e.contains("3 actions") && e.contains("breakout"), "{e}");
     let _ = fs::remove_dir_all(&run);
     let _ = fs::remove_dir_all(&bare);
+}
+
+/// Whether every float of a checkpoint's networks and optimizer moments is finite.
+fn all_finite(ckpt: &Path) -> bool {
+    [
+        "network.safetensors",
+        "target.safetensors",
+        "optimizer.safetensors",
+    ]
+    .iter()
+    .all(|f| {
+        let b = fs::read(ckpt.join(f)).unwrap();
+        let header = u64::from_le_bytes(b[..8].try_into().unwrap()) as usize;
+        b[8 + header..]
+            .chunks_exact(4)
+            .all(|c| f32::from_le_bytes(c.try_into().unwrap()).is_finite())
+    })
+}
+
+#[test]
+fn a_diverging_run_stops_and_keeps_its_finite_checkpoints() {
+    let run = scratch("diverge");
+    let mut args = tiny(&run, 600, 1);
+    args.lr = Some(1e30);
+    args.checkpoint_replay = false;
+    let e = train(args).expect_err("a run with --lr 1e30 diverges");
+    eprintln!("{e}");
+    assert!(
+        e.contains("diverged") && e.contains("--lr") && e.contains("newest finite one"),
+        "{e}"
+    );
+    assert!(!run.join("final").exists(), "a final/ was written");
+    let ckpts: Vec<PathBuf> = fs::read_dir(run.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    assert!(
+        !ckpts.is_empty(),
+        "the checkpoints before learning started are gone"
+    );
+    for c in &ckpts {
+        assert!(all_finite(c), "{} holds non-finite values", c.display());
+    }
+    // `latest` names one of them, and it can still be played.
+    let latest = std_host::checkpoint::latest(&run).unwrap().unwrap();
+    assert!(ckpts.contains(&latest), "{}", latest.display());
+    let _ = fs::remove_dir_all(&run);
+}
+
+#[test]
+fn non_finite_weights_are_refused_naming_the_file_and_the_tensor() {
+    let run = scratch("nan-weights");
+    let mut args = tiny(&run, 150, 1);
+    args.checkpoint_replay = false;
+    train(args).unwrap();
+    let fin = run.join("final");
+    // A NaN in conv1.weight (element 1), as a network diverged elsewhere would hold.
+    let net = fin.join("network.safetensors");
+    let mut b = fs::read(&net).unwrap();
+    let header = u64::from_le_bytes(b[..8].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&b[8..8 + header]).unwrap();
+    let at = 8 + header + json["conv1.weight"]["data_offsets"][0].as_u64().unwrap() as usize;
+    b[at + 4..at + 8].copy_from_slice(&f32::NAN.to_le_bytes());
+    let bare = scratch("nan-bare");
+    fs::create_dir_all(&bare).unwrap();
+    fs::write(bare.join("net.safetensors"), &b).unwrap();
+    let e = evaluate(&eval_args(&bare.join("net.safetensors")))
+        .err()
+        .unwrap();
+    assert!(
+        e.contains("net.safetensors")
+            && e.contains("`conv1.weight` holds a non-finite value")
+            && e.contains("element 1"),
+        "{e}"
+    );
+    let _ = fs::remove_dir_all(&run);
+    let _ = fs::remove_dir_all(&bare);
+}
+
+#[test]
+fn oversized_runs_and_edited_configs_are_refused_before_anything_is_written() {
+    // More replay memory than any machine here has: refused before the run directory
+    // exists (it used to abort on the allocation after config.json was written).
+    let big = scratch("too-big");
+    let mut args = tiny(&big, 100, 1);
+    args.replay_size = Some(100_000_000);
+    let e = train(args).err().unwrap();
+    assert!(
+        e.starts_with("--replay-size 100000000 needs 706.2 GB for the replay memory and ")
+            && e.contains("GB available"),
+        "{e}"
+    );
+    assert!(!big.exists(), "{} was created", big.display());
+
+    // Every value of config.json is checked on --resume as the flags are.
+    let run = scratch("edited-config");
+    let mut args = tiny(&run, 250, 1);
+    args.checkpoint_replay = false;
+    train(args).unwrap();
+    let path = run.join("config.json");
+    let original: serde_json::Value = serde_json::from_slice(&fs::read(&path).unwrap()).unwrap();
+    let resume = || {
+        train(TrainArgs {
+            resume: Some(run.clone()),
+            steps: Some(300),
+            no_progress: true,
+            ..TrainArgs::default()
+        })
+    };
+    for (field, value) in [
+        ("replay_size", serde_json::json!(1u64 << 62)),
+        ("replay_size", serde_json::json!(2_000_000_000u64)),
+        ("threads", serde_json::json!(100_000)),
+        ("noop_max", serde_json::json!(4_000_000_000u64)),
+        ("lr", serde_json::json!(-1)),
+        ("gamma", serde_json::json!(5)),
+        ("sticky_actions", serde_json::json!(7)),
+        ("replay_size", serde_json::json!(50_000_000)),
+    ] {
+        let mut edited = original.clone();
+        edited[field] = value.clone();
+        let text = serde_json::to_vec_pretty(&edited).unwrap();
+        fs::write(&path, &text).unwrap();
+        let e = resume()
+            .err()
+            .unwrap_or_else(|| panic!("{field} {value} was accepted"));
+        eprintln!("{e}");
+        assert!(
+            e.contains(&format!("config.json: {field} {value} ")),
+            "{field} {value}: {e}"
+        );
+        assert_eq!(fs::read(&path).unwrap(), text, "config.json was rewritten");
+    }
+    fs::write(&path, serde_json::to_vec_pretty(&original).unwrap()).unwrap();
+    assert_eq!(resume().unwrap().steps, 300);
+    let _ = fs::remove_dir_all(&run);
+}
+
+/// `text` with the number after the first `key` replaced by `value`.
+fn with_number(text: &str, key: &str, value: &str) -> String {
+    let at = text.find(key).unwrap() + key.len();
+    let end = at + text[at..].find(|c: char| !c.is_ascii_digit()).unwrap();
+    format!("{}{value}{}", &text[..at], &text[end..])
 }

@@ -191,6 +191,32 @@ fn moment_bytes<A: Arch, const P: usize, const S: usize>(t: &Trainer<A, P, S>) -
     out
 }
 
+/// The first NaN or infinity among what a checkpoint of `trainer` holds (the online
+/// and target networks, the optimizer moments), named by file, tensor and element.
+pub fn first_non_finite<A: Arch, const P: usize, const S: usize>(
+    trainer: &Trainer<A, P, S>,
+) -> Option<String> {
+    let specs = tensor_specs::<A>(trainer.online.n_actions());
+    let parts: [(&str, &str, &[f32]); 4] = [
+        ("network.safetensors", "", trainer.online.flat()),
+        ("target.safetensors", "", trainer.target.flat()),
+        ("optimizer.safetensors", "m.", &trainer.m[..]),
+        ("optimizer.safetensors", "v.", &trainer.v[..]),
+    ];
+    for (file, prefix, flat) in parts {
+        for s in &specs {
+            let values = s.of(flat);
+            if let Some(i) = values.iter().position(|x| !x.is_finite()) {
+                return Some(format!(
+                    "{file} tensor `{prefix}{}` element {i} is {}",
+                    s.name, values[i]
+                ));
+            }
+        }
+    }
+    None
+}
+
 /// Everything a checkpoint records besides the network.
 pub struct SaveRequest<'a> {
     pub arch: &'static str,
@@ -203,7 +229,9 @@ pub struct SaveRequest<'a> {
 
 /// Writes a checkpoint named `name` into `checkpoints` (created if needed), with the
 /// replay memory when `replay` is given. When it is resumable, `latest` is pointed at
-/// it and older resumable checkpoints beyond the newest `keep` are removed.
+/// it and older resumable checkpoints beyond the newest `keep` are removed. A trainer
+/// holding a NaN or an infinity is refused before anything is written (so the finite
+/// checkpoints before it are neither replaced nor pruned).
 pub fn save<A: Arch, const P: usize, const S: usize>(
     checkpoints: &Path,
     name: &str,
@@ -212,6 +240,12 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
     req: &SaveRequest<'_>,
     keep: usize,
 ) -> Result<PathBuf, String> {
+    if let Some(what) = first_non_finite(trainer) {
+        return Err(format!(
+            "not writing checkpoint {}: its {what} (the training diverged)",
+            checkpoints.join(name).display()
+        ));
+    }
     let ctx = |e: std::io::Error, p: &Path| format!("writing checkpoint {}: {e}", p.display());
     fs::create_dir_all(checkpoints).map_err(|e| ctx(e, checkpoints))?;
     let tmp = checkpoints.join(format!(".{name}.tmp-{}", std::process::id()));
@@ -535,6 +569,13 @@ pub fn load_trainer<A: Arch, const P: usize, const S: usize>(
             }
             t.read_f32(s.of_mut(&mut flat[..]))
                 .map_err(|e| format!("{}: {e}", p.display()))?;
+            if let Some(i) = s.of(&flat[..]).iter().position(|x| !x.is_finite()) {
+                return Err(format!(
+                    "{}: tensor `{name}` holds a non-finite value (NaN or infinity) at \
+                     element {i}",
+                    p.display()
+                ));
+            }
         }
     }
     trainer.steps = m.optimizer_steps;

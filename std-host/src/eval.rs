@@ -12,7 +12,7 @@ use dqn_core::util::md5::md5;
 
 use crate::checkpoint;
 use crate::infer::on_big_stack;
-use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest, hex};
+use crate::train::{NetArch, PhiArg, Preset, RunConfig, Source, check_manifest, hex};
 use dqn_core::learn::agent::Preset as CorePreset;
 
 #[derive(Args, Debug, Clone)]
@@ -182,6 +182,11 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let run_config: Option<RunConfig> = manifest
         .as_ref()
         .and_then(|m| serde_json::from_value(m.config.clone()).ok());
+    if let (Some(c), Some(d)) = (&run_config, &dir) {
+        // The settings eval plays with are read back from disk: checked as train's flags
+        // are (a noop_max of 4e9 would run for hours, ignoring --steps).
+        c.validate(Source::File(&d.join("state.json")))?;
+    }
     let rom_spec = match (&args.rom, &manifest) {
         (Some(r), _) => r.clone(),
         (None, Some(m)) => run_config
@@ -244,14 +249,6 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let phi = args.phi.unwrap_or(base.phi);
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
     let noop_max = args.noop_max.unwrap_or(base.noop_max);
-    if noop_max > crate::args::MAX_NOOP {
-        // A config.json edited by hand: each no-op is an emulated frame.
-        return Err(format!(
-            "{}: noop_max {noop_max} is above {} (give --noop-max)",
-            net_path.display(),
-            crate::args::MAX_NOOP
-        ));
-    }
     let sticky = args.sticky_actions.unwrap_or(base.sticky_actions);
     Ok(Loaded {
         rom,

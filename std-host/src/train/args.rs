@@ -1,6 +1,6 @@
 //! `std-host train`'s flags: every one unset takes the preset's value.
 
-use crate::args::{PrecisionArg, parse_unit, parse_unit_f32};
+use crate::args::PrecisionArg;
 use std::path::PathBuf;
 
 use clap::Args;
@@ -8,26 +8,9 @@ use dqn_core::ale::Game;
 
 use super::config::{LossArg, NetArch, OptimizerKind, PhiArg, Preset, RunConfig};
 
-fn parse_positive_f32(s: &str) -> Result<f32, String> {
-    let v: f32 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(format!("{v} must be a positive number"))
-    }
-}
-
-fn parse_decay(s: &str) -> Result<f32, String> {
-    let v: f32 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
-    if (0.0..1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} is not in [0, 1)"))
-    }
-}
-
 /// `std-host train`. Unset flags take the preset's value ([`with_preset_defaults`] adds
-/// each preset's to the help).
+/// each preset's to the help). The values are checked by [`RunConfig::validate`], as
+/// `config.json`'s are on `--resume`.
 #[derive(Args, Debug, Clone, Default)]
 pub struct TrainArgs {
     /// ROM file, or a game name (pong, breakout, ...) looked up in $ATARI_ROM_DIR, then in
@@ -40,7 +23,7 @@ pub struct TrainArgs {
     pub preset: Option<Preset>,
     /// Agent steps to train for: the paper's "frames", one transition each; emulator
     /// frames are frame-skip times more.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long)]
     pub steps: Option<u64>,
     /// Seed of everything random: network init, exploration, replay sampling, no-op
     /// starts, sticky actions [default: 0].
@@ -60,12 +43,12 @@ pub struct TrainArgs {
     pub checkpoint_replay: bool,
     /// Agent steps between checkpoints (taken at the next episode end); the preset's
     /// epoch.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long)]
     pub checkpoint_every: Option<u64>,
     /// Threads sharing each minibatch; in f32 the result depends on the count, in bf16
     /// they share every layer and give the same bits for any count [default: the
     /// machine's cores].
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=64))]
+    #[arg(long)]
     pub threads: Option<u64>,
     /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums
     /// and f32 weights, gradients and optimizer state [default: f32].
@@ -81,19 +64,19 @@ pub struct TrainArgs {
     #[arg(long, value_enum)]
     pub optimizer: Option<OptimizerKind>,
     /// Learning rate.
-    #[arg(long, value_parser = parse_positive_f32)]
+    #[arg(long)]
     pub lr: Option<f32>,
     /// RMSProp decay, or Adam's beta2.
-    #[arg(long, value_parser = parse_decay)]
+    #[arg(long)]
     pub opt_decay: Option<f32>,
     /// Optimizer epsilon (scaled for the mean loss, see docs/presets.md).
-    #[arg(long, value_parser = parse_positive_f32)]
+    #[arg(long)]
     pub opt_eps: Option<f32>,
     /// TD loss.
     #[arg(long, value_enum)]
     pub loss: Option<LossArg>,
     /// Discount factor gamma.
-    #[arg(long, value_parser = parse_unit_f32)]
+    #[arg(long)]
     pub gamma: Option<f32>,
     /// Use a separate target network.
     #[arg(long)]
@@ -102,39 +85,39 @@ pub struct TrainArgs {
     #[arg(long)]
     pub double_dqn: Option<bool>,
     /// Agent steps between target-network copies.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long)]
     pub target_update_every: Option<u64>,
     /// Minibatch size.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=32))]
+    #[arg(long)]
     pub batch_size: Option<u64>,
     /// Replay memory capacity in transitions.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(5..=100_000_000))]
+    #[arg(long)]
     pub replay_size: Option<u64>,
     /// Random steps before learning starts (replay start size).
     #[arg(long)]
     pub learning_starts: Option<u64>,
     /// Agent steps per minibatch update.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long)]
     pub train_every: Option<u64>,
     /// Initial epsilon.
-    #[arg(long, value_parser = parse_unit)]
+    #[arg(long)]
     pub epsilon_start: Option<f64>,
     /// Final epsilon.
-    #[arg(long, value_parser = parse_unit)]
+    #[arg(long)]
     pub epsilon_end: Option<f64>,
     /// Agent steps over which epsilon is annealed.
     #[arg(long)]
     pub epsilon_decay_steps: Option<u64>,
     /// Frames per agent step, the action repeated (nips2013: 3 on Space Invaders).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=64))]
+    #[arg(long)]
     pub frame_skip: Option<u32>,
     /// Sticky-action probability (ALE's repeat_action_probability).
-    #[arg(long, value_parser = parse_unit_f32)]
+    #[arg(long)]
     pub sticky_actions: Option<f32>,
     #[command(flatten)]
     pub variant: crate::args::GameVariant,
     /// Episodes start with 1..=N no-op frames; 0: none.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=crate::args::MAX_NOOP as i64))]
+    #[arg(long)]
     pub noop_max: Option<u32>,
     /// A lost life is terminal for learning.
     #[arg(long)]
@@ -146,16 +129,16 @@ pub struct TrainArgs {
     #[arg(long)]
     pub max_episode_frames: Option<u32>,
     /// Agent steps per epoch (an evaluation after each).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long)]
     pub epoch_steps: Option<u64>,
     /// Agent steps of each evaluation.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long)]
     pub eval_steps: Option<u64>,
     /// Epsilon of the evaluation policy.
-    #[arg(long, value_parser = parse_unit)]
+    #[arg(long)]
     pub eval_epsilon: Option<f64>,
     /// Held-out states (random policy, before training) for the average max Q.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    #[arg(long)]
     pub q_states: Option<u64>,
     /// No progress bar (a status line every 60 s instead).
     #[arg(long)]
@@ -355,6 +338,7 @@ pub fn with_preset_defaults(mut cmd: clap::Command) -> clap::Command {
 
 #[cfg(test)]
 mod tests {
+    use super::super::config::Source;
     use super::*;
     use clap::Parser;
     use dqn_core::learn::net::{Optimizer, TargetMode};
@@ -372,32 +356,56 @@ mod tests {
             .map_err(|e| e.to_string())
     }
 
+    /// The error a run with these flags stops with before anything is written: the
+    /// parser's, or [`RunConfig::validate`]'s.
+    fn refusal(flags: &[&str]) -> Option<String> {
+        match parse(flags) {
+            Err(e) => Some(e),
+            Ok(a) => a.config(Game::Catch).validate(Source::Flags).err(),
+        }
+    }
+
     #[test]
-    fn invalid_flag_values_are_refused_by_the_parser() {
-        for bad in [
-            &["--gamma", "1.5"][..],
-            &["--epsilon-end", "-0.1"],
-            &["--epsilon-start", "nan"],
-            &["--batch-size", "33"],
-            &["--batch-size", "0"],
-            &["--lr", "0"],
-            &["--lr", "inf"],
-            &["--opt-decay", "1"],
-            &["--threads", "0"],
-            &["--steps", "0"],
-            &["--replay-size", "4"],
-            &["--train-every", "0"],
-            &["--frame-skip", "0"],
-            &["--sticky-actions", "2"],
-            &["--preset", "nature"],
-            &["--arch", "resnet"],
-            &["--target-network", "maybe"],
+    fn invalid_flag_values_are_refused_naming_the_flag() {
+        for (bad, named) in [
+            (&["--gamma", "1.5"][..], "--gamma 1.5 is not in [0, 1]"),
+            (
+                &["--epsilon-end=-0.1"],
+                "--epsilon-end -0.1 is not in [0, 1]",
+            ),
+            (&["--epsilon-start", "nan"], "--epsilon-start NaN"),
+            (&["--batch-size", "33"], "--batch-size 33 is not in 1..=32"),
+            (&["--batch-size", "0"], "--batch-size 0"),
+            (&["--lr", "0"], "--lr 0 must be a positive number"),
+            (&["--lr", "inf"], "--lr inf"),
+            (&["--lr=-1"], "--lr -1 must be a positive number"),
+            (&["--opt-decay", "1"], "--opt-decay 1 is not in [0, 1)"),
+            (&["--threads", "0"], "--threads 0 is not in 1..=64"),
+            (&["--threads", "100000"], "--threads 100000"),
+            (&["--steps", "0"], "--steps 0 must be at least 1"),
+            (
+                &["--replay-size", "4"],
+                "--replay-size 4 is not in 5..=100000000",
+            ),
+            (&["--train-every", "0"], "--train-every 0"),
+            (&["--frame-skip", "0"], "--frame-skip 0"),
+            (&["--sticky-actions", "2"], "--sticky-actions 2"),
+            (
+                &["--noop-max", "4000000000"],
+                "--noop-max 4000000000 is not in 0..=10000",
+            ),
+            (&["--q-states", "0"], "--q-states 0"),
+            (&["--preset", "nature"], "nature"),
+            (&["--arch", "resnet"], "resnet"),
+            (&["--target-network", "maybe"], "maybe"),
         ] {
-            assert!(parse(bad).is_err(), "{bad:?} was accepted");
+            let e = refusal(bad).unwrap_or_else(|| panic!("{bad:?} was accepted"));
+            assert!(e.contains(named), "{bad:?}: {e}");
         }
         let ok = parse(&["--rom", "pong", "--preset", "nature2015", "--lr", "1e-4"]).unwrap();
         assert_eq!(ok.preset, Some(Preset::Nature2015));
         assert_eq!(ok.lr, Some(1e-4));
+        assert_eq!(ok.config(Game::Pong).validate(Source::Flags), Ok(()));
     }
 
     #[test]
@@ -406,7 +414,7 @@ mod tests {
             parse(&["--learning-starts", v, "--batch-size", "32"])
                 .unwrap()
                 .config(Game::Catch)
-                .validate()
+                .validate(Source::Flags)
         };
         for bad in ["0", "31"] {
             let e = check(bad).unwrap_err();

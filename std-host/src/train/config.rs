@@ -2,12 +2,19 @@
 //! `dqn_core::learn::agent::config`), the value types of the flags, and [`RunConfig`],
 //! every setting as `config.json` holds it.
 
-use crate::args::PrecisionArg;
+use std::path::Path;
+
+use crate::args::{MAX_NOOP, PrecisionArg};
 use clap::ValueEnum;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::{self, AgentConfig, EpsilonSchedule, EvalConfig};
-use dqn_core::learn::net::{ArchKind, Loss, Optimizer, TargetMode, TdConfig, TrainConfig};
+use dqn_core::learn::net::{
+    Arch, ArchKind, Loss, MAX_BATCH, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig,
+    TrainConfig, Trainer, Workspace,
+};
 use dqn_core::learn::preprocess::PhiMode;
+use dqn_core::learn::preprocess::STATE_LEN;
+use dqn_core::learn::replay::SLOT_LEN;
 use serde::{Deserialize, Serialize};
 
 /// Hyperparameter presets (the core's, `dqn_core::learn::agent::Preset`).
@@ -166,6 +173,32 @@ impl From<Loss> for LossArg {
         match l {
             Loss::Squared => LossArg::Squared,
             Loss::Huber => LossArg::Huber,
+        }
+    }
+}
+
+/// Largest `--replay-size`.
+pub const MAX_REPLAY: usize = 100_000_000;
+/// Most `--threads`.
+pub const MAX_THREADS: usize = 64;
+/// Most `--q-states`.
+pub const MAX_Q_STATES: usize = 100_000;
+
+/// Where the settings [`RunConfig::validate`] checks came from.
+#[derive(Clone, Copy, Debug)]
+pub enum Source<'a> {
+    /// The command line.
+    Flags,
+    /// A run's `config.json`, read back on `--resume`.
+    File(&'a Path),
+}
+
+impl Source<'_> {
+    /// How a message names the setting `field`: its flag, or its field in the file.
+    pub fn name(self, field: &str) -> String {
+        match self {
+            Source::Flags => format!("--{}", field.replace('_', "-")),
+            Source::File(_) => field.to_string(),
         }
     }
 }
@@ -349,29 +382,223 @@ impl RunConfig {
         }
     }
 
-    /// Checks what the parser cannot (relations between values).
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks every value and the relations between them: the one check of a run's
+    /// settings, for the flags of a new run and for `config.json` read back on
+    /// `--resume` alike. The message names the flag, or the file and its field.
+    pub fn validate(&self, source: Source<'_>) -> Result<(), String> {
+        let bad = |field: &str, value: &dyn std::fmt::Display, why: &str| match source {
+            Source::Flags => format!("--{} {value} {why}", field.replace('_', "-")),
+            Source::File(p) => format!(
+                "{}: {field} {value} {why} (the file was edited or damaged)",
+                p.display()
+            ),
+        };
+        // Whole numbers in `lo..=hi`.
+        let range = |field: &str, v: u64, lo: u64, hi: u64| -> Result<(), String> {
+            if (lo..=hi).contains(&v) {
+                Ok(())
+            } else if hi == u64::MAX {
+                Err(bad(field, &v, &format!("must be at least {lo}")))
+            } else {
+                Err(bad(field, &v, &format!("is not in {lo}..={hi}")))
+            }
+        };
+        range("steps", self.steps, 1, u64::MAX)?;
+        range("checkpoint_every", self.checkpoint_every, 1, u64::MAX)?;
+        range("epoch_steps", self.epoch_steps, 1, u64::MAX)?;
+        range("eval_steps", self.eval_steps, 1, u64::MAX)?;
+        range("train_every", self.train_every, 1, u64::MAX)?;
+        range("batch_size", self.batch_size as u64, 1, MAX_BATCH as u64)?;
+        range("replay_size", self.replay_size as u64, 5, MAX_REPLAY as u64)?;
+        range("threads", self.threads as u64, 1, MAX_THREADS as u64)?;
+        range("q_states", self.q_states as u64, 1, MAX_Q_STATES as u64)?;
+        range("frame_skip", u64::from(self.frame_skip), 1, 64)?;
+        range("noop_max", u64::from(self.noop_max), 0, u64::from(MAX_NOOP))?;
+        if self.target_network || self.double_dqn {
+            range("target_update_every", self.target_update_every, 1, u64::MAX)?;
+        }
+        let positive = |field: &str, v: f32| -> Result<(), String> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, &v, "must be a positive number"))
+            }
+        };
+        positive("lr", self.lr)?;
+        positive("opt_eps", self.opt_eps)?;
+        if !(0.0..1.0).contains(&self.opt_decay) {
+            return Err(bad("opt_decay", &self.opt_decay, "is not in [0, 1)"));
+        }
+        let unit = |field: &str, v: f64| -> Result<(), String> {
+            if (0.0..=1.0).contains(&v) {
+                Ok(())
+            } else {
+                Err(bad(field, &v, "is not in [0, 1]"))
+            }
+        };
+        unit("gamma", f64::from(self.gamma))?;
+        unit("sticky_actions", f64::from(self.sticky_actions))?;
+        unit("epsilon_start", self.epsilon_start)?;
+        unit("epsilon_end", self.epsilon_end)?;
+        unit("eval_epsilon", self.eval_epsilon)?;
         // The first minibatch is drawn once more than `learning_starts` transitions are
         // stored; fewer than a minibatch's worth (0 included) leaves nothing to sample.
         if self.learning_starts < self.batch_size as u64 {
-            return Err(format!(
-                "--learning-starts {} must be at least --batch-size {} (the first minibatch is \
-                 drawn from the transitions stored by then)",
-                self.learning_starts, self.batch_size
+            return Err(bad(
+                "learning_starts",
+                &self.learning_starts,
+                &format!(
+                    "must be at least {} {} (the first minibatch is drawn from the \
+                     transitions stored by then)",
+                    source.name("batch_size"),
+                    self.batch_size
+                ),
             ));
         }
         if self.learning_starts >= self.replay_size as u64 {
-            return Err(format!(
-                "--learning-starts {} must be below --replay-size {}",
-                self.learning_starts, self.replay_size
+            return Err(bad(
+                "learning_starts",
+                &self.learning_starts,
+                &format!(
+                    "must be below {} {}",
+                    source.name("replay_size"),
+                    self.replay_size
+                ),
             ));
         }
-        if (self.target_network || self.double_dqn) && self.target_update_every == 0 {
-            return Err("a target network needs --target-update-every >= 1".into());
-        }
-        if self.epoch_steps == 0 || self.checkpoint_every == 0 {
-            return Err("--epoch-steps and --checkpoint-every must be at least 1".into());
+        Ok(())
+    }
+
+    /// Bytes the run holds in memory: (the replay memory, everything else: the trainer
+    /// with its networks, optimizer moments and workspace, one workspace per extra
+    /// thread, the minibatch and the held-out states). `None` when a size overflows.
+    pub fn memory_needed(&self) -> Option<(u64, u64)> {
+        let (trainer, workspace) = match self.arch {
+            NetArch::Nips2013 => (
+                size_of::<Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>>(),
+                size_of::<Workspace<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>>(),
+            ),
+            NetArch::Nature2015 => (
+                size_of::<Trainer<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>>(),
+                size_of::<Workspace<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>>(),
+            ),
+        };
+        // bf16 shares each layer over the threads with one extra workspace; f32 gives
+        // every thread its own.
+        let extra = if self.precision == PrecisionArg::Bf16 {
+            usize::from(self.threads > 1)
+        } else {
+            self.threads.checked_sub(1)?
+        };
+        let replay = self.replay_size.checked_mul(SLOT_LEN)?;
+        let rest = extra
+            .checked_mul(workspace)?
+            .checked_add(trainer)?
+            .checked_add(size_of::<dqn_core::learn::agent::Minibatch>())?
+            .checked_add(self.q_states.checked_mul(STATE_LEN)?)?;
+        Some((u64::try_from(replay).ok()?, u64::try_from(rest).ok()?))
+    }
+
+    /// Refuses settings whose memory does not fit in `available` bytes (the machine's
+    /// available memory; `None`: unknown, nothing checked), naming the sizes.
+    pub fn check_memory(&self, source: Source<'_>, available: Option<u64>) -> Result<(), String> {
+        let Some(available) = available else {
+            return Ok(());
+        };
+        let gb = |b: u64| format!("{:.1} GB", b as f64 / 1e9);
+        let what = match source {
+            Source::Flags => format!("--replay-size {}", self.replay_size),
+            Source::File(p) => format!("{}: replay_size {}", p.display(), self.replay_size),
+        };
+        let (replay, rest) = self.memory_needed().ok_or_else(|| {
+            format!(
+                "{what} with {} threads: the memory size overflows",
+                self.threads
+            )
+        })?;
+        if replay.saturating_add(rest) > available {
+            return Err(format!(
+                "{what} needs {} for the replay memory and {} for the networks, the optimizer \
+                 and the workspaces of {} thread{}; this machine has {} available",
+                gb(replay),
+                gb(rest),
+                self.threads,
+                if self.threads == 1 { "" } else { "s" },
+                gb(available)
+            ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `config.json` of a Catch run with `field` set to `value`, read back.
+    fn edited(field: &str, value: serde_json::Value) -> RunConfig {
+        let mut json = serde_json::to_value(RunConfig::preset(Preset::Catch, Game::Catch)).unwrap();
+        json[field] = value;
+        serde_json::from_value(json).unwrap()
+    }
+
+    #[test]
+    fn edited_config_values_are_refused_naming_the_file_and_the_field() {
+        let p = Path::new("runs/x/config.json");
+        assert_eq!(
+            RunConfig::preset(Preset::Catch, Game::Catch).validate(Source::File(p)),
+            Ok(())
+        );
+        for (field, value) in [
+            ("replay_size", serde_json::json!(1u64 << 62)),
+            ("replay_size", serde_json::json!(2_000_000_000u64)),
+            ("threads", serde_json::json!(100_000)),
+            ("noop_max", serde_json::json!(4_000_000_000u64)),
+            ("lr", serde_json::json!(-1)),
+            ("gamma", serde_json::json!(5)),
+            ("sticky_actions", serde_json::json!(7)),
+            ("batch_size", serde_json::json!(0)),
+            ("frame_skip", serde_json::json!(1000)),
+            ("epoch_steps", serde_json::json!(0)),
+            ("q_states", serde_json::json!(10_000_000)),
+        ] {
+            let e = edited(field, value.clone())
+                .validate(Source::File(p))
+                .unwrap_err();
+            assert!(
+                e.starts_with(&format!("runs/x/config.json: {field} {value} ")),
+                "{field} {value}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_replay_memory_beyond_the_machines_memory_is_refused_naming_the_sizes() {
+        let mut c = RunConfig::preset(Preset::Catch, Game::Catch);
+        c.replay_size = 4_000_000;
+        c.threads = 2;
+        let (replay, rest) = c.memory_needed().unwrap();
+        assert_eq!(replay, 4_000_000 * SLOT_LEN as u64);
+        assert!(rest > 0 && rest < 200_000_000, "{rest}");
+        let e = c
+            .check_memory(Source::Flags, Some(23_400_000_000))
+            .unwrap_err();
+        assert!(
+            e.starts_with("--replay-size 4000000 needs 28.2 GB for the replay memory and ")
+                && e.ends_with("the workspaces of 2 threads; this machine has 23.4 GB available"),
+            "{e}"
+        );
+        let p = Path::new("r/config.json");
+        let e = c.check_memory(Source::File(p), Some(1 << 30)).unwrap_err();
+        assert!(
+            e.starts_with("r/config.json: replay_size 4000000 needs"),
+            "{e}"
+        );
+        assert_eq!(c.check_memory(Source::Flags, Some(40_000_000_000)), Ok(()));
+        assert_eq!(c.check_memory(Source::Flags, None), Ok(()));
+        // Sizes that overflow are refused, not wrapped.
+        c.replay_size = usize::MAX / 2;
+        assert!(c.memory_needed().is_none());
+        assert!(c.check_memory(Source::Flags, Some(u64::MAX)).is_err());
     }
 }

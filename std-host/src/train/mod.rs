@@ -33,7 +33,7 @@ mod config;
 mod metrics;
 pub mod tensorboard;
 pub use args::{TrainArgs, with_preset_defaults};
-pub use config::{LossArg, NetArch, OptimizerKind, PhiArg, Preset, RunConfig};
+pub use config::{LossArg, NetArch, OptimizerKind, PhiArg, Preset, RunConfig, Source};
 use metrics::Metrics;
 
 /// The ROM `std-host train` uses without `--rom`: the built-in game, Catch (bytes and
@@ -105,6 +105,33 @@ fn reload_rom(config: &RunConfig) -> Result<LoadedRom, String> {
 
 pub fn hex(b: &[u8]) -> String {
     b.iter().map(|x| format!("{x:02x}")).collect()
+}
+
+/// The environments of a run's settings (its ROM, mode, difficulty, sticky actions and
+/// episode limit).
+fn env_factory<'r>(rom: &'r LoadedRom, c: &RunConfig) -> Result<EnvFactory<'r>, String> {
+    Rom::identify(&rom.bytes, &rom.stem)
+        .and_then(|r| {
+            let env = agent::env_config(c.sticky_actions, c.max_episode_frames);
+            let variant = crate::args::GameVariant {
+                mode: c.mode,
+                difficulty: c.difficulty,
+            };
+            EnvFactory::new(r, variant.apply(env))
+        })
+        .map_err(|e| format!("ROM {}: {e}", rom.path))
+}
+
+/// The memory the kernel could give this process without swapping (MemAvailable, else
+/// MemTotal, of /proc/meminfo); `None` where that is not known.
+pub fn available_memory() -> Option<u64> {
+    let s = fs::read_to_string("/proc/meminfo").ok()?;
+    let field = |name: &str| -> Option<u64> {
+        let line = s.lines().find(|l| l.starts_with(name))?;
+        let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+        kb.checked_mul(1024)
+    };
+    field("MemAvailable:").or_else(|| field("MemTotal:"))
 }
 
 /// Monotonic nanoseconds.
@@ -291,14 +318,23 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             let text = fs::read(&p).map_err(|e| format!("cannot resume: {}: {e}", p.display()))?;
             let mut config: RunConfig = serde_json::from_slice(&text)
                 .map_err(|e| format!("cannot resume: {} is corrupt: {e}", p.display()))?;
+            // The file's values as the flags' are checked, then the flags given with
+            // --resume.
+            config
+                .validate(Source::File(&p))
+                .map_err(|e| format!("cannot resume: {e}"))?;
             if let Some(s) = args.steps {
                 config.steps = s;
             }
             if let Some(t) = args.threads {
                 config.threads = t as usize;
             }
-            config.validate()?;
+            config.validate(Source::Flags)?;
+            config.check_memory(Source::File(&p), available_memory())?;
             let rom = reload_rom(&config)?;
+            // The ROM with the run's mode and difficulty, checked before config.json is
+            // written again.
+            env_factory(&rom, &config)?;
             let Some(ckpt) = checkpoint::latest(dir)? else {
                 return Err(format!(
                     "cannot resume: {} has no checkpoint (the run stopped before its first \
@@ -317,7 +353,8 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             let mut config = args.config(factory.game());
             config.rom_path = rom.path.clone();
             config.rom_md5 = hex(&md5(&rom.bytes));
-            config.validate()?;
+            config.validate(Source::Flags)?;
+            config.check_memory(Source::Flags, available_memory())?;
             let (dir, lock) = new_run_dir(args.run_dir.as_deref(), &config)?;
             let json = serde_json::to_vec_pretty(&config).map_err(|e| e.to_string())?;
             let p = dir.join("config.json");
@@ -390,17 +427,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     ctx: &Context,
 ) -> Result<RunSummary, String> {
     let c = &ctx.config;
-    let rom = &ctx.rom;
-    let factory = Rom::identify(&rom.bytes, &rom.stem)
-        .and_then(|r| {
-            let env = agent::env_config(c.sticky_actions, c.max_episode_frames);
-            let variant = crate::args::GameVariant {
-                mode: c.mode,
-                difficulty: c.difficulty,
-            };
-            EnvFactory::new(r, variant.apply(env))
-        })
-        .map_err(|e| format!("ROM {}: {e}", rom.path))?;
+    let factory = env_factory(&ctx.rom, c)?;
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
 
@@ -594,12 +621,27 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
             times.add(&r.times);
             let n = *agent.counters();
             if let Some(u) = r.update {
+                // Free: the loss is computed anyway, and a NaN or infinity in the online
+                // network reaches it (the ReLUs pass NaN on, as PyTorch's do).
+                if !u.td_loss.is_finite() {
+                    return Err(diverged(
+                        &n,
+                        &format!("the TD loss is {}", u.td_loss),
+                        c,
+                        &last_checkpoint,
+                    ));
+                }
                 loss_sum.0 += f64::from(u.td_loss);
                 loss_sum.1 += f64::from(u.mean_q);
                 loss_sum.2 += 1;
                 // Every 100th update of the run (so that a resumed run writes its lines
                 // at the same steps), the mean over this session's updates since the last.
                 if n.updates % 100 == 0 {
+                    // Every parameter and moment, once per 100 updates (a pass over them
+                    // is far cheaper than one update): what the loss cannot show.
+                    if let Some(what) = checkpoint::first_non_finite(learner.trainer) {
+                        return Err(diverged(&n, &format!("its {what}"), c, &last_checkpoint));
+                    }
                     let (dt, ds) = (sps_mark.0.elapsed().as_secs_f64(), n.steps - sps_mark.1);
                     let sps = ds as f64 / dt.max(1e-9);
                     let k = loss_sum.2 as f64;
@@ -797,6 +839,27 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     )?;
     summary.checkpoint = Some(final_dir);
     Ok(summary)
+}
+
+/// The error a diverged run stops with: where, what was not finite, and the finite
+/// checkpoint it leaves.
+fn diverged(
+    n: &dqn_core::learn::agent::Counters,
+    what: &str,
+    c: &RunConfig,
+    last: &Option<PathBuf>,
+) -> String {
+    format!(
+        "training diverged at agent step {} (update {}): {what}; stopped without writing \
+         a checkpoint of it ({}); a lower --lr than {} may help",
+        n.steps,
+        n.updates,
+        match last {
+            Some(p) => format!("the newest finite one is {}", p.display()),
+            None => "there is no earlier checkpoint".to_string(),
+        },
+        c.lr
+    )
 }
 
 /// Refuses a checkpoint made for another network, game or ROM.
