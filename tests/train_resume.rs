@@ -559,6 +559,60 @@ fn oversized_runs_and_edited_configs_are_refused_before_anything_is_written() {
     let _ = fs::remove_dir_all(&run);
 }
 
+#[test]
+fn eval_needs_only_the_network_and_a_removed_latest_checkpoint_falls_back() {
+    let run = scratch("fallback");
+    train(tiny(&run, 350, 1)).unwrap();
+    // eval and play act with the online network: the replay memory and the optimizer
+    // moments may be gone (moved away to save space).
+    let fin = run.join("final");
+    for f in ["replay.bin", "optimizer.safetensors"] {
+        fs::remove_file(fin.join(f)).unwrap();
+    }
+    evaluate(&eval_args(&fin)).unwrap();
+
+    // `latest` naming a checkpoint removed by hand: the run resumes from the older
+    // complete one (metrics after its step are dropped as after any resume).
+    let latest = std_host::checkpoint::latest(&run).unwrap().unwrap();
+    let older: Vec<PathBuf> = fs::read_dir(run.join("checkpoints"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir() && *p != latest)
+        .collect();
+    assert_eq!(older.len(), 1, "{older:?}");
+    let from =
+        std_host::checkpoint::read_manifest(&older[0], std_host::checkpoint::Needed::Everything)
+            .unwrap()
+            .steps;
+    fs::remove_dir_all(&latest).unwrap();
+    assert_eq!(
+        std_host::checkpoint::latest(&run).unwrap().as_ref(),
+        Some(&older[0])
+    );
+    let r = train(TrainArgs {
+        resume: Some(run.clone()),
+        steps: Some(400),
+        no_progress: true,
+        ..TrainArgs::default()
+    })
+    .unwrap();
+    assert_eq!((r.start_steps, r.steps), (from, 400));
+    // With no complete checkpoint left, the dangling name is the error.
+    for d in fs::read_dir(run.join("checkpoints")).unwrap() {
+        let d = d.unwrap().path();
+        if d.is_dir() {
+            fs::remove_dir_all(d).unwrap();
+        }
+    }
+    fs::write(run.join("checkpoints/latest"), "step-0000000399").unwrap();
+    let e = std_host::checkpoint::latest(&run).unwrap_err();
+    assert!(
+        e.contains("names") && e.contains("step-0000000399, which does not exist"),
+        "{e}"
+    );
+    let _ = fs::remove_dir_all(&run);
+}
+
 /// `text` with the number after the first `key` replaced by `value`.
 fn with_number(text: &str, key: &str, value: &str) -> String {
     let at = text.find(key).unwrap() + key.len();

@@ -400,25 +400,75 @@ fn prune(checkpoints: &Path, current: &str, keep: usize) {
     }
 }
 
-/// The newest resumable checkpoint of a run directory, if any.
+/// The newest resumable checkpoint of a run directory, if any: the one `latest` names,
+/// or, when `latest` is missing or names a directory that is gone (removed by hand),
+/// the newest `step-*` checkpoint that is complete, with a note.
 pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
-    let p = run_dir.join("checkpoints").join(LATEST);
-    match fs::read_to_string(&p) {
+    let checkpoints = run_dir.join("checkpoints");
+    let p = checkpoints.join(LATEST);
+    let named = match fs::read_to_string(&p) {
         Ok(name) => {
             let name = name.trim();
             if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
                 return Err(format!("{}: not a checkpoint name: {name:?}", p.display()));
             }
-            Ok(Some(run_dir.join("checkpoints").join(name)))
+            let dir = checkpoints.join(name);
+            // A checkpoint that is there but damaged is loaded, so that its problem is
+            // named; only a missing one is passed over.
+            if dir.exists() {
+                return Ok(Some(dir));
+            }
+            Some(dir)
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(format!("{}: {e}", p.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(format!("{}: {e}", p.display())),
+    };
+    let mut steps: Vec<PathBuf> = fs::read_dir(&checkpoints)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("step-"))
+        .map(|e| e.path())
+        .collect();
+    steps.sort();
+    let older = steps
+        .into_iter()
+        .rev()
+        .find(|d| read_manifest(d, Needed::Everything).is_ok_and(|m| m.resumable));
+    match (named, older) {
+        (None, None) => Ok(None),
+        (Some(gone), None) => Err(format!(
+            "{} names {}, which does not exist, and no other checkpoint there is complete",
+            p.display(),
+            gone.display()
+        )),
+        (gone, Some(dir)) => {
+            let why = match gone {
+                Some(g) => format!("names {}, which does not exist", g.display()),
+                None => "is missing".to_string(),
+            };
+            eprintln!(
+                "note: {} {why}; using {}, the newest complete checkpoint",
+                p.display(),
+                dir.display()
+            );
+            Ok(Some(dir))
+        }
     }
 }
 
-/// Reads and checks `state.json` and the sizes and digests of the files it lists
-/// (except `replay.bin`, checked while it is loaded).
-pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
+/// Which files of a checkpoint a caller reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Needed {
+    /// Every file `state.json` lists (resuming a run).
+    Everything,
+    /// Only `network.safetensors` (eval, play, infer act with the online network).
+    Network,
+}
+
+/// Reads and checks `state.json` and the sizes of the `needed` files it lists (their
+/// digests are checked as they are read).
+pub fn read_manifest(dir: &Path, needed: Needed) -> Result<Manifest, String> {
     let p = dir.join("state.json");
     let text = fs::read(&p).map_err(|e| format!("checkpoint {}: {e}", p.display()))?;
     let dp = dir.join(STATE_DIGEST);
@@ -464,6 +514,9 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
                 p.display(),
                 f.name
             ));
+        }
+        if needed == Needed::Network && f.name != "network.safetensors" {
+            continue;
         }
         let fp = dir.join(&f.name);
         let len = fs::metadata(&fp)
@@ -638,7 +691,7 @@ pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf), String> {
         ];
         // A candidate whose state.json cannot be read counts as step 0 here; loading it
         // then names the problem.
-        let step = |d: &Path| read_manifest(d).map_or(0, |m| m.steps);
+        let step = |d: &Path| read_manifest(d, Needed::Network).map_or(0, |m| m.steps);
         let newest = candidates
             .into_iter()
             .flatten()

@@ -176,7 +176,7 @@ pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
 pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let (dir, net_path) = checkpoint::resolve(&args.checkpoint)?;
     let manifest = match &dir {
-        Some(d) => Some(checkpoint::read_manifest(d)?),
+        Some(d) => Some(checkpoint::read_manifest(d, checkpoint::Needed::Network)?),
         None => None,
     };
     let run_config: Option<RunConfig> = manifest

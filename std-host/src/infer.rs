@@ -85,7 +85,7 @@ pub fn run(args: InferArgs) -> Result<(), String> {
     let (dir, net_path) = checkpoint::resolve(&args.weights)?;
     let (weights, game) = match &dir {
         Some(d) if net_path.file_name() == Some("network.safetensors".as_ref()) => {
-            let m = checkpoint::read_manifest(d)?;
+            let m = checkpoint::read_manifest(d, checkpoint::Needed::Network)?;
             (
                 checkpoint::read_checked(d, &m, "network.safetensors")?,
                 Game::from_name(&m.game),

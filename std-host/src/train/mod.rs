@@ -461,7 +461,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
             None,
         ),
         Some(dir) => {
-            let m: Manifest = checkpoint::read_manifest(dir)?;
+            let m: Manifest = checkpoint::read_manifest(dir, checkpoint::Needed::Everything)?;
             check_manifest(&m, dir, arch_name, &game_name, n_actions, &c.rom_md5)?;
             if !m.resumable {
                 return Err(format!(
