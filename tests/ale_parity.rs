@@ -565,6 +565,7 @@ fn record_command_matches_ale_py_in_a_mode_and_on_a_tall_screen() {
         let out = tmp.join(format!("{game}.trace"));
         std_host::record::run(std_host::record::RecordArgs {
             rom: game.to_string(),
+            force_game: false,
             actions: actions.clone(),
             out: out.clone(),
             frame_skip: 4,

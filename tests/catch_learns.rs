@@ -39,6 +39,7 @@ fn play(run: &Path, epsilon: f64, precision: PrecisionArg) -> (f64, i64, u64) {
     let report = evaluate(&EvalArgs {
         checkpoint: run.to_path_buf(),
         rom: None,
+        force_game: false,
         steps: None,
         episodes: Some(EVAL_GAMES),
         epsilon,

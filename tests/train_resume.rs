@@ -61,6 +61,7 @@ fn eval_args(ckpt: &Path) -> EvalArgs {
     EvalArgs {
         checkpoint: ckpt.to_path_buf(),
         rom: Some("catch".to_string()),
+        force_game: false,
         steps: Some(50),
         episodes: None,
         epsilon: 0.05,
@@ -265,6 +266,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let eval = |ckpt: &Path, rom: &str| EvalArgs {
         checkpoint: ckpt.to_path_buf(),
         rom: Some(rom.to_string()),
+        force_game: false,
         steps: Some(50),
         episodes: None,
         epsilon: 0.05,
@@ -395,6 +397,7 @@ fn another_games_roms_are_refused() {
     let eval = |ckpt: &Path| EvalArgs {
         checkpoint: ckpt.to_path_buf(),
         rom: Some(roms.join("breakout.bin").display().to_string()),
+        force_game: false,
         steps: Some(50),
         episodes: None,
         epsilon: 0.05,
@@ -611,6 +614,55 @@ fn eval_needs_only_the_network_and_a_removed_latest_checkpoint_falls_back() {
         "{e}"
     );
     let _ = fs::remove_dir_all(&run);
+}
+
+#[test]
+fn a_rom_named_after_another_game_needs_force_game() {
+    // The built-in game's bytes with one changed, saved as pong.bin: ALE would take it
+    // for Pong by its name alone and play it with Pong's rules.
+    let bare = scratch("force-game-rom");
+    fs::create_dir_all(&bare).unwrap();
+    let mut bytes = std_host::builtin::ROM.to_vec();
+    bytes[100] ^= 1;
+    let rom = bare.join("pong.bin");
+    fs::write(&rom, &bytes).unwrap();
+    let run = scratch("force-game");
+    // Pong's rules never end a Catch game: episodes end at --max-episode-frames, and
+    // 250 steps reach a checkpoint.
+    let mut args = tiny(&run, 250, 1);
+    args.rom = Some(rom.display().to_string());
+    args.checkpoint_replay = false;
+    let e = train(args.clone()).err().unwrap();
+    assert!(
+        e.contains("is pong only by its file name") && e.contains("--force-game"),
+        "{e}"
+    );
+    assert!(!run.exists(), "{} was created", run.display());
+    let mut eval = eval_args(&run);
+    eval.rom = Some(rom.display().to_string());
+    // Asked for, the run trains; its checkpoints then play on that ROM without the flag.
+    args.force_game = true;
+    train(args).unwrap();
+    let config = fs::read_to_string(run.join("config.json")).unwrap();
+    assert!(config.contains("\"force_game\": true"), "{config}");
+    assert_eq!(evaluate(&eval).unwrap().game, "pong");
+    let r = train(TrainArgs {
+        resume: Some(run.clone()),
+        steps: Some(300),
+        no_progress: true,
+        ..TrainArgs::default()
+    });
+    assert_eq!(r.unwrap().steps, 300);
+    // A bare network file says nothing of how it was trained: the flag is needed.
+    let net = bare.join("net.safetensors");
+    fs::copy(run.join("final/network.safetensors"), &net).unwrap();
+    eval.checkpoint = net;
+    let e = evaluate(&eval).err().unwrap();
+    assert!(e.contains("--force-game"), "{e}");
+    eval.force_game = true;
+    evaluate(&eval).unwrap();
+    let _ = fs::remove_dir_all(&run);
+    let _ = fs::remove_dir_all(&bare);
 }
 
 /// `text` with the number after the first `key` replaced by `value`.

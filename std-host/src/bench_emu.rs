@@ -5,7 +5,6 @@
 
 use crate::rom;
 use clap::Args;
-use dqn_core::ale::Rom;
 use dqn_core::ale::env::Config;
 use rand_core::{RngCore, SeedableRng};
 use rand_xorshift::XorShiftRng;
@@ -16,6 +15,9 @@ pub struct EmuBenchArgs {
     /// ROM file, or a game name looked up in $ATARI_ROM_DIR and ale-py's ROMs.
     #[arg(long)]
     rom: String,
+    /// Play a ROM named after a game whose MD5 it does not have with that game's rules.
+    #[arg(long)]
+    force_game: bool,
     /// Frames per run.
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..))]
     frames: u64,
@@ -33,9 +35,10 @@ pub fn run(args: EmuBenchArgs) -> Result<(), String> {
         repeat_action_probability: 0.0,
         ..Config::default()
     };
-    let mut env = Rom::identify(&rom.bytes, &rom.stem())
-        .and_then(|r| r.env(config))
-        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let path = rom.path.display().to_string();
+    let mut env = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?
+        .env(config)
+        .map_err(|e| format!("{path}: {e}"))?;
     let minimal = env.minimal_action_set();
     let mut rng = XorShiftRng::seed_from_u64(0x2600);
     let mut fps = Vec::new();

@@ -25,6 +25,10 @@ pub struct EvalArgs {
     /// ROM file or game name [default: the one the checkpoint was trained on].
     #[arg(long)]
     pub rom: Option<String>,
+    /// Play a ROM named after a game whose MD5 it does not have with that game's rules
+    /// (as `train --force-game`; a checkpoint trained so on this ROM needs no flag).
+    #[arg(long)]
+    pub force_game: bool,
     /// Play this many agent steps (the unfinished last game is not counted).
     #[arg(long, conflicts_with = "episodes", value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
@@ -121,7 +125,7 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// The environment factory of the evaluation settings.
+    /// The environment factory of the evaluation settings (the ROM checked by [`load`]).
     pub fn factory(&self) -> Result<EnvFactory<'_>, String> {
         Rom::identify(&self.rom.bytes, &self.rom.stem())
             .and_then(|r| {
@@ -210,12 +214,17 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         (None, Some(m)) if m.arch == Nips2013::NAME => NetArch::Nips2013,
         _ => infer_arch(&net_bytes, &net_path)?,
     };
-    let probe = Rom::identify(&rom.bytes, &rom.stem())
-        .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
-        .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
+    let md5 = hex(&md5(&rom.bytes));
+    // A run trained with --force-game on this very ROM chose it then.
+    let forced = run_config
+        .as_ref()
+        .is_some_and(|c| c.force_game && c.rom_md5 == md5);
+    let path = rom.path.display().to_string();
+    let r = crate::rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game || forced)?;
+    let probe =
+        EnvFactory::new(r, agent::env_config(0.0, 0)).map_err(|e| format!("ROM {path}: {e}"))?;
     let game = probe.game();
     if let (Some(m), Some(d)) = (&manifest, &dir) {
-        let md5 = hex(&md5(&rom.bytes));
         check_manifest(
             m,
             d,

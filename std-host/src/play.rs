@@ -40,6 +40,9 @@ pub struct PlayArgs {
     /// trained on].
     #[arg(long)]
     pub rom: Option<String>,
+    /// As `eval --force-game`.
+    #[arg(long)]
+    pub force_game: bool,
     /// The GIF to write.
     #[arg(long)]
     pub out: PathBuf,
@@ -135,6 +138,7 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, String> {
     let eval_args = EvalArgs {
         checkpoint: args.checkpoint.clone(),
         rom: args.rom.clone(),
+        force_game: args.force_game,
         steps: None,
         episodes: None,
         epsilon: args.epsilon,

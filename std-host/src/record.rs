@@ -9,7 +9,6 @@
 use crate::files::write_atomically;
 use crate::rom;
 use clap::Args;
-use dqn_core::ale::Rom;
 use dqn_core::ale::action::Action;
 use dqn_core::ale::env::Config;
 use std::path::{Path, PathBuf};
@@ -19,6 +18,10 @@ pub struct RecordArgs {
     /// ROM file, or a game name looked up in $ATARI_ROM_DIR and ale-py's ROMs.
     #[arg(long)]
     pub rom: String,
+    /// Play a ROM named after a game whose MD5 it does not have with that game's rules
+    /// (ale-py only warns).
+    #[arg(long)]
+    pub force_game: bool,
     /// Text file of whitespace-separated ALE action ids (0..17), one `act` each.
     #[arg(long)]
     pub actions: PathBuf,
@@ -60,9 +63,10 @@ pub fn run(args: RecordArgs) -> Result<(), String> {
         repeat_action_probability: 0.0,
         ..Config::default()
     });
-    let mut env = Rom::identify(&rom.bytes, &rom.stem())
-        .and_then(|r| r.env(config))
-        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let path = rom.path.display().to_string();
+    let mut env = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?
+        .env(config)
+        .map_err(|e| format!("{path}: {e}"))?;
     if args.variant != crate::args::GameVariant::default() {
         // As ale-py: setMode / setDifficulty after loading take effect at one reset_game.
         env.reset()

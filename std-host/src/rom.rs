@@ -9,9 +9,15 @@
 //! (`Pong`, `SpaceInvaders` and `space-invaders` are `pong` and `space_invaders`, the
 //! names of ale-py's ROM files); a name that is neither a known game nor a ROM file
 //! there is refused with the nearest known names.
+//!
+//! A game is identified as ALE does, by the ROM's MD5, else by its file name
+//! ([`identify`]); one identified by its name alone (a ROM whose MD5 is not the one ALE
+//! supports for that game, such as Seaquest saved as `enduro.bin`) would be played with
+//! the named game's rules, so it is refused unless `--force-game` is given (ALE only
+//! warns).
 
 use crate::builtin;
-use dqn_core::ale::Game;
+use dqn_core::ale::{self, Game};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -68,6 +74,39 @@ pub fn load(spec: &str) -> Result<Rom, String> {
         ));
     }
     Ok(Rom { path, bytes })
+}
+
+/// The game of a ROM's `bytes`, as ALE identifies it (by MD5, else by the file name's
+/// `stem`), refusing one named after a game whose MD5 it does not have unless
+/// `force_game` (then a note says so). `path` names the ROM in messages.
+pub fn identify<'r>(
+    bytes: &'r [u8],
+    stem: &str,
+    path: &str,
+    force_game: bool,
+) -> Result<ale::Rom<'r>, String> {
+    let rom = ale::Rom::identify(bytes, stem).map_err(|e| format!("ROM {path}: {e}"))?;
+    if rom.md5_matches() {
+        return Ok(rom);
+    }
+    let game = rom.game();
+    let (theirs, ale_md5) = (hex(rom.md5()), hex(&game.spec().md5()));
+    if force_game {
+        eprintln!(
+            "note: ROM {path} (MD5 {theirs}) is not ALE's {game} ROM (MD5 {ale_md5}); \
+             playing it with {game}'s rules as --force-game asks"
+        );
+        return Ok(rom);
+    }
+    Err(format!(
+        "ROM {path} is {game} only by its file name: its MD5 {theirs} is not that of ALE's \
+         {game} ROM ({ale_md5}), so it may be another game, which {game}'s rules (score, \
+         lives, game over) would read wrongly; give --force-game to play it as {game} anyway"
+    ))
+}
+
+fn hex(b: &[u8]) -> String {
+    b.iter().map(|x| format!("{x:02x}")).collect()
 }
 
 /// The built-in game, under a path whose stem is its name (the path is only shown).
@@ -242,6 +281,32 @@ mod tests {
                 assert!(e.contains("not a regular file"), "{e}");
             }
         }
+    }
+
+    #[test]
+    fn a_rom_named_after_a_game_whose_md5_it_lacks_needs_force_game() {
+        // Catch's bytes with one changed, as pong.bin: no game's MD5, Pong's name.
+        let mut bytes = builtin::ROM.to_vec();
+        bytes[100] ^= 1;
+        let e = identify(&bytes, "pong", "x/pong.bin", false).unwrap_err();
+        assert!(
+            e.starts_with("ROM x/pong.bin is pong only by its file name: its MD5 ")
+                && e.contains("--force-game"),
+            "{e}"
+        );
+        assert_eq!(
+            identify(&bytes, "pong", "x/pong.bin", true).unwrap().game(),
+            Game::Pong
+        );
+        // The MD5 decides under any other name; neither known, no game.
+        assert_eq!(
+            identify(builtin::ROM, "my-rom", "x/my-rom.bin", false)
+                .unwrap()
+                .game(),
+            Game::Catch
+        );
+        let e = identify(&bytes, "notagame", "x/notagame.bin", true).unwrap_err();
+        assert!(e.starts_with("ROM x/notagame.bin: unknown game"), "{e}");
     }
 
     #[test]

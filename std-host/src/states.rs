@@ -13,7 +13,6 @@ use crate::record::read_actions;
 use crate::rom;
 use crate::train::PhiArg;
 use clap::Args;
-use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{self, Actor, EnvFactory};
 use dqn_core::learn::preprocess::STATE_LEN;
 use rand_core::SeedableRng;
@@ -24,6 +23,9 @@ pub struct StatesArgs {
     /// ROM file or game name (`catch` is built in).
     #[arg(long)]
     pub rom: String,
+    /// Play a ROM named after a game whose MD5 it does not have with that game's rules.
+    #[arg(long)]
+    pub force_game: bool,
     /// Text file of whitespace-separated ALE action ids, each in the game's minimal set.
     #[arg(long)]
     pub actions: PathBuf,
@@ -44,9 +46,10 @@ pub struct StatesArgs {
 pub fn run(args: StatesArgs) -> Result<(), String> {
     let rom = rom::load(&args.rom)?;
     let actions = read_actions(&args.actions)?;
-    let factory = Rom::identify(&rom.bytes, &rom.stem())
-        .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
-        .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
+    let path = rom.path.display().to_string();
+    let r = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?;
+    let factory =
+        EnvFactory::new(r, agent::env_config(0.0, 0)).map_err(|e| format!("ROM {path}: {e}"))?;
     let env = factory.build(args.seed).map_err(|e| e.to_string())?;
     let mut actor = Actor::new(env, args.phi.mode(), args.frame_skip);
     let minimal = actor.actions();
@@ -116,6 +119,7 @@ mod tests {
             let out = dir.join("states.u8");
             run(StatesArgs {
                 rom: "catch".into(),
+                force_game: false,
                 actions: actions.clone(),
                 out: out.clone(),
                 phi: PhiArg::Nips2013,
@@ -134,6 +138,7 @@ mod tests {
             std::fs::write(&actions, "0 1").unwrap();
             let e = run(StatesArgs {
                 rom: "catch".into(),
+                force_game: false,
                 actions,
                 out: dir.join("bad.u8"),
                 phi: PhiArg::Nips2013,

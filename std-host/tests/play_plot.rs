@@ -47,6 +47,7 @@ fn play_args(checkpoint: &Path, out: &Path) -> PlayArgs {
     PlayArgs {
         checkpoint: checkpoint.to_path_buf(),
         rom: None,
+        force_game: false,
         out: out.to_path_buf(),
         epsilon: 0.05,
         seed: 0,
@@ -127,6 +128,7 @@ fn play_shows_the_game_eval_plays_first() {
     let e = std_host::eval::evaluate(&std_host::eval::EvalArgs {
         checkpoint: ck,
         rom: None,
+        force_game: false,
         steps: None,
         episodes: Some(1),
         epsilon: 0.05,

@@ -17,6 +17,10 @@ pub struct TrainArgs {
     /// an installed ale-py's ROMs [default: catch, the game built into std-host].
     #[arg(long)]
     pub rom: Option<String>,
+    /// Play a ROM named after a game whose MD5 it does not have (not ALE's ROM of that
+    /// game) with that game's rules; without it such a ROM is refused.
+    #[arg(long)]
+    pub force_game: bool,
     /// Hyperparameter preset; every value can be overridden by its flag (docs/presets.md)
     /// [default: catch on the built-in game, fast on every other].
     #[arg(long, value_enum)]
@@ -169,6 +173,9 @@ impl TrainArgs {
         if self.checkpoint_replay {
             v.push("--checkpoint-replay");
         }
+        if self.force_game {
+            v.push("--force-game");
+        }
         v
     }
 
@@ -223,6 +230,7 @@ impl TrainArgs {
         if let Some(v) = self.precision {
             c.precision = v;
         }
+        c.force_game = self.force_game;
         if self.target_update_every.is_some() && self.target_network.is_none() {
             c.target_network = true;
         }

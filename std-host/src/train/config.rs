@@ -256,6 +256,9 @@ pub struct RunConfig {
     /// ALE's difficulty switches; `None` is the game's default.
     #[serde(default)]
     pub difficulty: Option<u32>,
+    /// `--force-game`: the ROM is not ALE's ROM of `game`, played with its rules anyway.
+    #[serde(default)]
+    pub force_game: bool,
 }
 
 impl RunConfig {
@@ -307,6 +310,7 @@ impl RunConfig {
             checkpoint_replay: false,
             mode: None,
             difficulty: None,
+            force_game: false,
         }
     }
 

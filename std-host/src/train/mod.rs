@@ -107,8 +107,8 @@ pub fn hex(b: &[u8]) -> String {
     b.iter().map(|x| format!("{x:02x}")).collect()
 }
 
-/// The environments of a run's settings (its ROM, mode, difficulty, sticky actions and
-/// episode limit).
+/// The environments of a run's settings (its ROM, already checked by
+/// [`rom::identify`], mode, difficulty, sticky actions and episode limit).
 fn env_factory<'r>(rom: &'r LoadedRom, c: &RunConfig) -> Result<EnvFactory<'r>, String> {
     Rom::identify(&rom.bytes, &rom.stem)
         .and_then(|r| {
@@ -334,6 +334,7 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             let rom = reload_rom(&config)?;
             // The ROM with the run's mode and difficulty, checked before config.json is
             // written again.
+            rom::identify(&rom.bytes, &rom.stem, &rom.path, config.force_game)?;
             env_factory(&rom, &config)?;
             let Some(ckpt) = checkpoint::latest(dir)? else {
                 return Err(format!(
@@ -347,8 +348,8 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
         None => {
             let rom = load_rom(args.rom.as_deref())?;
             // Checks the mode and difficulty too, before anything is written.
-            let factory = Rom::identify(&rom.bytes, &rom.stem)
-                .and_then(|r| EnvFactory::new(r, args.variant.apply(agent::env_config(0.0, 0))))
+            let r = rom::identify(&rom.bytes, &rom.stem, &rom.path, args.force_game)?;
+            let factory = EnvFactory::new(r, args.variant.apply(agent::env_config(0.0, 0)))
                 .map_err(|e| format!("ROM {}: {e}", rom.path))?;
             let mut config = args.config(factory.game());
             config.rom_path = rom.path.clone();
