@@ -118,7 +118,7 @@ fn phi_matches_opencv_on_stored_frames() {
 }
 
 fn hex(d: &[u8; 16]) -> String {
-    d.iter().map(|b| format!("{b:02x}")).collect()
+    std_host::checkpoint::hex_encode(d)
 }
 
 #[test]

@@ -12,7 +12,7 @@ use dqn_core::util::md5::md5;
 
 use crate::arch::with_arch;
 use crate::checkpoint;
-use crate::train::{NetArch, PhiArg, Preset, RunConfig, check_manifest};
+use crate::train::{NetArch, PhiArg, Preset, RunConfig, Source, check_manifest};
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -24,6 +24,10 @@ pub struct EvalArgs {
     /// ROM file or game name [default: the one the checkpoint was trained on].
     #[arg(long)]
     pub rom: Option<String>,
+    /// Play a ROM named after a game whose MD5 it does not have with that game's rules
+    /// (as `train --force-game`; a checkpoint trained so on this ROM needs no flag).
+    #[arg(long)]
+    pub force_game: bool,
     /// Play this many agent steps (the unfinished last game is not counted).
     #[arg(long, conflicts_with = "episodes", value_parser = clap::value_parser!(u64).range(1..))]
     pub steps: Option<u64>,
@@ -117,7 +121,7 @@ pub struct Loaded {
 }
 
 impl Loaded {
-    /// The environment factory of the evaluation settings.
+    /// The environment factory of the evaluation settings (the ROM checked by [`load`]).
     pub fn factory(&self) -> Result<EnvFactory<'_>, String> {
         Rom::identify(&self.rom.bytes, &self.rom.stem())
             .and_then(|r| {
@@ -158,12 +162,17 @@ pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
 pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let (dir, net_path) = checkpoint::resolve(&args.checkpoint)?;
     let manifest = match &dir {
-        Some(d) => Some(checkpoint::read_manifest(d)?),
+        Some(d) => Some(checkpoint::read_manifest(d, checkpoint::Needed::Network)?),
         None => None,
     };
     let run_config: Option<RunConfig> = manifest
         .as_ref()
         .and_then(|m| serde_json::from_value(m.config.clone()).ok());
+    if let (Some(c), Some(d)) = (&run_config, &dir) {
+        // The settings eval plays with are read back from disk: checked as train's flags
+        // are (a noop_max of 4e9 would run for hours, ignoring --steps).
+        c.validate(Source::File(&d.join("state.json")))?;
+    }
     let rom_spec = match (&args.rom, &manifest) {
         (Some(r), _) => r.clone(),
         (None, Some(m)) => run_config
@@ -187,12 +196,17 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         (None, Some(m)) if m.arch == Nips2013::NAME => NetArch::Nips2013,
         _ => infer_arch(&net_bytes, &net_path)?,
     };
-    let probe = Rom::identify(&rom.bytes, &rom.stem())
-        .and_then(|r| EnvFactory::new(r, agent::env_config(0.0, 0)))
-        .map_err(|e| format!("ROM {}: {e}", rom.path.display()))?;
+    let md5 = checkpoint::hex_encode(&md5(&rom.bytes));
+    // A run trained with --force-game on this very ROM chose it then.
+    let forced = run_config
+        .as_ref()
+        .is_some_and(|c| c.force_game && c.rom_md5 == md5);
+    let path = rom.path.display().to_string();
+    let r = crate::rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game || forced)?;
+    let probe =
+        EnvFactory::new(r, agent::env_config(0.0, 0)).map_err(|e| format!("ROM {path}: {e}"))?;
     let game = probe.game();
     if let (Some(m), Some(d)) = (&manifest, &dir) {
-        let md5 = checkpoint::hex_encode(&md5(&rom.bytes));
         check_manifest(
             m,
             d,
@@ -226,14 +240,6 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let phi = args.phi.unwrap_or(base.phi);
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
     let noop_max = args.noop_max.unwrap_or(base.noop_max);
-    if noop_max > crate::args::MAX_NOOP {
-        // A config.json edited by hand: each no-op is an emulated frame.
-        return Err(format!(
-            "{}: noop_max {noop_max} is above {} (give --noop-max)",
-            net_path.display(),
-            crate::args::MAX_NOOP
-        ));
-    }
     let sticky = args.sticky_actions.unwrap_or(base.sticky_actions);
     Ok(Loaded {
         rom,
