@@ -117,9 +117,10 @@ pub struct ReplayMemory<'s> {
 }
 
 impl<'s> ReplayMemory<'s> {
-    /// Storage bytes for `capacity` slots.
+    /// Storage bytes for `capacity` slots; `usize::MAX` (which no allocation can
+    /// satisfy) where the product does not fit, so that no capacity makes it panic.
     pub const fn bytes_for(capacity: usize) -> usize {
-        capacity * SLOT_LEN
+        capacity.saturating_mul(SLOT_LEN)
     }
 
     /// An empty memory of `capacity` slots in `storage` (its contents are ignored).
@@ -339,6 +340,13 @@ mod tests {
 
     fn frame(v: u8) -> [u8; FRAME_LEN] {
         [v; FRAME_LEN]
+    }
+
+    #[test]
+    fn storage_size_of_any_capacity_is_an_answer_not_a_panic() {
+        assert_eq!(ReplayMemory::bytes_for(1000), 1000 * SLOT_LEN);
+        assert_eq!(ReplayMemory::bytes_for(1 << 62), usize::MAX);
+        assert_eq!(ReplayMemory::bytes_for(usize::MAX), usize::MAX);
     }
 
     /// Pushes steps whose frame value is `id`, rewards `id as f32`.
