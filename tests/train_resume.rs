@@ -312,6 +312,15 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         e.contains("state.json: noop_max 4000000000 is not in 0..=10000"),
         "{e}"
     );
+    // A run config that does not parse is refused, not replaced by the preset's.
+    let bad_phi = v1.replacen("\"phi\": \"", "\"phi\": \"no-such-", 1);
+    assert_ne!(bad_phi, v1, "state.json names its phi");
+    fs::write(old.join("state.json"), bad_phi).unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    assert!(
+        e.contains("state.json: the run configuration it holds is not one"),
+        "{e}"
+    );
     let _ = fs::remove_dir_all(&old);
 
     // Another architecture.

@@ -165,9 +165,19 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         Some(d) => Some(checkpoint::read_manifest(d, checkpoint::Needed::Network)?),
         None => None,
     };
-    let run_config: Option<RunConfig> = manifest
-        .as_ref()
-        .and_then(|m| serde_json::from_value(m.config.clone()).ok());
+    // A run configuration that is there but does not parse is an error: falling back to
+    // the preset's settings would play with settings the run never had.
+    let run_config: Option<RunConfig> = match (&manifest, &dir) {
+        (Some(m), Some(d)) if !m.config.is_null() => {
+            Some(serde_json::from_value(m.config.clone()).map_err(|e| {
+                format!(
+                    "{}: the run configuration it holds is not one: {e}",
+                    d.join("state.json").display()
+                )
+            })?)
+        }
+        _ => None,
+    };
     if let (Some(c), Some(d)) = (&run_config, &dir) {
         // The settings eval plays with are read back from disk: checked as train's flags
         // are (a noop_max of 4e9 would run for hours, ignoring --steps).
