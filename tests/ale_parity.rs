@@ -15,6 +15,14 @@
 //! `.venv/bin/python`, else `python3`) it also re-records the sequence with
 //! `fixtures/ale/record.py` and names the first differing pixel or byte.
 //!
+//! Each game's `fs1` and `fs4` sequences run a second time with the frames nobody looks
+//! at left undrawn ([`Env::act_drawing_last`]): at frame skip 4 the `act`s draw their
+//! last 0, 1 or 2 frames in turn (a RAM-only agent, DQN's phi, Nature's max-pool), at
+//! frame skip 1 only the last two of every four frames are drawn, as an agent with its
+//! own frame skip of 4 and a max-pool asks. Every RAM, reward, game-over, lives and
+//! frame-number field must still match ale-py's, and so must every screen drawn and the
+//! screen of every frame a game ends on.
+//!
 //! `record_is_byte_identical_to_ale_py` runs `std-host record`'s code and `record.py`
 //! on the `unseen` sequences and compares the two trace files byte for byte.
 
@@ -285,6 +293,42 @@ fn check_sequence(
     Ok(actions.len())
 }
 
+/// [`check_sequence`] with the frames nobody looks at undrawn (see the module doc). The
+/// screen is compared after every `act` that drew its last frame, and at every game over.
+fn check_sequence_undrawn(rom_path: &Path, game: &str, seq: &str) -> Result<usize, String> {
+    let rom = std::fs::read(rom_path).map_err(|e| format!("{}: {e}", rom_path.display()))?;
+    let actions = read_actions(&fixture("golden", game, seq, "actions"))?;
+    let (frame_skip, expected) = read_digest(&fixture("golden", game, seq, "digest"));
+    let mut env = sequence_env(&rom, game, frame_skip, seq)?;
+    let mut into_episode = 0usize;
+    for (step, (&action, want)) in actions.iter().zip(&expected).enumerate() {
+        let drawn = if frame_skip == 1 {
+            u32::from(into_episode % 4 >= 2)
+        } else {
+            (step % 3) as u32
+        };
+        let reward = env.act_drawing_last(action, drawn);
+        into_episode += 1;
+        let seen = drawn > 0 || env.game_over();
+        let mut got = step_digest(&env, reward);
+        if !seen {
+            got.screen = want.screen;
+        }
+        if got != *want {
+            return Err(format!(
+                "{game}.{seq} drawing the last {drawn} frames, step {step}: ours {got:?}, \
+                 ale-py {want:?} (the same sequence drawing every frame matches, or its own \
+                 failure is above)"
+            ));
+        }
+        if env.game_over() {
+            env.reset().map_err(|e| format!("{game}: reset: {e}"))?;
+            into_episode = 0;
+        }
+    }
+    Ok(actions.len())
+}
+
 /// The golden sequences of `game`: `fs1`, `fs4`, then any mode sequences.
 fn sequences(game: &str) -> Vec<String> {
     let dir = workspace_root().join("fixtures/ale/golden");
@@ -314,6 +358,12 @@ fn check_game(game: &str) {
         match check_sequence(&rom_path, game, game, seq) {
             Ok(steps) => println!("{game}.{seq}: {steps} steps match ale-py"),
             Err(e) => failures.push(e),
+        }
+        if seq == "fs1" || seq == "fs4" {
+            match check_sequence_undrawn(&rom_path, game, seq) {
+                Ok(steps) => println!("{game}.{seq}: {steps} steps match ale-py, frames undrawn"),
+                Err(e) => failures.push(e),
+            }
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

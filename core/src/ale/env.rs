@@ -320,14 +320,27 @@ impl<M: Machine> Env<M> {
     /// Once the episode is over (terminal or truncated) frames are no longer emulated and
     /// give 0, though the draws still happen.
     pub fn act(&mut self, action: Action) -> i32 {
+        self.act_drawing_last(action, self.frame_skip)
+    }
+
+    /// [`Env::act`] for a caller that reads the screen of only the last `drawn` frames
+    /// of the frame skip (DQN's phi reads the last one, Nature's max-pool the last two,
+    /// a RAM-only agent none): the frames before those are emulated without drawing
+    /// their picture, which costs less and changes nothing else (RAM, rewards,
+    /// terminals, lives, collisions and the pictures of the drawn frames are ALE's). A
+    /// frame that ends the game is always drawn, as it is the last of the `act`. The
+    /// screen must not be read after a frame left undrawn (with a frame skip of 1 and
+    /// `drawn` 0, until the next drawn frame): it holds no meaningful picture.
+    pub fn act_drawing_last(&mut self, action: Action, drawn: u32) -> i32 {
         let p = f64::from(self.repeat_action_probability);
         let mut total: i32 = 0;
-        for _ in 0..self.frame_skip {
+        for i in 0..self.frame_skip {
             if self.rng.next_f64() >= p {
                 self.held = action;
             }
             let _player_b = self.rng.next_f64();
-            total = total.saturating_add(self.step_frame(self.held));
+            let draw = self.frame_skip - i <= drawn;
+            total = total.saturating_add(self.step_frame(self.held, draw));
         }
         total.clamp(self.reward_min, self.reward_max.max(self.reward_min))
     }
@@ -473,7 +486,7 @@ impl<M: Machine> Env<M> {
 
     /// One frame of [`Env::act`] (`oneStepAct`): nothing once the episode is over;
     /// refused actions become NOOP.
-    fn step_frame(&mut self, action: Action) -> i32 {
+    fn step_frame(&mut self, action: Action, draw: bool) -> i32 {
         if self.game_over() {
             return 0;
         }
@@ -482,7 +495,17 @@ impl<M: Machine> Env<M> {
         } else {
             action
         };
-        self.emulate(Input::Player(action), 1);
+        if draw {
+            self.emulate(Input::Player(action), 1);
+        } else {
+            self.apply_input(Input::Player(action));
+            self.machine.emulate_frame_undrawn();
+            self.step_rules();
+            if self.game_over() {
+                // The frame an `act` ends on is the one whose screen the caller reads.
+                self.machine.draw_last_frame();
+            }
+        }
         self.count_frame();
         self.rules.reward()
     }
@@ -546,6 +569,15 @@ impl<M: Machine> Env<M> {
                 self.machine.emulate_frame();
                 self.step_rules();
             }
+        }
+    }
+
+    /// The input of one frame of [`Env::emulate`].
+    fn apply_input(&mut self, input: Input) {
+        if self.paddles {
+            self.apply_paddles(input);
+        } else {
+            self.apply_joystick(input);
         }
     }
 

@@ -34,6 +34,18 @@ pub trait Machine {
     /// [`Machine::ram`] the RAM as the game left it.
     fn emulate_frame(&mut self);
 
+    /// [`Machine::emulate_frame`] for a frame whose picture nobody looks at: RAM, timing,
+    /// collisions and everything else come out the same, but the frame buffer holds no
+    /// meaningful picture until [`Machine::draw_last_frame`]. (No ALE call; what makes
+    /// frame skip cheap.) By default the frame is drawn anyway.
+    fn emulate_frame_undrawn(&mut self) {
+        self.emulate_frame();
+    }
+
+    /// Gives the last frame its picture if [`Machine::emulate_frame_undrawn`] left it
+    /// undrawn; the machine is then exactly as if [`Machine::emulate_frame`] had run it.
+    fn draw_last_frame(&mut self) {}
+
     /// The 128 bytes of RIOT RAM, `ram()[i]` being the byte at 0x80 + i.
     ///
     /// ALE reads RAM with `System::peek(0x80 + (addr & 0x7F))` (`readRam` for the game
@@ -69,12 +81,20 @@ impl Machine for Console<'_> {
         self.update();
     }
 
+    fn emulate_frame_undrawn(&mut self) {
+        self.update_undrawn();
+    }
+
+    fn draw_last_frame(&mut self) {
+        Console::draw_last_frame(self);
+    }
+
     fn ram(&self) -> &[u8; RAM_SIZE] {
         self.system.riot.ram()
     }
 
     fn frame_buffer(&self) -> &[u8] {
-        self.system.tia.screen()
+        self.system.tia.screen(&self.system.tv)
     }
 
     fn cart_ram(&self) -> Option<&[u8; 128]> {

@@ -2,7 +2,7 @@
 //! console implementing [`Machine`].
 //!
 //! - [`load`]: a ROM identified once ([`Rom`]) and turned into an environment.
-//! - [`machine`]: the five console primitives ALE's environment uses (the console
+//! - [`machine`]: the console primitives ALE's environment uses (the console
 //!   implements them here).
 //! - [`action`]: the 18 actions with ALE's ids.
 //! - [`games`]: per-game facts and rules for ALE's 104 single-player games and Catch.

@@ -21,7 +21,7 @@ use crate::emu::controllers::{Ports, Switches};
 use crate::emu::cpu::{self, Cpu};
 use crate::emu::event::Events;
 use crate::emu::riot::{RAM_SIZE, Riot, SYSTEM_RANDOM_SEED};
-use crate::emu::tia::{Display, Tia};
+use crate::emu::tia::{Display, FrameBuffers, Tia};
 use crate::util::rng::Mt19937;
 
 /// Instructions after which ALE gives up on a frame (`M6502::execute(25000)`).
@@ -50,6 +50,8 @@ pub struct Properties {
 #[derive(Clone)]
 pub struct System<'rom> {
     pub tia: Tia,
+    /// The pictures the TIA draws.
+    pub tv: FrameBuffers,
     pub riot: Riot,
     pub cart: Cart<'rom>,
     pub events: Events,
@@ -74,7 +76,9 @@ impl System<'_> {
         } else if addr & 0x0080 != 0 {
             self.riot.write(addr, value, self.cycles);
         } else {
-            let effect = self.tia.write(addr, value, self.cycles, after_read);
+            let effect = self
+                .tia
+                .write(addr, value, self.cycles, after_read, &mut self.tv);
             self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
             self.stop |= effect.end_frame;
         }
@@ -104,6 +108,7 @@ impl cpu::Bus for System<'_> {
                 self.data_bus,
                 self.riot.ports(),
                 &self.events,
+                &mut self.tv,
             )
         };
         self.data_bus = value;
@@ -182,12 +187,38 @@ impl cpu::Bus for System<'_> {
     }
 }
 
+/// Everything a frame changes except the pictures: the state an undrawn frame is run
+/// again from to draw it.
+#[derive(Clone)]
+struct BeforeFrame<'rom> {
+    cpu: Cpu,
+    tia: Tia,
+    riot: Riot,
+    cart: Cart<'rom>,
+    events: Events,
+    cycles: u32,
+    data_bus: u8,
+    not_polling: (u16, usize),
+}
+
+/// A frame emulated without its picture: the state before it, and how much of its frame
+/// buffer it would have written (the pixels `0..extent`).
+#[derive(Clone)]
+struct Undrawn<'rom> {
+    before: BeforeFrame<'rom>,
+    extent: usize,
+}
+
 /// A running console with a cartridge borrowed from the caller.
 #[derive(Clone)]
 pub struct Console<'rom> {
     pub cpu: Cpu,
     pub system: System<'rom>,
     rng: Mt19937,
+    /// Per frame buffer, the frame last emulated into it if that frame was not drawn.
+    /// Invariant: beyond that frame's extent the buffer holds exactly ALE's picture, so
+    /// drawing that one frame makes the whole buffer exact.
+    undrawn: [Option<Undrawn<'rom>>; 2],
 }
 
 impl<'rom> Console<'rom> {
@@ -206,6 +237,7 @@ impl<'rom> Console<'rom> {
             cpu: Cpu::new(),
             system: System {
                 tia: Tia::new(properties.display),
+                tv: FrameBuffers::new(),
                 riot,
                 cart,
                 events: Events::new(),
@@ -215,6 +247,7 @@ impl<'rom> Console<'rom> {
                 not_polling: (0, usize::MAX),
             },
             rng,
+            undrawn: [None, None],
         };
         console.system_reset();
         let mut pal_frames = 0;
@@ -241,17 +274,111 @@ impl<'rom> Console<'rom> {
     /// ALE's `System::reset`: the clock to 0, then RIOT, TIA, cartridge and CPU to their
     /// reset state, in that order.
     pub fn system_reset(&mut self) {
+        // (The TIA reset clears both buffers.)
+        self.undrawn = [None, None];
         let s = &mut self.system;
         s.reset_cycles();
         s.riot.reset(&mut self.rng, 0);
-        s.tia.reset(0);
+        s.tia.reset(0, &mut s.tv);
         s.cart.reset(&mut self.rng);
         self.cpu.reset(s);
     }
 
     /// Emulates one frame (ALE's `TIA::update`).
     pub fn update(&mut self) {
+        self.frame(true);
+    }
+
+    /// [`Console::update`] without drawing the picture, for a frame nobody looks at:
+    /// everything else (RAM, collisions, timing) is the same as after `update` (see
+    /// [`Tia::set_drawing`]), and [`Console::draw_last_frame`] can still give the frame its
+    /// picture. The frame buffer holds no meaningful picture until then.
+    ///
+    /// The state before the frame is kept (a few KiB; no pictures) to run it again when
+    /// its picture is needed after all: at `draw_last_frame`, or when a later frame into
+    /// the same buffer turns out to write less of it, so that some of this frame's
+    /// pixels would show. A frame that continues a cut-short one, or is cut short itself
+    /// (whose unwritten lines ALE dims), is always drawn.
+    pub fn update_undrawn(&mut self) {
+        self.frame(false);
+    }
+
+    /// Gives the last frame its picture if [`Console::update_undrawn`] emulated it: the
+    /// console is then exactly as if [`Console::update`] had.
+    pub fn draw_last_frame(&mut self) {
+        self.draw_undrawn(self.system.tia.buffer());
+    }
+
+    fn frame(&mut self, draw: bool) {
+        // A continued frame draws into a buffer that an earlier update began.
+        let draw = draw || self.system.tia.partial_frame();
+        let before = self.save();
+        self.run_frame(draw);
+        let tia = &self.system.tia;
+        let (buffer, extent, cut_short) = (tia.buffer(), tia.frame_extent(), tia.partial_frame());
+        let older = self.undrawn[buffer].as_ref();
+        // Pixels of an older undrawn frame would show beyond this frame's, or be dimmed.
+        let uncovered = older.is_some_and(|u| u.extent > extent || cut_short);
+        let drawn = draw;
+        let draw = draw || cut_short;
+        if uncovered || draw != drawn {
+            self.restore(before.clone());
+            self.draw_undrawn(buffer);
+            self.run_frame(draw);
+        }
+        self.undrawn[buffer] = if draw {
+            None
+        } else {
+            Some(Undrawn { before, extent })
+        };
+    }
+
+    /// Draws the undrawn frame of `buffer`, if any, from the state kept before it, and
+    /// comes back to the present state.
+    fn draw_undrawn(&mut self, buffer: usize) {
+        let Some(undrawn) = self.undrawn[buffer].take() else {
+            return;
+        };
+        let now = self.save();
+        self.restore(undrawn.before);
+        self.run_frame(true);
+        self.restore(now);
+    }
+
+    fn save(&self) -> BeforeFrame<'rom> {
+        let s = &self.system;
+        BeforeFrame {
+            cpu: self.cpu,
+            tia: s.tia.clone(),
+            riot: s.riot.clone(),
+            cart: s.cart.clone(),
+            events: s.events.clone(),
+            cycles: s.cycles,
+            data_bus: s.data_bus,
+            not_polling: s.not_polling,
+        }
+    }
+
+    fn restore(&mut self, before: BeforeFrame<'rom>) {
+        let BeforeFrame {
+            cpu,
+            tia,
+            riot,
+            cart,
+            events,
+            cycles,
+            data_bus,
+            not_polling,
+        } = before;
+        self.cpu = cpu;
         let s = &mut self.system;
+        (s.tia, s.riot, s.cart, s.events) = (tia, riot, cart, events);
+        (s.cycles, s.data_bus, s.not_polling) = (cycles, data_bus, not_polling);
+    }
+
+    fn run_frame(&mut self, draw: bool) {
+        let s = &mut self.system;
+        s.tia.set_drawing(draw);
         if !s.tia.partial_frame() {
             let clocks = s.tia.clocks_into_line(s.cycles);
             s.reset_cycles();
@@ -260,7 +387,7 @@ impl<'rom> Console<'rom> {
         s.tia.begin_update();
         s.stop = false;
         self.cpu.run(s, MAX_INSTRUCTIONS_PER_FRAME);
-        s.tia.end_update(s.cycles);
+        s.tia.end_update(s.cycles, &mut s.tv);
     }
 
     /// The events (switches, joysticks, paddles) the devices read.
@@ -275,7 +402,7 @@ impl<'rom> Console<'rom> {
 
     /// The current screen, `Display.Height` lines of 160 palette indices.
     pub fn screen(&self) -> &[u8] {
-        self.system.tia.screen()
+        self.system.tia.screen(&self.system.tv)
     }
 
     /// The system's random generator (ALE's `System::rng`).

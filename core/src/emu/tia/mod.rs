@@ -95,12 +95,40 @@ pub struct WriteEffect {
     pub end_frame: bool,
 }
 
-/// The TIA state, including both frame buffers (about 94 KiB).
+/// The two frame buffers the TIA draws into, one frame each in turn (about 94 KiB). They
+/// live beside the [`Tia`], not in it, so that the chip's state can be saved and restored
+/// without copying pictures (see [`Tia::set_drawing`]).
+#[derive(Clone)]
+pub struct FrameBuffers {
+    buffers: [[u8; BUFFER_SIZE]; 2],
+}
+
+impl FrameBuffers {
+    pub fn new() -> Self {
+        FrameBuffers {
+            buffers: [[0; BUFFER_SIZE]; 2],
+        }
+    }
+}
+
+impl Default for FrameBuffers {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The TIA state (registers, objects, beam and frame timing; the pictures are in
+/// [`FrameBuffers`]).
 #[derive(Clone)]
 pub struct Tia {
-    buffers: [[u8; BUFFER_SIZE]; 2],
+    /// Which of the [`FrameBuffers`] the current frame is drawn into.
     current: usize,
+    /// Whether pixels are written (see [`Tia::set_drawing`]).
+    drawing: bool,
     frame_ptr: usize,
+    /// The frame's pixels `0..frame_extent` of the buffer are written (or would be, when
+    /// not drawing): `frame_ptr`, or beyond it where an HMOVE blank reaches.
+    frame_extent: usize,
     display: Display,
     start_display_offset: i32,
     stop_display_offset: i32,
@@ -146,9 +174,10 @@ impl Tia {
     /// A TIA in its power-on state for a cartridge's display settings.
     pub fn new(display: Display) -> Self {
         let mut tia = Tia {
-            buffers: [[0; BUFFER_SIZE]; 2],
             current: 0,
+            drawing: true,
             frame_ptr: 0,
+            frame_extent: 0,
             display,
             start_display_offset: 0,
             stop_display_offset: 0,
@@ -181,13 +210,13 @@ impl Tia {
             last_hmove_clock: 0,
             hmove_blank_enabled: false,
         };
-        tia.reset(0);
+        tia.reset(0, &mut FrameBuffers::new());
         tia
     }
 
     /// Power-on state of the registers and a fresh frame (`cycles`: the system clock,
     /// which a system reset has just set to 0).
-    pub fn reset(&mut self, cycles: u32) {
+    pub fn reset(&mut self, cycles: u32, tv: &mut FrameBuffers) {
         self.enabled = 0;
         self.vsync = 0;
         self.vblank = 0;
@@ -209,15 +238,16 @@ impl Tia {
         };
         self.frame_limit_clocks = (self.max_lines + 1) * H_CLOCKS;
         self.last_written = [NOT_WRITTEN; 64];
-        self.frame_reset(cycles);
+        self.frame_reset(cycles, tv);
     }
 
     /// Clears both buffers and restarts frame timing at the current clock.
-    fn frame_reset(&mut self, cycles: u32) {
-        for b in self.buffers.iter_mut() {
+    fn frame_reset(&mut self, cycles: u32, tv: &mut FrameBuffers) {
+        for b in tv.buffers.iter_mut() {
             b.fill(0);
         }
         self.frame_ptr = 0;
+        self.frame_extent = 0;
         self.start_display_offset = H_CLOCKS * self.display.ystart as i32;
         self.stop_display_offset =
             self.start_display_offset + H_CLOCKS * self.display.height as i32;
@@ -267,6 +297,7 @@ impl Tia {
         self.clock_at_last_update = self.clock_start_display;
         self.clocks_to_end_of_line = H_CLOCKS;
         self.frame_ptr = 0;
+        self.frame_extent = 0;
         if self.display.pal {
             let odd = self.lines_last_frame & 1 != 0;
             for c in self.color.iter_mut() {
@@ -284,14 +315,14 @@ impl Tia {
 
     /// Finishes an update at system clock `cycles`: a complete frame is counted, a
     /// partial one has its remaining lines dimmed once, as ALE does.
-    pub fn end_update(&mut self, cycles: u32) {
+    pub fn end_update(&mut self, cycles: u32, tv: &mut FrameBuffers) {
         let total = cycles
             .wrapping_mul(3)
             .wrapping_sub(self.clock_when_frame_started as u32);
         self.current_line = total / H_CLOCKS as u32;
         if self.partial_frame {
-            if !self.frame_greyed {
-                self.grey_out_frame(cycles);
+            if !self.frame_greyed && self.drawing {
+                self.grey_out_frame(cycles, tv);
             }
             self.frame_greyed = true;
         } else {
@@ -301,10 +332,10 @@ impl Tia {
         }
     }
 
-    fn grey_out_frame(&mut self, cycles: u32) {
+    fn grey_out_frame(&mut self, cycles: u32, tv: &mut FrameBuffers) {
         let ystart = self.display.ystart;
         let first = self.scanlines(cycles).max(ystart);
-        let buf = &mut self.buffers[self.current];
+        let buf = &mut tv.buffers[self.current];
         for line in first..self.display.height + ystart {
             let row = ((line - ystart) as usize) * WIDTH;
             if let Some(px) = buf.get_mut(row..row + WIDTH) {
@@ -336,9 +367,33 @@ impl Tia {
     /// The screen: the first `height` lines of the current frame buffer (the game's
     /// `Display.Height`, at most [`BUFFER_LINES`]), 160 palette indices (colour & $FE)
     /// each.
-    pub fn screen(&self) -> &[u8] {
+    pub fn screen<'tv>(&self, tv: &'tv FrameBuffers) -> &'tv [u8] {
         let lines = (self.display.height as usize).min(BUFFER_LINES);
-        &self.buffers[self.current][..lines * WIDTH]
+        &tv.buffers[self.current][..lines * WIDTH]
+    }
+
+    /// Whether the frames that start from now on are drawn. A frame not drawn does
+    /// everything else a drawn one does (the beam, the collision latches, the timing, the
+    /// frame end) but writes no pixel, so its buffer keeps the picture of two frames
+    /// before; the partial-frame dimming is skipped too. The caller that wants exact
+    /// pictures must not show such a frame: it can restore the state saved before it and
+    /// run the frame again, drawing (see [`Console::update_undrawn`]).
+    ///
+    /// [`Console::update_undrawn`]: crate::emu::console::Console::update_undrawn
+    pub fn set_drawing(&mut self, drawing: bool) {
+        self.drawing = drawing;
+    }
+
+    /// Which of the [`FrameBuffers`] the current frame is drawn into (0 or 1; they
+    /// alternate from frame to frame).
+    pub fn buffer(&self) -> usize {
+        self.current
+    }
+
+    /// How much of its buffer the current frame has written so far: pixels
+    /// `0..frame_extent()`, the rest keeping the picture of an earlier frame.
+    pub fn frame_extent(&self) -> usize {
+        self.frame_extent
     }
 
     /// The display settings in use.
@@ -356,17 +411,17 @@ impl Tia {
 
     /// Brings the picture up to colour clock `clock`.
     #[inline]
-    fn update_frame(&mut self, clock: i32) {
+    fn update_frame(&mut self, clock: i32, tv: &mut FrameBuffers) {
         if clock < self.clock_start_display
             || self.clock_at_last_update >= self.clock_stop_display
             || self.clock_at_last_update >= clock
         {
             return;
         }
-        self.draw_until(clock);
+        self.draw_until(clock, tv);
     }
 
-    fn draw_until(&mut self, mut clock: i32) {
+    fn draw_until(&mut self, mut clock: i32, tv: &mut FrameBuffers) {
         if clock > self.clock_stop_display {
             clock = self.clock_stop_display;
         }
@@ -390,13 +445,20 @@ impl Tia {
             }
             let span_start = self.frame_ptr;
             if count != 0 {
-                self.draw_span(count as usize, (clocks_from_line_start - HBLANK) as usize);
+                self.draw_span(
+                    count as usize,
+                    (clocks_from_line_start - HBLANK) as usize,
+                    tv,
+                );
             }
             if self.hmove_blank_enabled && clocks_from_line_start < HBLANK + 8 {
                 // The blank covers the first 8 pixels even past what was drawn so far.
                 let blanks = (HBLANK + 8 - clocks_from_line_start) as usize;
                 let end = (span_start + blanks).min(BUFFER_SIZE);
-                self.buffers[self.current][span_start.min(end)..end].fill(0);
+                self.frame_extent = self.frame_extent.max(end);
+                if self.drawing {
+                    tv.buffers[self.current][span_start.min(end)..end].fill(0);
+                }
                 if count + clocks_from_line_start >= HBLANK + 8 {
                     self.hmove_blank_enabled = false;
                 }
@@ -423,11 +485,16 @@ impl Tia {
     }
 
     /// Draws `count` pixels of the current line from visible column `hpos`.
-    fn draw_span(&mut self, count: usize, hpos: usize) {
+    fn draw_span(&mut self, count: usize, hpos: usize, tv: &mut FrameBuffers) {
         let start = self.frame_ptr.min(BUFFER_SIZE);
         let end = (self.frame_ptr + count).min(BUFFER_SIZE);
         self.frame_ptr += count;
-        let px = &mut self.buffers[self.current][start..end];
+        self.frame_extent = self.frame_extent.max(end);
+        if !self.drawing {
+            self.latch_collisions(hpos, end - start);
+            return;
+        }
+        let px = &mut tv.buffers[self.current][start..end];
         if self.vblank & 0x02 != 0 {
             px.fill(0);
             return;
@@ -450,8 +517,6 @@ impl Tia {
                 // a movable object, so only the pixels some object's mask covers are then
                 // recomputed from all objects, with the full priority rules.
                 let prio = self.playfield.priority;
-                let pf = self.playfield.bits;
-                let pf_mask = self.playfield.mask;
                 if objects & PF_BIT != 0 {
                     let left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
                     let right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
@@ -460,65 +525,91 @@ impl Tia {
                     px.fill(bk);
                 }
                 let colors = self.color;
-                let (grp0, grp1) = (self.p0.shown, self.p1.shown);
-                let (p0, p1, m0, m1, bl) = (
-                    self.p0.mask,
-                    self.p1.mask,
-                    self.m0.mask,
-                    self.m1.mask,
-                    self.ball.mask,
-                );
-                let mut collision = 0u16;
-                let mut pixel = |x: usize| -> u8 {
-                    let mut on = 0u8;
-                    if pf & pf_mask[x] != 0 {
-                        on |= PF_BIT;
-                    }
-                    if objects & BL_BIT != 0 && bl.at(x) != 0 {
-                        on |= BL_BIT;
-                    }
-                    if grp1 & p1.at(x) != 0 {
-                        on |= P1_BIT;
-                    }
-                    if objects & M1_BIT != 0 && m1.at(x) != 0 {
-                        on |= M1_BIT;
-                    }
-                    if grp0 & p0.at(x) != 0 {
-                        on |= P0_BIT;
-                    }
-                    if objects & M0_BIT != 0 && m0.at(x) != 0 {
-                        on |= M0_BIT;
-                    }
-                    collision |= LATCHES[on as usize];
-                    colors[PRIORITY[(x >= 80) as usize][(on | prio) as usize] as usize]
-                };
-                // The union of what the enabled movers may cover in this span.
-                let movers = [
-                    (P0_BIT, p0),
-                    (P1_BIT, p1),
-                    (M0_BIT, m0),
-                    (M1_BIT, m1),
-                    (BL_BIT, bl),
-                ];
-                let mut cover = [0u64; 3];
-                for (bit, mask) in movers {
-                    if objects & bit != 0 {
-                        let w = mask.cover(hpos, px.len());
-                        for (c, w) in cover.iter_mut().zip(w) {
-                            *c |= w;
-                        }
-                    }
-                }
-                for (k, mut word) in cover.into_iter().enumerate() {
-                    while word != 0 {
-                        let i = 64 * k + word.trailing_zeros() as usize;
-                        px[i] = pixel(hpos + i);
-                        word &= word - 1;
-                    }
-                }
+                let collision = self.covered_pixels(hpos, px.len(), |i, on| {
+                    px[i] =
+                        colors[PRIORITY[(hpos + i >= 80) as usize][(on | prio) as usize] as usize]
+                });
                 self.collision.latch(collision);
             }
         }
+    }
+
+    /// What an undrawn span does: the collision latches its pixels would set.
+    fn latch_collisions(&mut self, hpos: usize, count: usize) {
+        // No latch under VBLANK, and none without two objects (the playfield counts).
+        let objects = self.enabled;
+        if self.vblank & 0x02 != 0 || objects & objects.wrapping_sub(1) == 0 {
+            return;
+        }
+        let collision = self.covered_pixels(hpos, count, |_, _| {});
+        self.collision.latch(collision);
+    }
+
+    /// Calls `pixel(i, objects)` for every pixel `i` of the span of `len` pixels from
+    /// visible column `hpos` that a movable object's mask covers, with the objects
+    /// ([`PF_BIT`], ...) showing there; returns the collision latches they set.
+    #[inline(always)]
+    fn covered_pixels(&self, hpos: usize, len: usize, mut pixel: impl FnMut(usize, u8)) -> u16 {
+        let objects = self.enabled;
+        let pf = self.playfield.bits;
+        let pf_mask = self.playfield.mask;
+        let (grp0, grp1) = (self.p0.shown, self.p1.shown);
+        let (p0, p1, m0, m1, bl) = (
+            self.p0.mask,
+            self.p1.mask,
+            self.m0.mask,
+            self.m1.mask,
+            self.ball.mask,
+        );
+        let mut collision = 0u16;
+        let mut at = |x: usize| -> u8 {
+            let mut on = 0u8;
+            if pf & pf_mask[x] != 0 {
+                on |= PF_BIT;
+            }
+            if objects & BL_BIT != 0 && bl.at(x) != 0 {
+                on |= BL_BIT;
+            }
+            if grp1 & p1.at(x) != 0 {
+                on |= P1_BIT;
+            }
+            if objects & M1_BIT != 0 && m1.at(x) != 0 {
+                on |= M1_BIT;
+            }
+            if grp0 & p0.at(x) != 0 {
+                on |= P0_BIT;
+            }
+            if objects & M0_BIT != 0 && m0.at(x) != 0 {
+                on |= M0_BIT;
+            }
+            collision |= LATCHES[on as usize];
+            on
+        };
+        // The union of what the enabled movers may cover in this span.
+        let movers = [
+            (P0_BIT, p0),
+            (P1_BIT, p1),
+            (M0_BIT, m0),
+            (M1_BIT, m1),
+            (BL_BIT, bl),
+        ];
+        let mut cover = [0u64; 3];
+        for (bit, mask) in movers {
+            if objects & bit != 0 {
+                let w = mask.cover(hpos, len);
+                for (c, w) in cover.iter_mut().zip(w) {
+                    *c |= w;
+                }
+            }
+        }
+        for (k, mut word) in cover.into_iter().enumerate() {
+            while word != 0 {
+                let i = 64 * k + word.trailing_zeros() as usize;
+                pixel(i, at(hpos + i));
+                word &= word - 1;
+            }
+        }
+        collision
     }
 
     // ---- register access ------------------------------------------------------------
@@ -532,11 +623,12 @@ impl Tia {
         data_bus: u8,
         ports: &Ports,
         events: &Events,
+        tv: &mut FrameBuffers,
     ) -> u8 {
         // Only the collision latches (CXM0P..=CXPPMM, A3 clear) depend on the picture
         // drawn so far.
         if addr & 0x08 == 0 {
-            self.update_frame(cycles.wrapping_mul(3) as i32);
+            self.update_frame(cycles.wrapping_mul(3) as i32, tv);
         }
         let noise = data_bus & 0x3f;
         match usize::from(addr & 0x0f) {
@@ -592,6 +684,7 @@ impl Tia {
         value: u8,
         cycles: u32,
         last_access_was_read: bool,
+        tv: &mut FrameBuffers,
     ) -> WriteEffect {
         let addr = (addr & 0x3f) as usize;
         let clock = cycles.wrapping_mul(3) as i32;
@@ -602,7 +695,7 @@ impl Tia {
         {
             return WriteEffect::default();
         }
-        self.write_register(addr, value, clock, cycles, last_access_was_read)
+        self.write_register(addr, value, clock, cycles, last_access_was_read, tv)
     }
 
     #[inline(never)]
@@ -613,6 +706,7 @@ impl Tia {
         clock: i32,
         cycles: u32,
         last_access_was_read: bool,
+        tv: &mut FrameBuffers,
     ) -> WriteEffect {
         if REPEATABLE[addr] && !(self.display.pal && (COLUP0..=COLUBK).contains(&addr)) {
             // (A PAL colour also depends on the frame's parity.)
@@ -631,7 +725,7 @@ impl Tia {
                 -1 => PF_DELAY[((hpos / 3) & 3) as usize],
                 d => i32::from(d),
             };
-            self.update_frame(clock + delay);
+            self.update_frame(clock + delay, tv);
         }
         if past_last_line {
             effect.end_frame = true;
@@ -692,8 +786,8 @@ impl Tia {
                 self.playfield.pf2(value);
                 self.set_enabled(PF_BIT, self.playfield.on());
             }
-            RESP0 => self.resp0(hpos, clock),
-            RESP1 => self.resp1(hpos, clock),
+            RESP0 => self.resp0(hpos, clock, tv),
+            RESP1 => self.resp1(hpos, clock, tv),
             RESM0 => self.resm0(hpos, clock),
             RESM1 => self.resm1(hpos, clock),
             RESBL => self.resbl(hpos, clock),
@@ -790,18 +884,18 @@ impl Tia {
         self.set_enabled(P1_BIT, self.p1.on());
     }
 
-    fn resp0(&mut self, hpos: i32, clock: i32) {
+    fn resp0(&mut self, hpos: i32, clock: i32, tv: &mut FrameBuffers) {
         let reset = self.p0.reset_at(hpos);
         if reset.in_copy() {
-            self.update_frame(clock + 11);
+            self.update_frame(clock + 11, tv);
         }
         self.p0.resp(reset);
     }
 
-    fn resp1(&mut self, hpos: i32, clock: i32) {
+    fn resp1(&mut self, hpos: i32, clock: i32, tv: &mut FrameBuffers) {
         let reset = self.p1.reset_at(hpos);
         if reset.in_copy() {
-            self.update_frame(clock + 11);
+            self.update_frame(clock + 11, tv);
         }
         self.p1.resp(reset);
     }
