@@ -148,8 +148,10 @@ impl<'r> Actor<'r> {
         let mut frames = 0;
         if noop_max > 0 {
             let noops = 1 + below(rng, u64::from(noop_max)) as u32;
-            for _ in 0..noops {
-                self.env.act(Action::Noop);
+            for i in 0..noops {
+                // Only the screen after the last no-op is read.
+                let read = i + 1 == noops;
+                self.env.act_drawing_last(Action::Noop, u32::from(read));
                 frames += 1;
                 if self.env.game_over() {
                     self.env.reset().map_err(LoadError::Env)?;
@@ -188,7 +190,9 @@ impl<'r> Actor<'r> {
         let mut captured_previous = false;
         let mut phi_time = 0;
         for i in 0..k {
-            reward = reward.saturating_add(self.env.act(a));
+            // Only the screens phi reads are drawn (a frame that ends the game always is).
+            let read = i + 1 == k || (two && i + 2 == k);
+            reward = reward.saturating_add(self.env.act_drawing_last(a, u32::from(read)));
             frames += 1;
             let over = self.env.game_over();
             if i + 1 == k || over {
