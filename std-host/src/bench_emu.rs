@@ -1,75 +1,242 @@
-//! `std-host bench emu`: emulated frames per second, the workload `fixtures/ale/bench.py`
-//! gives ale-py: actions of the game's minimal set, each held for 1..=16 frames, frame
-//! skip 1, no sticky actions, a reset whenever a game ends. Prints the median of several
-//! runs; the frames counted are the episode frames `act` emulated.
+//! `std-host bench emu`: emulated frames per second. The workload is the one
+//! `fixtures/ale/bench.py` gives ale-py: actions of the game's minimal set, each held for
+//! 1..=16 `act`s of `--frame-skip` frames, no sticky actions, a reset whenever a game
+//! ends. The frames counted are the frames `act` emulated (the reset's are not), whether
+//! or not their screen was drawn; `--phi` says which screens are drawn: every frame's (as
+//! ALE does), or only those the preprocessing reads (the last of each skip for
+//! `nips2013`, the last two for `nature2015`'s max-pool, none for a RAM-only agent).
+//!
+//! `--envs N` steps N environments (the `i`th with the action sequence of seed `i`) on
+//! as many threads as there are cores, each environment emulating `--frames` frames; the
+//! rate is all their frames over the wall time. An environment's run depends only on its
+//! seed, so each one ends exactly as it does alone (`run_env`).
 
 use crate::rom;
-use clap::Args;
+use clap::{Args, ValueEnum};
 use dqn_core::ale::Rom;
 use dqn_core::ale::env::Config;
+use dqn_core::util::md5::md5;
 use rand_core::{RngCore, SeedableRng};
 use rand_xorshift::XorShiftRng;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+
+/// Which screens of a frame skip are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ScreensRead {
+    /// Every frame's, as ALE draws them.
+    EveryFrame,
+    /// The last frame's of each skip (the paper's phi).
+    Nips2013,
+    /// The last two frames' of each skip (Nature's max-pool).
+    Nature2015,
+    /// None: a RAM-only agent.
+    RamOnly,
+}
+
+impl ScreensRead {
+    /// How many of the last frames of a skip of `frame_skip` are drawn.
+    pub fn drawn(self, frame_skip: u32) -> u32 {
+        match self {
+            ScreensRead::EveryFrame => frame_skip,
+            ScreensRead::Nips2013 => 1,
+            ScreensRead::Nature2015 => 2,
+            ScreensRead::RamOnly => 0,
+        }
+    }
+}
 
 #[derive(Args, Debug)]
 pub struct EmuBenchArgs {
     /// ROM file, or a game name looked up in $ATARI_ROM_DIR and ale-py's ROMs.
     #[arg(long)]
     rom: String,
-    /// Frames per run.
+    /// Frames per run (per environment).
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..))]
     frames: u64,
+    /// Frames per `act`, the action repeated.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=64))]
+    frame_skip: u32,
+    /// Which screens are drawn: every frame's, or only those this preprocessing reads.
+    #[arg(long, value_enum, default_value_t = ScreensRead::EveryFrame)]
+    phi: ScreensRead,
+    /// Environments stepped at once, spread over the cores.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    envs: u32,
     /// Runs; the median is reported.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
     runs: u32,
-    /// Print one JSON line `{"rom": ..., "frames": ..., "fps": ...}`.
+    /// Print one JSON line `{"rom", "frames", "frame_skip", "fps"}` (and `envs` when
+    /// more than one).
     #[arg(long)]
     json: bool,
 }
 
-pub fn run(args: EmuBenchArgs) -> Result<(), String> {
-    let rom = rom::load(&args.rom)?;
+/// How one environment's run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EnvRun {
+    /// Frames emulated by `act`.
+    pub frames: u64,
+    /// Every `act`'s reward, summed.
+    pub reward: i64,
+    /// Games ended.
+    pub games: u64,
+    /// MD5 of the RAM and the screen at the end.
+    pub digest: [u8; 16],
+}
+
+/// One environment of the benchmark: `frames` frames of the workload with the action
+/// sequence of `seed`, drawing the screens `phi` reads.
+pub fn run_env(
+    rom: &Rom<'_>,
+    frame_skip: u32,
+    phi: ScreensRead,
+    seed: u64,
+    frames: u64,
+) -> Result<EnvRun, String> {
     let config = Config {
         repeat_action_probability: 0.0,
+        frame_skip,
         ..Config::default()
     };
-    let mut env = Rom::identify(&rom.bytes, &rom.stem())
-        .and_then(|r| r.env(config))
-        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let mut env = rom.env(config).map_err(|e| e.to_string())?;
     let minimal = env.minimal_action_set();
-    let mut rng = XorShiftRng::seed_from_u64(0x2600);
+    let drawn = phi.drawn(frame_skip);
+    let mut rng = XorShiftRng::seed_from_u64(0x2600 + seed);
+    let mut run = EnvRun {
+        frames: 0,
+        reward: 0,
+        games: 0,
+        digest: [0; 16],
+    };
+    while run.frames < frames {
+        let action = minimal[rng.next_u32() as usize % minimal.len()];
+        let hold = 1 + rng.next_u32() % 16;
+        for _ in 0..hold {
+            if run.frames >= frames {
+                break;
+            }
+            let before = env.frame_number();
+            run.reward += i64::from(env.act_drawing_last(action, drawn));
+            run.frames += env.frame_number() - before;
+            if env.game_over() {
+                run.games += 1;
+                env.reset().map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    let mut end = env.ram().to_vec();
+    // Undrawn, the screen holds no picture (RAM-only), so only what was drawn counts.
+    if drawn > 0 {
+        end.extend_from_slice(env.screen());
+    }
+    run.digest = md5(&end);
+    Ok(run)
+}
+
+/// Runs `envs` environments (seeds `0..envs`) over `threads` threads; the runs in seed
+/// order.
+pub fn run_envs(
+    rom: &Rom<'_>,
+    frame_skip: u32,
+    phi: ScreensRead,
+    envs: u32,
+    frames: u64,
+    threads: usize,
+) -> Result<Vec<EnvRun>, String> {
+    let next = AtomicUsize::new(0);
+    let envs = envs as usize;
+    let mut runs: Vec<Option<Result<EnvRun, String>>> = vec![None; envs];
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.clamp(1, envs))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        if i >= envs {
+                            break done;
+                        }
+                        done.push((i, run_env(rom, frame_skip, phi, i as u64, frames)));
+                    }
+                })
+            })
+            .collect();
+        for w in workers {
+            for (i, r) in w.join().expect("a benchmark thread panicked") {
+                runs[i] = Some(r);
+            }
+        }
+    });
+    runs.into_iter()
+        .map(|r| r.expect("every environment is run"))
+        .collect()
+}
+
+pub fn run(args: EmuBenchArgs) -> Result<(), String> {
+    let rom = rom::load(&args.rom)?;
+    let identified = Rom::identify(&rom.bytes, &rom.stem())
+        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut fps = Vec::new();
     for _ in 0..args.runs {
         let start = Instant::now();
-        let mut frames = 0u64;
-        while frames < args.frames {
-            let action = minimal[rng.next_u32() as usize % minimal.len()];
-            let hold = 1 + u64::from(rng.next_u32() % 16);
-            for _ in 0..hold.min(args.frames - frames) {
-                env.act(action);
-                frames += 1;
-                if env.game_over() {
-                    env.reset().map_err(|e| e.to_string())?;
-                }
-            }
-        }
+        let runs = run_envs(
+            &identified,
+            args.frame_skip,
+            args.phi,
+            args.envs,
+            args.frames,
+            threads,
+        )
+        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+        let frames: u64 = runs.iter().map(|r| r.frames).sum();
         fps.push(frames as f64 / start.elapsed().as_secs_f64());
     }
     fps.sort_by(f64::total_cmp);
     let median = fps[fps.len() / 2];
+    let frames = args.frames * u64::from(args.envs);
     if args.json {
+        let envs = if args.envs > 1 {
+            format!(", \"envs\": {}", args.envs)
+        } else {
+            String::new()
+        };
         println!(
-            "{{\"rom\": \"{}\", \"frames\": {}, \"fps\": {median:.1}}}",
+            "{{\"rom\": \"{}\", \"frames\": {frames}, \"frame_skip\": {}{envs}, \"fps\": {median:.1}}}",
             rom.stem(),
-            args.frames
+            args.frame_skip,
         );
     } else {
         println!(
-            "{}: {median:.0} frames/s (median of {} runs of {} frames)",
+            "{}: {median:.0} frames/s (median of {} runs of {frames} frames, {} environment(s), frame skip {}, screens drawn: {:?})",
             rom.stem(),
             args.runs,
-            args.frames
+            args.envs,
+            args.frame_skip,
+            args.phi,
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Environments stepped together on several threads end exactly as each alone.
+    #[test]
+    fn parallel_environments_end_as_single_runs() {
+        let rom = crate::rom::built_in();
+        let identified = Rom::identify(&rom.bytes, &rom.stem()).unwrap();
+        for phi in [ScreensRead::EveryFrame, ScreensRead::Nature2015] {
+            let together = run_envs(&identified, 4, phi, 5, 3_000, 3).unwrap();
+            for (seed, got) in together.iter().enumerate() {
+                let alone = run_env(&identified, 4, phi, seed as u64, 3_000).unwrap();
+                assert_eq!(*got, alone, "environment {seed}, {phi:?}");
+                assert!(got.frames >= 3_000 && got.games > 0, "{got:?}");
+            }
+            assert_ne!(together[0].digest, together[1].digest, "seeds differ");
+        }
+    }
 }
