@@ -166,9 +166,11 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         None => None,
     };
     // A run configuration that is there but does not parse is an error: falling back to
-    // the preset's settings would play with settings the run never had.
+    // the preset's settings would play with settings the run never had. (A checkpoint
+    // written outside `train` may hold none: null or `{}`.)
+    let holds_config = |c: &serde_json::Value| !c.is_null() && c != &serde_json::json!({});
     let run_config: Option<RunConfig> = match (&manifest, &dir) {
-        (Some(m), Some(d)) if !m.config.is_null() => {
+        (Some(m), Some(d)) if holds_config(&m.config) => {
             Some(serde_json::from_value(m.config.clone()).map_err(|e| {
                 format!(
                     "{}: the run configuration it holds is not one: {e}",
