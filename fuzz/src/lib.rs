@@ -29,7 +29,7 @@ use dqn_core::learn::preprocess::FRAME_LEN;
 use dqn_core::learn::replay::{MIN_CAPACITY, ReplayMemory, Step};
 use dqn_core::util::md5::md5;
 use std_host::checkpoint::{self, SaveRequest};
-use std_host::train::{Preset, RunConfig, check_manifest};
+use std_host::train::{Preset, RunConfig, Source, check_manifest};
 
 /// How far an input got through a target, deepest last.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -355,12 +355,12 @@ pub fn checkpoint(data: &[u8]) -> Reached {
         }
         // As eval/play find it from the run directory, then as train --resume reads it.
         let _ = checkpoint::resolve(&b.run);
-        let Ok(m) = checkpoint::read_manifest(&b.dir) else {
+        let Ok(m) = checkpoint::read_manifest(&b.dir, checkpoint::Needed::Everything) else {
             return Reached::Refused;
         };
         let _ = m.agent_state();
         if let Ok(c) = serde_json::from_value::<RunConfig>(m.config.clone()) {
-            if c.validate().is_ok() {
+            if c.validate(Source::File(&b.dir.join("state.json"))).is_ok() {
                 let _ = (c.train_config(), c.agent_config(), c.optimizer());
                 let _ = c.eval_config(0.05, Some(c.eval_steps), 1);
             }
