@@ -264,21 +264,8 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     assert!(metrics.contains("\"replay_restored\":false"), "{metrics}");
 
     let eval = |ckpt: &Path, rom: &str| EvalArgs {
-        checkpoint: ckpt.to_path_buf(),
         rom: Some(rom.to_string()),
-        force_game: false,
-        steps: Some(50),
-        episodes: None,
-        epsilon: 0.05,
-        seed: 0,
-        arch: None,
-        phi: None,
-        frame_skip: None,
-        noop_max: None,
-        sticky_actions: None,
-        precision: std_host::args::PrecisionArg::F32,
-        variant: Default::default(),
-        json: false,
+        ..eval_args(ckpt)
     };
     let fin = run.join("final");
     evaluate(&eval(&fin, "catch")).unwrap();

@@ -14,7 +14,7 @@ use crate::args::PrecisionArg;
 use crate::learner::{ThreadedLearner, set_up_threads};
 use clap::Args;
 use dqn_core::ale::Game;
-use dqn_core::learn::agent::{Preset, QLearner};
+use dqn_core::learn::agent::QLearner;
 use dqn_core::learn::net::{Arch, Batch, MAX_BATCH, STATE_LEN, TrainConfig, Trainer};
 use std::time::Instant;
 
@@ -42,11 +42,7 @@ pub struct NetBenchArgs {
 }
 
 pub fn run(args: NetBenchArgs) -> Result<(), String> {
-    let preset = match args.arch {
-        NetArch::Nips2013 => Preset::Nips2013,
-        NetArch::Nature2015 => Preset::Nature2015,
-    };
-    let train = preset.for_game(Game::Pong).train;
+    let train = args.arch.preset().core().for_game(Game::Pong).train;
     let (update_ms, forward_us, kernel) = with_arch!(args.arch, bench(&args, train))?;
     let arch = args.arch.name();
     if args.json {

@@ -12,7 +12,7 @@ use dqn_core::util::md5::md5;
 
 use crate::arch::with_arch;
 use crate::checkpoint;
-use crate::train::{NetArch, PhiArg, Preset, RunConfig, Source, check_manifest};
+use crate::train::{NetArch, PhiArg, RunConfig, Source, check_manifest};
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -244,11 +244,7 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
         ),
         None => eprintln!("loaded {} ({} network)", net_path.display(), arch.name()),
     }
-    let preset = match arch {
-        NetArch::Nips2013 => Preset::Nips2013,
-        NetArch::Nature2015 => Preset::Nature2015,
-    };
-    let base = run_config.unwrap_or_else(|| RunConfig::preset(preset, game));
+    let base = run_config.unwrap_or_else(|| RunConfig::preset(arch.preset(), game));
     let phi = args.phi.unwrap_or(base.phi);
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
     let noop_max = args.noop_max.unwrap_or(base.noop_max);

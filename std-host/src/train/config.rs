@@ -79,6 +79,14 @@ impl NetArch {
     pub fn name(self) -> &'static str {
         ArchKind::from(self).name()
     }
+
+    /// The preset of the paper that defined this network.
+    pub fn preset(self) -> Preset {
+        match self {
+            NetArch::Nips2013 => Preset::Nips2013,
+            NetArch::Nature2015 => Preset::Nature2015,
+        }
+    }
 }
 
 impl From<NetArch> for ArchKind {
