@@ -19,8 +19,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use std_host::arch::NetArch;
 use std_host::eval::{EvalArgs, evaluate};
-use std_host::train::{NetArch, Preset, TrainArgs, train};
+use std_host::train::{Preset, TrainArgs, train};
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dqn-train-resume-{}-{name}", std::process::id()));

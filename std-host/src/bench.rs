@@ -16,6 +16,7 @@ use clap::Args;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::QLearner;
 use dqn_core::learn::net::{Arch, Batch, MAX_BATCH, STATE_LEN, TrainConfig, Trainer};
+use dqn_core::util::in_place::boxed;
 use std::time::Instant;
 
 #[derive(Args, Debug)]
@@ -102,7 +103,7 @@ fn bench<A: Arch, const P: usize, const S: usize>(
         terminals: &terminals,
         next_states: &next_states,
     };
-    let mut trainer = Box::new(Trainer::<A, P, S>::zeroed(config));
+    let mut trainer = boxed::<Trainer<A, P, S>>(config);
     trainer.init(1, N_ACTIONS).map_err(|e| e.to_string())?;
     // Threads as `train` sets them up, and its learner.
     let precision = args.precision.precision();

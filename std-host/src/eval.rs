@@ -8,11 +8,12 @@ use clap::Args;
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{self, EnvFactory};
 use dqn_core::learn::net::{Arch, Nature2015, Nips2013, Policy, Precision};
+use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
 
-use crate::arch::with_arch;
+use crate::arch::{NetArch, with_arch};
 use crate::checkpoint;
-use crate::train::{NetArch, PhiArg, RunConfig, Source, check_manifest};
+use crate::train::{PhiArg, RunConfig, Source, check_manifest};
 
 #[derive(Args, Debug, Clone)]
 pub struct EvalArgs {
@@ -275,7 +276,7 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
     game: dqn_core::ale::Game,
     precision: Precision,
 ) -> Result<Box<Policy<A, P, S>>, String> {
-    let mut policy: Box<Policy<A, P, S>> = Box::new(Policy::zeroed());
+    let mut policy = boxed::<Policy<A, P, S>>(());
     policy.set_precision(precision).map_err(|e| e.to_string())?;
     checkpoint::load_network(bytes, path, &mut policy.params)?;
     let want = game.spec().minimal_actions.len();

@@ -12,6 +12,7 @@ use clap::Args;
 use dqn_core::ale::Game;
 use dqn_core::learn::net::safetensors::SafeTensors;
 use dqn_core::learn::net::{Arch, MAX_BATCH, Policy, STATE_LEN};
+use dqn_core::util::in_place::boxed;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -115,7 +116,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
             states.len()
         ));
     }
-    let mut policy = Box::new(Policy::<A, P, S>::zeroed());
+    let mut policy = boxed::<Policy<A, P, S>>(());
     policy
         .params
         .load_safetensors(weights)
@@ -138,7 +139,6 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::arch::on_big_stack;
     use dqn_core::learn::net::{Nature2015, Nips2013};
 
     fn fixture(name: &str) -> PathBuf {
@@ -149,10 +149,6 @@ mod tests {
 
     #[test]
     fn infer_matches_pytorch_and_rejects_bad_files() {
-        on_big_stack(check_infer);
-    }
-
-    fn check_infer() {
         let dir = std::env::temp_dir().join(format!("std-host-infer-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let out = dir.join("q.f32");

@@ -7,6 +7,7 @@
 use dqn_core::learn::agent::learner::{greedy_with, max_q_with, slice_q_sum};
 use dqn_core::learn::agent::{QLearner, QPolicy, UpdateStats};
 use dqn_core::learn::net::{Arch, Batch, NetError, Precision, TdConfig, Trainer, Workspace};
+use dqn_core::util::in_place::boxed;
 
 /// A trainer and the extra workspaces of threads 2...
 pub struct ThreadedLearner<'t, A: Arch, const P: usize, const S: usize> {
@@ -44,7 +45,7 @@ pub fn set_up_threads<A: Arch, const P: usize, const S: usize>(
     };
     (1..slices.max(1))
         .map(|_| {
-            let mut ws = Box::new(Workspace::zeroed());
+            let mut ws = boxed::<Workspace<A, P, S>>(());
             ws.set_precision(precision).map_err(|e| e.to_string())?;
             Ok(ws)
         })

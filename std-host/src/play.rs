@@ -23,11 +23,11 @@ use dqn_core::learn::replay::below;
 use rand_core::SeedableRng;
 use rand_xorshift::XorShiftRng;
 
-use crate::arch::with_arch;
+use crate::arch::{NetArch, with_arch};
 use crate::eval::{self, EvalArgs, Loaded};
 use crate::files::write_atomically;
 use crate::font;
-use crate::train::{NetArch, PhiArg};
+use crate::train::PhiArg;
 
 #[derive(Args, Debug, Clone)]
 pub struct PlayArgs {

@@ -110,47 +110,45 @@ mod tests {
 
     #[test]
     fn states_of_catch_feed_infer() {
-        crate::arch::on_big_stack(|| {
-            let dir = std::env::temp_dir().join(format!("std-host-states-{}", std::process::id()));
-            std::fs::create_dir_all(&dir).unwrap();
-            let actions = dir.join("actions.txt");
-            // NOOP, RIGHT, LEFT: Catch's minimal set.
-            std::fs::write(&actions, "0 3 3 4 0 4 3").unwrap();
-            let out = dir.join("states.u8");
-            run(StatesArgs {
-                rom: "catch".into(),
-                force_game: false,
-                actions: actions.clone(),
-                out: out.clone(),
-                phi: PhiArg::Nips2013,
-                frame_skip: 4,
-                seed: 0,
-            })
-            .unwrap();
-            let s = std::fs::read(&out).unwrap();
-            assert_eq!(s.len(), 8 * STATE_LEN);
-            // The first state is zeros, then the reset screen; the last ends in a newer frame.
-            let f = STATE_LEN / 4;
-            assert!(s[..3 * f].iter().all(|&b| b == 0));
-            assert!(s[3 * f..STATE_LEN].iter().any(|&b| b != 0));
-            assert_ne!(s[7 * STATE_LEN + 3 * f..8 * STATE_LEN], s[3 * f..STATE_LEN]);
-            // FIRE is not one of Catch's actions: refused, by position.
-            std::fs::write(&actions, "0 1").unwrap();
-            let e = run(StatesArgs {
-                rom: "catch".into(),
-                force_game: false,
-                actions,
-                out: dir.join("bad.u8"),
-                phi: PhiArg::Nips2013,
-                frame_skip: 4,
-                seed: 0,
-            })
-            .unwrap_err();
-            assert!(
-                e.contains("action 2 (1 FIRE)") && e.contains("catch"),
-                "{e}"
-            );
-            std::fs::remove_dir_all(&dir).ok();
-        });
+        let dir = std::env::temp_dir().join(format!("std-host-states-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let actions = dir.join("actions.txt");
+        // NOOP, RIGHT, LEFT: Catch's minimal set.
+        std::fs::write(&actions, "0 3 3 4 0 4 3").unwrap();
+        let out = dir.join("states.u8");
+        run(StatesArgs {
+            rom: "catch".into(),
+            force_game: false,
+            actions: actions.clone(),
+            out: out.clone(),
+            phi: PhiArg::Nips2013,
+            frame_skip: 4,
+            seed: 0,
+        })
+        .unwrap();
+        let s = std::fs::read(&out).unwrap();
+        assert_eq!(s.len(), 8 * STATE_LEN);
+        // The first state is zeros, then the reset screen; the last ends in a newer frame.
+        let f = STATE_LEN / 4;
+        assert!(s[..3 * f].iter().all(|&b| b == 0));
+        assert!(s[3 * f..STATE_LEN].iter().any(|&b| b != 0));
+        assert_ne!(s[7 * STATE_LEN + 3 * f..8 * STATE_LEN], s[3 * f..STATE_LEN]);
+        // FIRE is not one of Catch's actions: refused, by position.
+        std::fs::write(&actions, "0 1").unwrap();
+        let e = run(StatesArgs {
+            rom: "catch".into(),
+            force_game: false,
+            actions,
+            out: dir.join("bad.u8"),
+            phi: PhiArg::Nips2013,
+            frame_skip: 4,
+            seed: 0,
+        })
+        .unwrap_err();
+        assert!(
+            e.contains("action 2 (1 FIRE)") && e.contains("catch"),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -8,8 +8,8 @@ use std::process::Command;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::{AgentState, Preset};
 use dqn_core::learn::net::{Arch, Nips2013, Trainer};
+use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
-use std_host::arch::on_big_stack;
 use std_host::builtin;
 use std_host::checkpoint::{self, SaveRequest};
 use std_host::play::{PlayArgs, play};
@@ -24,10 +24,10 @@ fn temp_dir(name: &str) -> PathBuf {
 
 /// A checkpoint of a freshly initialised Catch network, as a run writes it.
 fn tiny_checkpoint(dir: &Path) -> PathBuf {
-    on_big_stack(|| {
+    {
         type T = Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
         let config = Preset::Nips2013.for_game(Game::Catch).train;
-        let mut t: Box<T> = Box::new(Trainer::zeroed(config));
+        let mut t = boxed::<T>(config);
         let n = Game::Catch.spec().minimal_actions.len();
         t.init(7, n).unwrap();
         let md5 = std_host::checkpoint::hex_encode(&md5(builtin::ROM));
@@ -40,7 +40,7 @@ fn tiny_checkpoint(dir: &Path) -> PathBuf {
             config: serde_json::json!({}),
         };
         checkpoint::save(dir, "final", &t, None, &req, 1).unwrap()
-    })
+    }
 }
 
 fn play_args(checkpoint: &Path, out: &Path) -> PlayArgs {

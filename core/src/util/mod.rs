@@ -1,6 +1,8 @@
-//! Small pieces every layer uses: MD5 (ROM identification), hexadecimal text, and the
-//! Mersenne Twister that ALE's emulator and environment draw from.
+//! Small pieces every layer uses: MD5 (ROM identification), hexadecimal text, the
+//! Mersenne Twister that ALE's emulator and environment draw from, and building big
+//! structures in place ([`in_place`]).
 
 pub mod hex;
+pub mod in_place;
 pub mod md5;
 pub mod rng;

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 use clap::Args;
 use dqn_core::ale::Game;
 
-use super::config::{LossArg, NetArch, OptimizerKind, PhiArg, Preset, RunConfig};
+use super::config::{LossArg, OptimizerKind, PhiArg, Preset, RunConfig};
+use crate::arch::NetArch;
 
 /// `std-host train`. Unset flags take the preset's value ([`with_preset_defaults`] adds
 /// each preset's to the help). The values are checked by [`RunConfig::validate`], as

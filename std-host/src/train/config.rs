@@ -4,13 +4,14 @@
 
 use std::path::Path;
 
+use crate::arch::NetArch;
 use crate::args::{MAX_NOOP, PrecisionArg};
 use clap::ValueEnum;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::{self, AgentConfig, EpsilonSchedule, EvalConfig};
 use dqn_core::learn::net::{
-    Arch, ArchKind, Loss, MAX_BATCH, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig,
-    TrainConfig, Trainer, Workspace,
+    Arch, Loss, MAX_BATCH, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig,
+    Trainer, Workspace,
 };
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::preprocess::STATE_LEN;
@@ -62,48 +63,6 @@ impl Preset {
     /// `catch`, `fast`, `nips2013` or `nature2015`.
     pub fn name(self) -> &'static str {
         self.core().name()
-    }
-}
-
-/// The network.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NetArch {
-    /// conv 16x8x8/4, conv 32x4x4/2, fc 256.
-    Nips2013,
-    /// conv 32x8x8/4, conv 64x4x4/2, conv 64x3x3/1, fc 512.
-    Nature2015,
-}
-
-impl NetArch {
-    pub fn name(self) -> &'static str {
-        ArchKind::from(self).name()
-    }
-
-    /// The preset of the paper that defined this network.
-    pub fn preset(self) -> Preset {
-        match self {
-            NetArch::Nips2013 => Preset::Nips2013,
-            NetArch::Nature2015 => Preset::Nature2015,
-        }
-    }
-}
-
-impl From<NetArch> for ArchKind {
-    fn from(a: NetArch) -> ArchKind {
-        match a {
-            NetArch::Nips2013 => ArchKind::Nips2013,
-            NetArch::Nature2015 => ArchKind::Nature2015,
-        }
-    }
-}
-
-impl From<ArchKind> for NetArch {
-    fn from(a: ArchKind) -> NetArch {
-        match a {
-            ArchKind::Nips2013 => NetArch::Nips2013,
-            ArchKind::Nature2015 => NetArch::Nature2015,
-        }
     }
 }
 

@@ -18,6 +18,7 @@ use dqn_core::learn::agent::{
 use dqn_core::learn::net::{Arch, Trainer};
 use dqn_core::learn::preprocess::STATE_LEN;
 use dqn_core::learn::replay::ReplayMemory;
+use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
@@ -33,7 +34,7 @@ mod config;
 mod metrics;
 pub mod tensorboard;
 pub use args::{TrainArgs, with_preset_defaults};
-pub use config::{LossArg, NetArch, OptimizerKind, PhiArg, Preset, RunConfig, Source};
+pub use config::{LossArg, OptimizerKind, PhiArg, Preset, RunConfig, Source};
 use metrics::Metrics;
 
 /// The ROM `std-host train` uses without `--rom`: the built-in game, Catch (bytes and
@@ -423,7 +424,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
 
-    let mut trainer: Box<Trainer<A, P, S>> = Box::new(Trainer::zeroed(c.train_config()));
+    let mut trainer = boxed::<Trainer<A, P, S>>(c.train_config());
     trainer
         .init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)
         .map_err(|e| e.to_string())?;
@@ -431,7 +432,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
 
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
     let mut storage = vec![0u8; ReplayMemory::bytes_for(c.replay_size)];
-    let mut minibatch: Box<Minibatch> = Box::new(Minibatch::zeroed());
+    let mut minibatch = boxed::<Minibatch>(());
 
     let metrics_path = ctx.run_dir.join(metrics::FILE);
     let mut metrics = Metrics::open(&ctx.run_dir)?;

@@ -258,6 +258,9 @@ pub struct Minibatch {
     pub terminals: [bool; MAX_BATCH],
 }
 
+// Zero bytes are `Minibatch::zeroed` (`util::in_place`).
+crate::zeroable!(impl[] Minibatch { states, next_states, actions, rewards, terminals });
+
 impl Minibatch {
     pub const fn zeroed() -> Self {
         Minibatch {

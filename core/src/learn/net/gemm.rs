@@ -33,6 +33,9 @@ pub struct GemmScratch {
     b: [f32; KC * NC], // [NC/NR][KC][NR]
 }
 
+// Zero bytes are empty buffers (`util::in_place`).
+crate::zeroable!(impl[] GemmScratch { a, b });
+
 impl GemmScratch {
     /// Zeroed buffers.
     pub const fn new() -> Self {

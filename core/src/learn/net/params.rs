@@ -98,6 +98,15 @@ pub struct Params<A: Arch, const P: usize> {
     _arch: PhantomData<A>,
 }
 
+// `Params::zeroed`, built where it is to live (`util::in_place`).
+crate::in_place! {
+    impl[A: Arch, const P: usize] Params<A, P>, (_: ()) {
+        zeroed { flat }
+        nested {}
+        value { n_actions = MAX_ACTIONS, stamp = 0, _arch = PhantomData }
+    }
+}
+
 impl<A: Arch, const P: usize> Params<A, P> {
     const SIZE_OK: () = assert!(P == A::PARAMS, "P must equal A::PARAMS");
 

@@ -13,6 +13,15 @@ pub struct Policy<A: Arch, const P: usize, const S: usize> {
     pub workspace: Workspace<A, P, S>,
 }
 
+// `Policy::zeroed`, built where it is to live (`util::in_place`).
+crate::in_place! {
+    impl[A: Arch, const P: usize, const S: usize] Policy<A, P, S>, (_: ()) {
+        zeroed {}
+        nested { params = (()), workspace = (()) }
+        value {}
+    }
+}
+
 impl<A: Arch, const P: usize, const S: usize> Policy<A, P, S> {
     /// Zero parameters (no actions until loaded) and a fresh f32 workspace.
     pub const fn zeroed() -> Self {

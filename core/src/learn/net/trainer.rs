@@ -30,6 +30,15 @@ pub struct Trainer<A: Arch, const P: usize, const S: usize> {
     pub workspace: Workspace<A, P, S>,
 }
 
+// `Trainer::zeroed(config)`, built where it is to live (`util::in_place`).
+crate::in_place! {
+    impl[A: Arch, const P: usize, const S: usize] Trainer<A, P, S>, (c: TrainConfig) {
+        zeroed { m, v }
+        nested { online = (()), target = (()), workspace = (()) }
+        value { steps = 0, config = c }
+    }
+}
+
 impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
     /// All zeros, updating with `config`. Call [`Trainer::init`] (or load parameters)
     /// before use.

@@ -380,6 +380,23 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     _arch: PhantomData<A>,
 }
 
+// `Workspace::zeroed`, built where it is to live (`util::in_place`).
+crate::in_place! {
+    impl[A: Arch, const P: usize, const S: usize] Workspace<A, P, S>, (_: ()) {
+        zeroed { grads, mem }
+        nested { gemm = (()) }
+        value {
+            kernel = None,
+            precision = Precision::F32,
+            bf16 = None,
+            bf16_weights_of = [None; mixed::WEIGHT_SETS],
+            bf16_wset = 0,
+            par = None,
+            _arch = PhantomData,
+        }
+    }
+}
+
 impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
     const SIZE_OK: () = assert!(
         P == A::PARAMS && (S == A::SCRATCH || S == A::SCRATCH_F32),
