@@ -68,21 +68,61 @@ impl System<'_> {
         self.cycles
     }
 
-    /// A write; `after_read` tells whether the CPU's previous access was a read.
+    /// A write; `after_read` tells whether the CPU's previous access was a read. RIOT RAM
+    /// and a TIA write that changes nothing are handled inline, the rest out of line, so
+    /// that the CPU's loop, where all of this is inlined at every store, stays small.
     #[inline(always)]
     fn write_with(&mut self, addr: u16, value: u8, after_read: bool) {
-        if addr & 0x1000 != 0 {
-            self.cart.write(addr, value);
-        } else if addr & 0x0080 != 0 {
-            self.riot.write(addr, value, self.cycles);
+        if Riot::selects_ram(addr) {
+            self.riot.write_ram(addr, value);
+        } else if addr & 0x1080 == 0 {
+            if !self.tia.write_changes_nothing(addr, value, self.cycles) {
+                self.write_tia(addr, value, after_read);
+            }
         } else {
-            let effect = self
-                .tia
-                .write(addr, value, self.cycles, after_read, &mut self.tv);
-            self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
-            self.stop |= effect.end_frame;
+            self.write_device(addr, value);
         }
         self.data_bus = value;
+    }
+
+    #[inline(never)]
+    fn write_tia(&mut self, addr: u16, value: u8, after_read: bool) {
+        let effect = self
+            .tia
+            .write(addr, value, self.cycles, after_read, &mut self.tv);
+        self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
+        self.stop |= effect.end_frame;
+    }
+
+    /// A write to the cartridge or to the RIOT's I/O and timer.
+    #[cold]
+    #[inline(never)]
+    fn write_device(&mut self, addr: u16, value: u8) {
+        if Cart::selects(addr) {
+            self.cart.write(addr, value);
+        } else {
+            self.riot.write(addr, value, self.cycles);
+        }
+    }
+
+    /// A read that neither the cartridge's window of plain ROM nor the RIOT's RAM
+    /// answers: cartridge hotspots and RAM, the RIOT's I/O and timer, the TIA.
+    #[inline(never)]
+    fn read_device(&mut self, addr: u16) -> u8 {
+        if Cart::selects(addr) {
+            self.cart.read_board(addr, self.cycles)
+        } else if Riot::selects(addr) {
+            self.riot.read(addr, self.cycles, &self.events)
+        } else {
+            self.tia.read(
+                addr,
+                self.cycles,
+                self.data_bus,
+                self.riot.ports(),
+                &self.events,
+                &mut self.tv,
+            )
+        }
     }
 
     /// Zeroes the system clock, letting the devices shift what they remember.
@@ -95,21 +135,15 @@ impl System<'_> {
 }
 
 impl cpu::Bus for System<'_> {
+    /// Plain ROM and RIOT RAM, most of the CPU's reads, inline; the rest out of line.
     #[inline(always)]
     fn read(&mut self, addr: u16) -> u8 {
-        let value = if addr & 0x1000 != 0 {
-            self.cart.read(addr, self.cycles)
-        } else if addr & 0x0080 != 0 {
-            self.riot.read(addr, self.cycles, &self.events)
+        let value = if let Some(byte) = self.cart.read_window(addr) {
+            byte
+        } else if Riot::selects_ram(addr) {
+            self.riot.read_ram(addr)
         } else {
-            self.tia.read(
-                addr,
-                self.cycles,
-                self.data_bus,
-                self.riot.ports(),
-                &self.events,
-                &mut self.tv,
-            )
+            self.read_device(addr)
         };
         self.data_bus = value;
         value

@@ -44,7 +44,8 @@ pub trait Bus {
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
     /// True when a device has asked the CPU to stop after the current instruction
-    /// (the TIA at the end of a frame). [`Cpu::run`] checks it after every instruction.
+    /// (the TIA at the end of a frame). Only a write may raise it: [`Cpu::run`] checks it
+    /// after every write (and once when it starts), not after every instruction.
     fn stop_requested(&self) -> bool {
         false
     }
@@ -136,6 +137,9 @@ pub struct Cpu {
     pending: u8,
     /// Instructions [`Cpu::run`] may still execute after the current one.
     budget: u32,
+    /// What `budget` was when a write asked the CPU to stop (which zeroes `budget`), so
+    /// that [`Cpu::run`] still reports the instructions it executed.
+    left_at_stop: u32,
 }
 
 /// Equal when the registers, the status and the execution state are (whatever the lazy
@@ -153,6 +157,7 @@ impl PartialEq for Cpu {
                 c.jammed,
                 c.pending,
                 c.budget,
+                c.left_at_stop,
             )
         };
         key(self) == key(other)
@@ -182,6 +187,7 @@ impl Cpu {
             jammed: false,
             pending: 0,
             budget: 0,
+            left_at_stop: 0,
         }
     }
 
@@ -272,17 +278,23 @@ impl Cpu {
         // stay in machine registers across the calls into the bus.
         let mut cpu = *self;
         cpu.budget = if cpu.jammed { 0 } else { max };
+        cpu.left_at_stop = 0;
+        if bus.stop_requested() && cpu.budget > 1 {
+            // Asked before the run: one instruction, as if the request came from it.
+            cpu.left_at_stop = cpu.budget - 1;
+            cpu.budget = 1;
+        }
+        // A write that asks to stop zeroes `budget` (see `Cpu::write`), so the loop looks
+        // at the bus's request only after writes, not after every instruction.
         while cpu.budget > 0 {
             cpu.budget -= 1;
             let opcode = cpu.fetch(bus);
             bus.tick(u32::from(CYCLES[opcode as usize]));
             cpu.execute(bus, opcode);
-            if bus.stop_requested() {
-                break;
-            }
         }
-        let done = max - cpu.budget;
+        let done = max - cpu.budget - cpu.left_at_stop;
         cpu.budget = 0;
+        cpu.left_at_stop = 0;
         *self = cpu;
         done
     }
@@ -330,16 +342,40 @@ impl Cpu {
         u16::from_le_bytes([lo, hi])
     }
 
+    /// A write after a read. A device that then asks the CPU to stop ends [`Cpu::run`]
+    /// after the current instruction.
+    #[inline(always)]
+    fn write<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
+        bus.write(addr, v);
+        self.stop_if_requested(bus);
+    }
+
+    /// A write right after a write (see [`Bus::write_after_write`]).
+    #[inline(always)]
+    fn write_again<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
+        bus.write_after_write(addr, v);
+        self.stop_if_requested(bus);
+    }
+
+    #[inline(always)]
+    fn stop_if_requested<B: Bus>(&mut self, bus: &B) {
+        // (Once zeroed, `budget` stays so for the rest of the instruction.)
+        if bus.stop_requested() && self.budget != 0 {
+            self.left_at_stop = self.budget;
+            self.budget = 0;
+        }
+    }
+
     #[inline(always)]
     fn push<B: Bus>(&mut self, bus: &mut B, v: u8) {
-        bus.write(0x0100 | u16::from(self.sp), v);
+        self.write(bus, 0x0100 | u16::from(self.sp), v);
         self.sp = self.sp.wrapping_sub(1);
     }
 
     /// A push right after a push.
     #[inline(always)]
     fn push_again<B: Bus>(&mut self, bus: &mut B, v: u8) {
-        bus.write_after_write(0x0100 | u16::from(self.sp), v);
+        self.write_again(bus, 0x0100 | u16::from(self.sp), v);
         self.sp = self.sp.wrapping_sub(1);
     }
 
@@ -549,9 +585,9 @@ impl Cpu {
 
     /// The SHA/SHX/SHY/SHS store: `value & (high byte of the address + 1)`.
     #[inline(always)]
-    fn store_and_high<B: Bus>(bus: &mut B, addr: u16, value: u8) {
+    fn store_and_high<B: Bus>(&mut self, bus: &mut B, addr: u16, value: u8) {
         let high = ((addr >> 8) as u8).wrapping_add(1);
-        bus.write(addr, value & high);
+        self.write(bus, addr, value & high);
     }
 
     #[inline(always)]
@@ -587,7 +623,7 @@ impl Cpu {
     fn rmw<B: Bus>(&mut self, bus: &mut B, addr: u16, op: impl FnOnce(&mut Self, u8) -> u8) {
         let v = bus.read(addr);
         let r = op(self, v);
-        bus.write(addr, r);
+        self.write(bus, addr, r);
     }
 
     // ---- the opcode matrix ----------------------------------------------------------
@@ -657,7 +693,7 @@ impl Cpu {
             ($value:expr, $mode:tt) => {{
                 let addr = addr!($mode);
                 let value = $value;
-                bus.write(addr, value);
+                self.write(bus, addr, value);
             }};
         }
         macro_rules! modify {
@@ -1141,24 +1177,24 @@ impl Cpu {
             }
             0x93 => {
                 let addr = addr!(indy);
-                Self::store_and_high(bus, addr, self.a & self.x);
+                self.store_and_high(bus, addr, self.a & self.x);
             }
             0x9f => {
                 let addr = addr!(absy);
-                Self::store_and_high(bus, addr, self.a & self.x);
+                self.store_and_high(bus, addr, self.a & self.x);
             }
             0x9b => {
                 let addr = addr!(absy);
                 self.sp = self.a & self.x;
-                Self::store_and_high(bus, addr, self.a & self.x);
+                self.store_and_high(bus, addr, self.a & self.x);
             }
             0x9e => {
                 let addr = addr!(absy);
-                Self::store_and_high(bus, addr, self.x);
+                self.store_and_high(bus, addr, self.x);
             }
             0x9c => {
                 let addr = addr!(absx);
-                Self::store_and_high(bus, addr, self.y);
+                self.store_and_high(bus, addr, self.y);
             }
 
             // --- JAM: $02 $12 $22 $32 $42 $52 $62 $72 $92 $B2 $D2 $F2 ---

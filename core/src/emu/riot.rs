@@ -159,6 +159,25 @@ impl Riot {
         self.latched_at = self.latched_at.wrapping_sub(cycles);
     }
 
+    /// Whether `addr` selects the RAM (A12 = 0, A9 = 0, A7 = 1), which
+    /// [`Riot::read_ram`] and [`Riot::write_ram`] access without side effects.
+    #[inline(always)]
+    pub const fn selects_ram(addr: u16) -> bool {
+        addr & 0x1280 == 0x0080
+    }
+
+    /// A read of the RAM byte at `addr` (any address [`Riot::selects_ram`]).
+    #[inline(always)]
+    pub fn read_ram(&self, addr: u16) -> u8 {
+        self.ram[usize::from(addr & 0x7f)]
+    }
+
+    /// A write of the RAM byte at `addr` (any address [`Riot::selects_ram`]).
+    #[inline(always)]
+    pub fn write_ram(&mut self, addr: u16, value: u8) {
+        self.ram[usize::from(addr & 0x7f)] = value;
+    }
+
     /// A read at `addr` (any address [`Riot::selects`]) at system cycle `cycles`.
     /// RAM, the CPU's zero page and stack, is read inline; the I/O registers are not.
     #[inline(always)]

@@ -182,7 +182,8 @@ pub struct Cart<'rom> {
     window: [u8; 4096],
     /// ROM offset the window was copied from (`usize::MAX`: not yet).
     window_base: usize,
-    /// A11..A0 in `fast_from..fast_from + fast_len` read from the window.
+    /// A12..A0 in `fast_from..fast_from + fast_len` read from the window (`fast_from`
+    /// has A12 set, so one comparison also tells that the cartridge is selected).
     fast_from: u16,
     fast_len: u16,
 }
@@ -236,7 +237,7 @@ impl<'rom> Cart<'rom> {
             // Segments of 1 KiB (E0) or banks chosen by A13 (FE): always the board.
             Board::E0(_) | Board::FE(_) => (0, 0),
         };
-        self.fast_from = from;
+        self.fast_from = 0x1000 | from;
         self.fast_len = until - from;
         let base = self.board.bank() << 12;
         if until > 0 && base != self.window_base {
@@ -283,15 +284,28 @@ impl<'rom> Cart<'rom> {
     /// DPC's music fetchers look at).
     #[inline(always)]
     pub fn read(&mut self, addr: u16, cycles: u32) -> u8 {
-        let a = addr & 0x0fff;
-        if a.wrapping_sub(self.fast_from) < self.fast_len {
-            return self.window[usize::from(a)];
+        match self.read_window(addr) {
+            Some(byte) => byte,
+            None => self.read_board(addr, cycles),
         }
-        self.read_board(addr, cycles)
     }
 
+    /// A read of plain ROM (no hotspot, no Superchip RAM; see [`Cart::is_plain_rom`])
+    /// from the copy of the current bank, or `None` when `addr` is not one: outside the
+    /// cartridge (A12 = 0) or where the board has to answer ([`Cart::read_board`]).
+    #[inline(always)]
+    pub fn read_window(&self, addr: u16) -> Option<u8> {
+        let a = addr & 0x1fff;
+        if a.wrapping_sub(self.fast_from) < self.fast_len {
+            Some(self.window[usize::from(a & 0x0fff)])
+        } else {
+            None
+        }
+    }
+
+    /// A read (A12 = 1) that the board answers: hotspots, Superchip RAM, the DPC chip.
     #[inline(never)]
-    fn read_board(&mut self, addr: u16, cycles: u32) -> u8 {
+    pub fn read_board(&mut self, addr: u16, cycles: u32) -> u8 {
         let byte = self.board.read(addr, cycles);
         self.follow_board();
         byte

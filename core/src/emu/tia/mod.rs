@@ -686,16 +686,22 @@ impl Tia {
         last_access_was_read: bool,
         tv: &mut FrameBuffers,
     ) -> WriteEffect {
-        let addr = (addr & 0x3f) as usize;
-        let clock = cycles.wrapping_mul(3) as i32;
-        // Kernels mostly store what a register already holds; such a write does nothing
-        // unless it is the one that ends the frame.
-        if self.last_written[addr] == u16::from(value)
-            && clock - self.clock_when_frame_started < self.frame_limit_clocks
-        {
+        if self.write_changes_nothing(addr, value, cycles) {
             return WriteEffect::default();
         }
+        let clock = cycles.wrapping_mul(3) as i32;
+        let addr = (addr & 0x3f) as usize;
         self.write_register(addr, value, clock, cycles, last_access_was_read, tv)
+    }
+
+    /// Whether a write of `value` at `addr` at system clock `cycles` does nothing at all:
+    /// kernels mostly store what a register already holds (see [`REPEATABLE`]), and such
+    /// a write only matters if it is the one that ends the frame.
+    #[inline(always)]
+    pub fn write_changes_nothing(&self, addr: u16, value: u8, cycles: u32) -> bool {
+        let clock = cycles.wrapping_mul(3) as i32;
+        self.last_written[usize::from(addr & 0x3f)] == u16::from(value)
+            && clock - self.clock_when_frame_started < self.frame_limit_clocks
     }
 
     #[inline(never)]
