@@ -1202,6 +1202,8 @@ impl Cpu {
                 // Ends `run` too: nothing executes until reset.
                 self.jammed = true;
                 self.budget = 0;
+                // `run` reports its whole budget used, even after a stop request.
+                self.left_at_stop = 0;
             }
         }
     }
