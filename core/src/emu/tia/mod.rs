@@ -695,8 +695,8 @@ impl Tia {
     }
 
     /// Whether a write of `value` at `addr` at system clock `cycles` does nothing at all:
-    /// kernels mostly store what a register already holds (see [`REPEATABLE`]), and such
-    /// a write only matters if it is the one that ends the frame.
+    /// kernels mostly store what a register already holds, and such a write only matters
+    /// if it is the one that ends the frame.
     #[inline(always)]
     pub fn write_changes_nothing(&self, addr: u16, value: u8, cycles: u32) -> bool {
         let clock = cycles.wrapping_mul(3) as i32;
