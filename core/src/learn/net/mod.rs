@@ -167,4 +167,6 @@ pub(crate) fn amx_permitted_in_tests() -> bool {
 }
 
 #[cfg(test)]
+mod in_place_tests;
+#[cfg(test)]
 mod tests;
