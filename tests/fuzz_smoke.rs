@@ -22,6 +22,7 @@ use dqn_core::ale::Game;
 use dqn_core::emu::cart::detect;
 use dqn_core::learn::net::safetensors::{F32Tensor, write_f32};
 use dqn_core::learn::net::{Nature2015Params, Nips2013Params};
+use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
 use rand_core::{RngCore, SeedableRng};
 use rand_xorshift::XorShiftRng;
@@ -467,21 +468,15 @@ fn rom_bytes_through_the_console_and_the_environment() {
 
 /// The network files our own code writes, which load (too large to commit).
 fn network_seeds() -> Vec<(String, Vec<u8>)> {
-    let (nips, nature) = std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(|| {
-            let mut p: Box<Nips2013Params> = Box::new(Nips2013Params::zeroed());
-            p.init(7, 3).unwrap();
-            let mut q: Box<Nature2015Params> = Box::new(Nature2015Params::zeroed());
-            q.init(8, 18).unwrap();
-            (
-                std_host::checkpoint::network_bytes(&p),
-                std_host::checkpoint::network_bytes(&q),
-            )
-        })
-        .unwrap()
-        .join()
-        .unwrap();
+    // Built in place on the heap: the test thread's stack would not hold them.
+    let mut p = boxed::<Nips2013Params>(());
+    p.init(7, 3).unwrap();
+    let mut q = boxed::<Nature2015Params>(());
+    q.init(8, 18).unwrap();
+    let (nips, nature) = (
+        std_host::checkpoint::network_bytes(&p),
+        std_host::checkpoint::network_bytes(&q),
+    );
     vec![
         ("nips2013-3-actions.safetensors".to_string(), nips),
         ("nature2015-18-actions.safetensors".to_string(), nature),
