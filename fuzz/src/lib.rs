@@ -27,6 +27,7 @@ use dqn_core::learn::net::{Nature2015, Nips2013, Params, tensor_specs};
 use dqn_core::learn::net::{Nature2015Params, Nips2013Params, Nips2013Trainer};
 use dqn_core::learn::preprocess::FRAME_LEN;
 use dqn_core::learn::replay::{MIN_CAPACITY, ReplayMemory, Step};
+use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
 use std_host::checkpoint::{self, SaveRequest};
 use std_host::train::{Preset, RunConfig, Source, check_manifest};
@@ -135,17 +136,6 @@ thread_local! {
     static NETWORKS: RefCell<Option<Networks>> = const { RefCell::new(None) };
 }
 
-/// Runs `f` on a thread with room for the core's by-value network structs (as
-/// `std-host` does) and returns its result.
-fn on_big_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
-    std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(f)
-        .expect("spawning the allocation thread")
-        .join()
-        .expect("the allocation thread panicked")
-}
-
 /// The safetensors bytes: parsed, every known tensor read through every accessor, then
 /// loaded into both architectures' parameters as `eval`, `play` and `train` load them.
 /// A network that loads is saved and loaded again and must come back bit for bit.
@@ -156,16 +146,11 @@ pub fn safetensors(data: &[u8]) -> Reached {
     NETWORKS.with(|cell| {
         let mut cell = cell.borrow_mut();
         let nets = cell.get_or_insert_with(|| {
-            let (nips, nature) = on_big_stack(|| {
-                (
-                    [Box::new(Params::zeroed()), Box::new(Params::zeroed())],
-                    [Box::new(Params::zeroed()), Box::new(Params::zeroed())],
-                )
-            });
+            // Built in place: the parameters are too big for a thread's stack.
             Networks {
                 names: tensor_names(),
-                nips,
-                nature,
+                nips: [boxed(()), boxed(())],
+                nature: [boxed(()), boxed(())],
             }
         });
         for name in &nets.names {
@@ -266,8 +251,7 @@ fn bench() -> Bench {
     ));
     let _ = fs::remove_dir_all(&run);
     let config = run_config();
-    let mut trainer =
-        on_big_stack(move || Box::new(Nips2013Trainer::zeroed(config.train_config())));
+    let mut trainer = boxed::<Nips2013Trainer>(config.train_config());
     trainer
         .init(1, GAME.spec().minimal_actions.len())
         .expect("initialising the bench network");
