@@ -399,11 +399,14 @@ fn prune(checkpoints: &Path, current: &str, keep: usize) {
     }
 }
 
+/// The folder of a run directory that holds its checkpoints.
+pub const DIR: &str = "checkpoints";
+
 /// The newest resumable checkpoint of a run directory, if any: the one `latest` names,
 /// or, when `latest` is missing or names a directory that is gone (removed by hand),
 /// the newest `step-*` checkpoint that is complete, with a note.
 pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
-    let checkpoints = run_dir.join("checkpoints");
+    let checkpoints = run_dir.join(DIR);
     let p = checkpoints.join(LATEST);
     let named = match fs::read_to_string(&p) {
         Ok(name) => {

@@ -16,6 +16,7 @@ use plotters::prelude::*;
 
 use crate::files::write_atomically;
 use crate::font;
+use crate::train::metrics::{self, name};
 
 #[derive(Args, Debug, Clone)]
 pub struct PlotArgs {
@@ -90,7 +91,7 @@ pub fn plot_run(run_dir: &Path) -> Result<PathBuf, String> {
 /// one is an error naming the file and the line. A file with no metric of the plots is
 /// an error.
 pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
-    let p = run_dir.join("metrics.jsonl");
+    let p = run_dir.join(metrics::FILE);
     let bytes = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
     let name = run_dir
         .canonicalize()
@@ -127,13 +128,13 @@ pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
                 return Err(format!("{} line {}: {why}", p.display(), i + 1));
             }
         };
-        let Some(step) = o.get("global_step").and_then(|v| v.as_f64()) else {
+        let Some(step) = o.get(name::GLOBAL_STEP).and_then(|v| v.as_f64()) else {
             continue;
         };
         for (key, series) in [
-            ("charts/episodic_return", &mut m.episodic_return),
-            ("eval/mean_score", &mut m.eval_mean_score),
-            ("eval/avg_max_q", &mut m.eval_avg_max_q),
+            (name::EPISODIC_RETURN, &mut m.episodic_return),
+            (name::MEAN_SCORE, &mut m.eval_mean_score),
+            (name::AVG_MAX_Q, &mut m.eval_avg_max_q),
         ] {
             if let Some(v) = o
                 .get(key)

@@ -51,7 +51,7 @@ impl Metrics {
         frames: u64,
         fields: serde_json::Value,
     ) -> Result<(), String> {
-        let mut obj = json!({"global_step": steps, "emulator_frames": frames});
+        let mut obj = json!({(name::GLOBAL_STEP): steps, (name::EMULATOR_FRAMES): frames});
         if let (Some(o), serde_json::Value::Object(f)) = (obj.as_object_mut(), fields) {
             o.extend(f);
         }
@@ -62,6 +62,56 @@ impl Metrics {
         }
         Ok(())
     }
+}
+
+/// The metric names: CleanRL's where it has the metric, the paper's evaluation under
+/// `eval/`, where the time and memory went under `perf/`, and run events.
+pub mod name {
+    /// On every line: agent steps so far.
+    pub const GLOBAL_STEP: &str = "global_step";
+    /// On every line: emulator frames so far.
+    pub const EMULATOR_FRAMES: &str = "emulator_frames";
+    /// Unclipped score of a game that ended.
+    pub const EPISODIC_RETURN: &str = "charts/episodic_return";
+    /// Agent steps of that game.
+    pub const EPISODIC_LENGTH: &str = "charts/episodic_length";
+    /// Emulator frames of that game.
+    pub const EPISODIC_FRAMES: &str = "charts/episodic_frames";
+    pub const EPSILON: &str = "charts/epsilon";
+    /// Agent steps per second.
+    pub const SPS: &str = "charts/SPS";
+    /// Mean TD loss of the updates since the last such line.
+    pub const TD_LOSS: &str = "losses/td_loss";
+    /// Mean `Q(s, a)` of those updates' minibatches.
+    pub const Q_VALUES: &str = "losses/q_values";
+    /// The paper's average score per episode (epsilon-greedy evaluation games).
+    pub const MEAN_SCORE: &str = "eval/mean_score";
+    pub const STD_SCORE: &str = "eval/std_score";
+    pub const BEST_SCORE: &str = "eval/best_score";
+    /// Evaluation games that finished.
+    pub const EVAL_EPISODES: &str = "eval/episodes";
+    /// No evaluation game finished: the score is the unfinished game's.
+    pub const PARTIAL_EPISODE: &str = "eval/partial_episode";
+    /// The paper's average max Q over the held-out states.
+    pub const AVG_MAX_Q: &str = "eval/avg_max_q";
+    pub const EPOCH: &str = "epoch";
+    /// Shares of the training time per phase.
+    pub const EMULATE: &str = "perf/emulate";
+    pub const PHI: &str = "perf/phi";
+    pub const ACT: &str = "perf/act";
+    pub const REPLAY: &str = "perf/replay";
+    pub const LEARN: &str = "perf/learn";
+    pub const RSS_BYTES: &str = "perf/rss_bytes";
+    pub const PEAK_RSS_BYTES: &str = "perf/peak_rss_bytes";
+    /// Seconds of training (evaluation excluded) in this process.
+    pub const TRAIN_SECONDS: &str = "perf/train_seconds";
+    /// `resume`, `stopped` or `end`.
+    pub const EVENT: &str = "event";
+    /// With `resume`: the checkpoint resumed from, and whether its replay memory was.
+    pub const CHECKPOINT: &str = "checkpoint";
+    pub const REPLAY_RESTORED: &str = "replay_restored";
+    /// With `end`: the final state's directory.
+    pub const FINAL: &str = "final";
 }
 
 /// The metrics file's name in a run directory.
@@ -80,7 +130,7 @@ pub fn truncate_after(path: &Path, step: u64) -> Result<usize, String> {
     for line in text.lines() {
         let at = serde_json::from_str::<serde_json::Value>(line)
             .ok()
-            .and_then(|v| v.get("global_step").and_then(|s| s.as_u64()));
+            .and_then(|v| v.get(name::GLOBAL_STEP).and_then(|s| s.as_u64()));
         match at {
             Some(s) if s <= step => {
                 kept.push_str(line);

@@ -19,6 +19,8 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
+use super::metrics::name;
+
 /// Where event files start their name (TensorBoard finds files containing `tfevents`).
 pub const PREFIX: &str = "events.out.tfevents.";
 
@@ -63,12 +65,12 @@ impl EventWriter {
         let Some(obj) = line.as_object() else {
             return Ok(());
         };
-        let Some(step) = obj.get("global_step").and_then(|s| s.as_i64()) else {
+        let Some(step) = obj.get(name::GLOBAL_STEP).and_then(|s| s.as_i64()) else {
             return Ok(());
         };
         let mut summary = Vec::new();
         for (tag, v) in obj {
-            if matches!(tag.as_str(), "global_step" | "emulator_frames" | "epoch") {
+            if [name::GLOBAL_STEP, name::EMULATOR_FRAMES, name::EPOCH].contains(&tag.as_str()) {
                 continue;
             }
             let x = match v {
