@@ -15,6 +15,9 @@
 //!
 //! Big buffers (replay frames, network parameters) are always handed in by the caller or
 //! sized at compile time, so the same code links into firmware, WASM and the std host.
+//!
+//! Each fallible operation has a small `Copy` error enum with a message (`Display`) that
+//! implements `core::error::Error`, so a host can hold it as the source of its own error.
 #![cfg_attr(not(test), no_std)]
 #![deny(unsafe_code)]
 
@@ -25,3 +28,20 @@ pub mod ale;
 pub mod emu;
 pub mod learn;
 pub mod util;
+
+#[cfg(test)]
+mod tests {
+    /// Every error type of the core can be the `source()` of a host's error.
+    #[test]
+    fn errors_are_core_errors() {
+        fn is_error<E: core::error::Error + Copy + Send + Sync + 'static>() {}
+        is_error::<crate::emu::cart::RomError>();
+        is_error::<crate::ale::action::ActionError>();
+        is_error::<crate::ale::env::EnvError>();
+        is_error::<crate::ale::load::LoadError>();
+        is_error::<crate::learn::net::NetError>();
+        is_error::<crate::learn::net::safetensors::Error>();
+        is_error::<crate::learn::agent::AgentError>();
+        is_error::<crate::learn::replay::ReplayError>();
+    }
+}

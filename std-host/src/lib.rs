@@ -9,6 +9,7 @@ pub mod bench;
 pub mod bench_emu;
 pub mod builtin;
 pub mod checkpoint;
+pub mod error;
 pub mod eval;
 pub mod files;
 pub mod font;

@@ -50,6 +50,8 @@ impl fmt::Display for ActionError {
     }
 }
 
+impl core::error::Error for ActionError {}
+
 // Direction and button of every action, indexed by id: (up, down, left, right, fire).
 // Built so that each action's events are read off its name, as ALE's switch does.
 const PARTS: [(bool, bool, bool, bool, bool); Action::COUNT] = [

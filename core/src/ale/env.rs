@@ -192,6 +192,8 @@ impl fmt::Display for EnvError {
     }
 }
 
+impl core::error::Error for EnvError {}
+
 /// One game on one console, as ALE runs it for a single player.
 pub struct Env<M: Machine> {
     machine: M,

@@ -50,6 +50,10 @@ impl fmt::Display for LoadError {
     }
 }
 
+// The message already says the inner error, so it is not also a `source()`: a
+// chain of causes shows it once.
+impl core::error::Error for LoadError {}
+
 /// The properties ALE's database gives a game's ROM.
 pub fn properties(spec: &GameSpec) -> Properties {
     Properties {

@@ -79,6 +79,8 @@ impl fmt::Display for ReplayError {
     }
 }
 
+impl core::error::Error for ReplayError {}
+
 /// Smallest capacity: a state's four frames plus the next one.
 pub const MIN_CAPACITY: usize = STACK + 1;
 

@@ -172,6 +172,8 @@ impl fmt::Display for RomError {
     }
 }
 
+impl core::error::Error for RomError {}
+
 /// A cartridge: its board, plus a copy of the 4 KiB that plain reads (no hotspot, no
 /// Superchip RAM) see now, so the common read is one lookup. The copy follows the board
 /// after every access that may switch banks.

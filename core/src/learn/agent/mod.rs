@@ -78,6 +78,10 @@ impl fmt::Display for AgentError {
     }
 }
 
+// The message already says the inner error, so it is not also a `source()`: a
+// chain of causes shows it once.
+impl core::error::Error for AgentError {}
+
 impl From<LoadError> for AgentError {
     fn from(e: LoadError) -> Self {
         AgentError::Load(e)

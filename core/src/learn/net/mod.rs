@@ -153,6 +153,8 @@ impl fmt::Display for NetError {
     }
 }
 
+impl core::error::Error for NetError {}
+
 /// Whether the core's tests may run the AMX kernels (asks the OS, as a host would).
 #[cfg(test)]
 pub(crate) fn amx_permitted_in_tests() -> bool {

@@ -64,6 +64,8 @@ impl fmt::Display for Error {
     }
 }
 
+impl core::error::Error for Error {}
+
 /// Element types.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dtype {
