@@ -605,7 +605,7 @@ fn eval_needs_only_the_network_and_a_removed_latest_checkpoint_falls_back() {
         }
     }
     fs::write(run.join("checkpoints/latest"), "step-0000000399").unwrap();
-    let e = std_host::checkpoint::latest(&run).unwrap_err();
+    let e = std_host::checkpoint::latest(&run).unwrap_err().report();
     assert!(
         e.contains("names") && e.contains("step-0000000399, which does not exist"),
         "{e}"

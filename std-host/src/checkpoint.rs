@@ -30,6 +30,7 @@ use dqn_core::learn::preprocess::FRAME_LEN;
 use dqn_core::learn::replay::{META_LEN, ReplayMemory};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
 
 /// Version of the checkpoint layout. Format 2 added `state.digest`; format 1
@@ -88,10 +89,12 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    pub fn agent_state(&self) -> Result<AgentState, String> {
+    pub fn agent_state(&self) -> Result<AgentState> {
         let key = hex_decode(&self.rng_key)
             .filter(|k| k.len() == 16)
-            .ok_or("state.json: rng_key is not 32 hex digits")?;
+            .ok_or_else(|| {
+                Error::format(Path::new("state.json"), "rng_key is not 32 hex digits")
+            })?;
         let mut rng_key = [0u8; 16];
         rng_key.copy_from_slice(&key);
         Ok(AgentState {
@@ -238,28 +241,27 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
     replay: Option<&ReplayMemory<'_>>,
     req: &SaveRequest<'_>,
     keep: usize,
-) -> Result<PathBuf, String> {
+) -> Result<PathBuf> {
     if let Some(what) = first_non_finite(trainer) {
-        return Err(format!(
+        return Err(Error::Diverged(format!(
             "not writing checkpoint {}: its {what} (the training diverged)",
             checkpoints.join(name).display()
-        ));
+        )));
     }
-    let ctx = |e: std::io::Error, p: &Path| format!("writing checkpoint {}: {e}", p.display());
-    fs::create_dir_all(checkpoints).map_err(|e| ctx(e, checkpoints))?;
+    fs::create_dir_all(checkpoints).map_err(Error::io("create", checkpoints))?;
     let tmp = checkpoints.join(format!(".{name}.tmp-{}", std::process::id()));
     if tmp.exists() {
-        fs::remove_dir_all(&tmp).map_err(|e| ctx(e, &tmp))?;
+        fs::remove_dir_all(&tmp).map_err(Error::io("remove", &tmp))?;
     }
-    fs::create_dir(&tmp).map_err(|e| ctx(e, &tmp))?;
+    fs::create_dir(&tmp).map_err(Error::io("create", &tmp))?;
     let result = (|| {
         let mut files = Vec::new();
-        let mut put = |file: &str, bytes: &[u8]| -> Result<(), String> {
+        let mut put = |file: &str, bytes: &[u8]| -> Result<()> {
             let p = tmp.join(file);
-            let mut f = File::create(&p).map_err(|e| ctx(e, &p))?;
+            let mut f = File::create(&p).map_err(Error::io("create", &p))?;
             f.write_all(bytes)
                 .and_then(|()| f.sync_all())
-                .map_err(|e| ctx(e, &p))?;
+                .map_err(Error::io("write", &p))?;
             files.push(FileEntry {
                 name: file.to_string(),
                 bytes: bytes.len() as u64,
@@ -275,15 +277,17 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
             Some(r) => {
                 let p = tmp.join("replay.bin");
                 let (frames, meta) = r.storage();
-                let f = File::create(&p).map_err(|e| ctx(e, &p))?;
+                let f = File::create(&p).map_err(Error::io("create", &p))?;
                 let mut w = BufWriter::with_capacity(1 << 22, f);
                 let mut d = Digest::default();
                 for chunk in frames.chunks(1 << 22).chain(meta.chunks(1 << 22)) {
                     d.update(chunk);
-                    w.write_all(chunk).map_err(|e| ctx(e, &p))?;
+                    w.write_all(chunk).map_err(Error::io("write", &p))?;
                 }
-                let f = w.into_inner().map_err(|e| ctx(e.into_error(), &p))?;
-                f.sync_all().map_err(|e| ctx(e, &p))?;
+                let f = w
+                    .into_inner()
+                    .map_err(|e| Error::io("write", &p)(e.into_error()))?;
+                f.sync_all().map_err(Error::io("write", &p))?;
                 files.push(FileEntry {
                     name: "replay.bin".into(),
                     bytes: (frames.len() + meta.len()) as u64,
@@ -314,7 +318,7 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
             files,
             config: req.config.clone(),
         };
-        let json = serde_json::to_vec_pretty(&manifest).map_err(|e| e.to_string())?;
+        let json = serde_json::to_vec_pretty(&manifest).map_err(Error::encode("state.json"))?;
         // state.json, then its own digest: an edited counter is caught like a damaged file.
         let state_digest = digest(&json);
         for (name, bytes) in [
@@ -322,12 +326,12 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
             (STATE_DIGEST, state_digest.as_bytes()),
         ] {
             let p = tmp.join(name);
-            let mut f = File::create(&p).map_err(|e| ctx(e, &p))?;
+            let mut f = File::create(&p).map_err(Error::io("create", &p))?;
             f.write_all(bytes)
                 .and_then(|()| f.sync_all())
-                .map_err(|e| ctx(e, &p))?;
+                .map_err(Error::io("write", &p))?;
         }
-        Ok::<(), String>(())
+        Ok::<(), Error>(())
     })();
     if let Err(e) = result {
         let _ = fs::remove_dir_all(&tmp);
@@ -337,18 +341,18 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
     if dst.exists() {
         // Same name (the same step): replace it only once the new one is complete.
         let old = checkpoints.join(format!(".{name}.old-{}", std::process::id()));
-        fs::rename(&dst, &old).map_err(|e| ctx(e, &dst))?;
-        fs::rename(&tmp, &dst).map_err(|e| ctx(e, &dst))?;
+        fs::rename(&dst, &old).map_err(Error::io("move aside", &dst))?;
+        fs::rename(&tmp, &dst).map_err(Error::io("rename the new checkpoint to", &dst))?;
         let _ = fs::remove_dir_all(&old);
     } else {
-        fs::rename(&tmp, &dst).map_err(|e| ctx(e, &dst))?;
+        fs::rename(&tmp, &dst).map_err(Error::io("rename the new checkpoint to", &dst))?;
     }
     if let Ok(d) = File::open(checkpoints) {
         let _ = d.sync_all();
     }
     if req.resumable {
         let latest = checkpoints.join(LATEST);
-        write_atomically(&latest, name.as_bytes()).map_err(|e| ctx(e, &latest))?;
+        write_atomically(&latest, name.as_bytes()).map_err(Error::io("write", &latest))?;
         prune(checkpoints, name, keep);
     }
     Ok(dst)
@@ -402,14 +406,17 @@ fn prune(checkpoints: &Path, current: &str, keep: usize) {
 /// The newest resumable checkpoint of a run directory, if any: the one `latest` names,
 /// or, when `latest` is missing or names a directory that is gone (removed by hand),
 /// the newest `step-*` checkpoint that is complete, with a note.
-pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
+pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>> {
     let checkpoints = run_dir.join("checkpoints");
     let p = checkpoints.join(LATEST);
     let named = match fs::read_to_string(&p) {
         Ok(name) => {
             let name = name.trim();
             if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
-                return Err(format!("{}: not a checkpoint name: {name:?}", p.display()));
+                return Err(Error::format(
+                    &p,
+                    format!("not a checkpoint name: {name:?}"),
+                ));
             }
             let dir = checkpoints.join(name);
             // A checkpoint that is there but damaged is loaded, so that its problem is
@@ -420,7 +427,7 @@ pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
             Some(dir)
         }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(e) => return Err(format!("{}: {e}", p.display())),
+        Err(e) => return Err(Error::io("read", &p)(e)),
     };
     let mut steps: Vec<PathBuf> = fs::read_dir(&checkpoints)
         .into_iter()
@@ -436,10 +443,12 @@ pub fn latest(run_dir: &Path) -> Result<Option<PathBuf>, String> {
         .find(|d| read_manifest(d, Needed::Everything).is_ok_and(|m| m.resumable));
     match (named, older) {
         (None, None) => Ok(None),
-        (Some(gone), None) => Err(format!(
-            "{} names {}, which does not exist, and no other checkpoint there is complete",
-            p.display(),
-            gone.display()
+        (Some(gone), None) => Err(Error::format(
+            &p,
+            format!(
+                "names {}, which does not exist, and no other checkpoint there is complete",
+                gone.display()
+            ),
         )),
         (gone, Some(dir)) => {
             let why = match gone {
@@ -467,23 +476,23 @@ pub enum Needed {
 
 /// Reads and checks `state.json` and the sizes of the `needed` files it lists (their
 /// digests are checked as they are read).
-pub fn read_manifest(dir: &Path, needed: Needed) -> Result<Manifest, String> {
+pub fn read_manifest(dir: &Path, needed: Needed) -> Result<Manifest> {
     let p = dir.join("state.json");
-    let text = fs::read(&p).map_err(|e| format!("checkpoint {}: {e}", p.display()))?;
+    let text = fs::read(&p).map_err(Error::io("read", &p))?;
     let dp = dir.join(STATE_DIGEST);
     let want = match fs::read_to_string(&dp) {
         Ok(w) => Some(w),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
-        Err(e) => return Err(format!("checkpoint {}: {e}", dp.display())),
+        Err(e) => return Err(Error::io("read", &dp)(e)),
     };
     if want.as_ref().is_some_and(|w| digest(&text) != w.trim()) {
-        return Err(format!(
-            "checkpoint {}: corrupt or edited state.json (its digest is not the one in {STATE_DIGEST})",
-            p.display()
+        return Err(Error::format(
+            &p,
+            format!("corrupt or edited (its digest is not the one in {STATE_DIGEST})"),
         ));
     }
-    let m: Manifest = serde_json::from_slice(&text)
-        .map_err(|e| format!("checkpoint {}: corrupt state.json: {e}", p.display()))?;
+    let m: Manifest =
+        serde_json::from_slice(&text).map_err(|e| Error::format(&p, format!("corrupt: {e}")))?;
     match (m.format, want.is_some()) {
         (FORMAT, true) => {}
         (FORMAT_WITHOUT_DIGEST, false) => eprintln!(
@@ -492,40 +501,36 @@ pub fn read_manifest(dir: &Path, needed: Needed) -> Result<Manifest, String> {
             dir.display()
         ),
         (FORMAT, false) => {
-            return Err(format!(
-                "checkpoint {}: {STATE_DIGEST} is missing (format {FORMAT} writes it last, so the \
-                 checkpoint is incomplete)",
-                dp.display()
+            return Err(Error::format(
+                dir,
+                format!(
+                    "{STATE_DIGEST} is missing (format {FORMAT} writes it last, so the \
+                     checkpoint is incomplete)"
+                ),
             ));
         }
         (f, _) => {
-            return Err(format!(
-                "checkpoint {}: format {f} is not one this build reads \
-                 ({FORMAT_WITHOUT_DIGEST} or {FORMAT})",
-                p.display()
+            return Err(Error::format(
+                &p,
+                format!(
+                    "format {f} is not one this build reads ({FORMAT_WITHOUT_DIGEST} or {FORMAT})"
+                ),
             ));
         }
     }
     for f in &m.files {
         if f.name.contains(['/', '\\']) || f.name.starts_with('.') {
-            return Err(format!(
-                "checkpoint {}: bad file name {:?}",
-                p.display(),
-                f.name
-            ));
+            return Err(Error::format(&p, format!("bad file name {:?}", f.name)));
         }
         if needed == Needed::Network && f.name != "network.safetensors" {
             continue;
         }
         let fp = dir.join(&f.name);
-        let len = fs::metadata(&fp)
-            .map_err(|e| format!("checkpoint {}: {e}", fp.display()))?
-            .len();
+        let len = fs::metadata(&fp).map_err(Error::io("read", &fp))?.len();
         if len != f.bytes {
-            return Err(format!(
-                "checkpoint file {} is truncated or damaged: {len} bytes, {} expected",
-                fp.display(),
-                f.bytes
+            return Err(Error::format(
+                &fp,
+                format!("truncated or damaged: {len} bytes, {} expected", f.bytes),
             ));
         }
     }
@@ -533,26 +538,24 @@ pub fn read_manifest(dir: &Path, needed: Needed) -> Result<Manifest, String> {
 }
 
 /// The bytes of a checkpoint file, checked against its entry in the manifest.
-pub fn read_checked(dir: &Path, m: &Manifest, name: &str) -> Result<Vec<u8>, String> {
+pub fn read_checked(dir: &Path, m: &Manifest, name: &str) -> Result<Vec<u8>> {
     let entry = m
         .files
         .iter()
         .find(|f| f.name == name)
-        .ok_or_else(|| format!("checkpoint {}: state.json lists no {name}", dir.display()))?;
+        .ok_or_else(|| Error::format(&dir.join("state.json"), format!("lists no {name}")))?;
     let p = dir.join(name);
-    let bytes = fs::read(&p).map_err(|e| format!("checkpoint file {}: {e}", p.display()))?;
+    let bytes = fs::read(&p).map_err(Error::io("read", &p))?;
     if bytes.len() as u64 != entry.bytes {
-        return Err(format!(
-            "checkpoint file {} is truncated: {} bytes, {} expected",
-            p.display(),
-            bytes.len(),
-            entry.bytes
+        return Err(Error::format(
+            &p,
+            format!("truncated: {} bytes, {} expected", bytes.len(), entry.bytes),
         ));
     }
     if digest(&bytes) != entry.digest {
-        return Err(format!(
-            "checkpoint file {} is corrupt: its digest does not match state.json",
-            p.display()
+        return Err(Error::format(
+            &p,
+            "corrupt: its digest does not match state.json",
         ));
     }
     Ok(bytes)
@@ -563,10 +566,10 @@ pub fn load_network<A: Arch, const P: usize>(
     bytes: &[u8],
     path: &Path,
     params: &mut Params<A, P>,
-) -> Result<(), String> {
+) -> Result<()> {
     params
         .load_safetensors(bytes)
-        .map_err(|e| format!("{}: {e} (not a {} network?)", path.display(), A::NAME))
+        .with_context(|| format!("cannot load {} as a {} network", path.display(), A::NAME))
 }
 
 /// Restores the trainer's networks and optimizer moments from a checked checkpoint.
@@ -574,14 +577,14 @@ pub fn load_trainer<A: Arch, const P: usize, const S: usize>(
     dir: &Path,
     m: &Manifest,
     trainer: &mut Trainer<A, P, S>,
-) -> Result<(), String> {
+) -> Result<()> {
     if m.arch != A::NAME {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} holds a {} network, not {}",
             dir.display(),
             m.arch,
             A::NAME
-        ));
+        )));
     }
     for (file, which) in [("network.safetensors", 0), ("target.safetensors", 1)] {
         let bytes = read_checked(dir, m, file)?;
@@ -592,18 +595,21 @@ pub fn load_trainer<A: Arch, const P: usize, const S: usize>(
         };
         load_network(&bytes, &dir.join(file), params)?;
         if params.n_actions() != m.n_actions {
-            return Err(format!(
-                "checkpoint file {} has {} actions, state.json says {}",
-                dir.join(file).display(),
-                params.n_actions(),
-                m.n_actions
+            return Err(Error::format(
+                &dir.join(file),
+                format!(
+                    "{} actions, state.json says {}",
+                    params.n_actions(),
+                    m.n_actions
+                ),
             ));
         }
     }
     let file = "optimizer.safetensors";
     let p = dir.join(file);
     let bytes = read_checked(dir, m, file)?;
-    let st = SafeTensors::parse(&bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+    let at = || p.display().to_string();
+    let st = SafeTensors::parse(&bytes).with_context(at)?;
     trainer.m.fill(0.0);
     trainer.v.fill(0.0);
     for s in &tensor_specs::<A>(m.n_actions) {
@@ -611,21 +617,21 @@ pub fn load_trainer<A: Arch, const P: usize, const S: usize>(
             let name = format!("{prefix}{}", s.name);
             let t = st
                 .find(&name)
-                .map_err(|e| format!("{}: {e}", p.display()))?
-                .ok_or_else(|| format!("{}: tensor `{name}` is missing", p.display()))?;
+                .with_context(at)?
+                .ok_or_else(|| Error::format(&p, format!("tensor `{name}` is missing")))?;
             if t.shape() != s.dims() {
-                return Err(format!(
-                    "{}: tensor `{name}` has the wrong shape",
-                    p.display()
+                return Err(Error::format(
+                    &p,
+                    format!("tensor `{name}` has the wrong shape"),
                 ));
             }
-            t.read_f32(s.of_mut(&mut flat[..]))
-                .map_err(|e| format!("{}: {e}", p.display()))?;
+            t.read_f32(s.of_mut(&mut flat[..])).with_context(at)?;
             if let Some(i) = s.of(&flat[..]).iter().position(|x| !x.is_finite()) {
-                return Err(format!(
-                    "{}: tensor `{name}` holds a non-finite value (NaN or infinity) at \
-                     element {i}",
-                    p.display()
+                return Err(Error::format(
+                    &p,
+                    format!(
+                        "tensor `{name}` holds a non-finite value (NaN or infinity) at element {i}"
+                    ),
                 ));
             }
         }
@@ -635,41 +641,40 @@ pub fn load_trainer<A: Arch, const P: usize, const S: usize>(
 }
 
 /// Fills a restored replay memory from `replay.bin`, checking its digest.
-pub fn load_replay(dir: &Path, m: &Manifest, replay: &mut ReplayMemory<'_>) -> Result<(), String> {
+pub fn load_replay(dir: &Path, m: &Manifest, replay: &mut ReplayMemory<'_>) -> Result<()> {
     let p = dir.join("replay.bin");
     let entry = m
         .files
         .iter()
         .find(|f| f.name == "replay.bin")
-        .ok_or_else(|| {
-            format!(
-                "checkpoint {}: state.json lists no replay.bin",
-                dir.display()
-            )
-        })?;
+        .ok_or_else(|| Error::format(&dir.join("state.json"), "lists no replay.bin"))?;
     let (frames, meta) = replay.storage_mut();
     let want = (frames.len() + meta.len()) as u64;
     if want != entry.bytes || frames.len() != meta.len() / META_LEN * FRAME_LEN {
-        return Err(format!(
-            "checkpoint file {}: {} bytes do not describe the replay counters",
-            p.display(),
-            entry.bytes
+        return Err(Error::format(
+            &p,
+            format!("{} bytes do not describe the replay counters", entry.bytes),
         ));
     }
-    let f = File::open(&p).map_err(|e| format!("checkpoint file {}: {e}", p.display()))?;
+    let f = File::open(&p).map_err(Error::io("open", &p))?;
     let mut r = BufReader::with_capacity(1 << 22, f);
     let mut d = Digest::default();
     for region in [frames, meta] {
         for chunk in region.chunks_mut(1 << 22) {
-            r.read_exact(chunk)
-                .map_err(|e| format!("checkpoint file {} is truncated: {e}", p.display()))?;
+            r.read_exact(chunk).map_err(|e| {
+                if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                    Error::format(&p, format!("truncated: fewer than {} bytes", entry.bytes))
+                } else {
+                    Error::io("read", &p)(e)
+                }
+            })?;
             d.update(chunk);
         }
     }
     if d.hex() != entry.digest {
-        return Err(format!(
-            "checkpoint file {} is corrupt: its digest does not match state.json",
-            p.display()
+        return Err(Error::format(
+            &p,
+            "corrupt: its digest does not match state.json",
         ));
     }
     Ok(())
@@ -678,7 +683,7 @@ pub fn load_replay(dir: &Path, m: &Manifest, replay: &mut ReplayMemory<'_>) -> R
 /// Where a `--checkpoint` argument points: a checkpoint directory, a file in one, or a
 /// run directory (the newest of its latest checkpoint and `final/`, by agent step;
 /// `final/` on a tie). Returns the directory when there is one, and the network file.
-pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf), String> {
+pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf)> {
     if arg.is_dir() {
         if arg.join("state.json").is_file() {
             return Ok((Some(arg.to_path_buf()), arg.join("network.safetensors")));
@@ -698,13 +703,16 @@ pub fn resolve(arg: &Path) -> Result<(Option<PathBuf>, PathBuf), String> {
         if let Some(dir) = newest {
             return Ok((Some(dir.clone()), dir.join("network.safetensors")));
         }
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "{} is neither a checkpoint nor a run directory with checkpoints",
             arg.display()
-        ));
+        )));
     }
     if !arg.is_file() {
-        return Err(format!("checkpoint {} does not exist", arg.display()));
+        return Err(Error::Usage(format!(
+            "checkpoint {} does not exist",
+            arg.display()
+        )));
     }
     let dir = arg
         .parent()

@@ -3,6 +3,8 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::error::{Error, Result};
+
 /// Writes `bytes` to a temporary file next to `path`, syncs it and renames it into place.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = path
@@ -35,7 +37,7 @@ pub struct RunLock {
 }
 
 /// Takes the lock of run directory `dir` (which must exist), or says who holds it.
-pub fn lock_run_dir(dir: &Path) -> Result<RunLock, String> {
+pub fn lock_run_dir(dir: &Path) -> Result<RunLock> {
     let p = dir.join(".lock");
     let mut file = std::fs::OpenOptions::new()
         .create(true)
@@ -43,10 +45,10 @@ pub fn lock_run_dir(dir: &Path) -> Result<RunLock, String> {
         .read(true)
         .write(true)
         .open(&p)
-        .map_err(|e| format!("cannot open {}: {e}", p.display()))?;
+        .map_err(Error::io("open", &p))?;
     if !try_lock(&file) {
         let holder = std::fs::read_to_string(&p).unwrap_or_default();
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "run directory {} is in use by another train process{}; wait for it to end or \
              use another --run-dir",
             dir.display(),
@@ -54,7 +56,7 @@ pub fn lock_run_dir(dir: &Path) -> Result<RunLock, String> {
                 "" => String::new(),
                 pid => format!(" (PID {pid})"),
             }
-        ));
+        )));
     }
     // Who holds it, for the message above (the lock itself is what counts).
     let _ = file.set_len(0);
@@ -83,7 +85,7 @@ mod tests {
         let d = std::env::temp_dir().join(format!("std-host-lock-{}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         let first = lock_run_dir(&d).unwrap();
-        let e = lock_run_dir(&d).err().unwrap();
+        let e = lock_run_dir(&d).err().unwrap().report();
         assert!(e.contains("in use by another train process"), "{e}");
         assert!(e.contains(&format!("PID {}", std::process::id())), "{e}");
         drop(first);

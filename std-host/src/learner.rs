@@ -30,11 +30,8 @@ pub fn set_up_threads<A: Arch, const P: usize, const S: usize>(
     trainer: &mut Trainer<A, P, S>,
     precision: Precision,
     threads: usize,
-) -> Result<Vec<Box<Workspace<A, P, S>>>, String> {
-    trainer
-        .workspace
-        .set_precision(precision)
-        .map_err(|e| e.to_string())?;
+) -> crate::error::Result<Vec<Box<Workspace<A, P, S>>>> {
+    trainer.workspace.set_precision(precision)?;
     if threads > 1 {
         trainer.workspace.set_parallel(crate::pool::pool(threads)?);
     }
@@ -46,7 +43,7 @@ pub fn set_up_threads<A: Arch, const P: usize, const S: usize>(
     (1..slices.max(1))
         .map(|_| {
             let mut ws = boxed::<Workspace<A, P, S>>(());
-            ws.set_precision(precision).map_err(|e| e.to_string())?;
+            ws.set_precision(precision)?;
             Ok(ws)
         })
         .collect()

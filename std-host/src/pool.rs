@@ -11,6 +11,7 @@
 //! for a while after their last share, then sleep on a condition variable: between
 //! updates (the agent stepping the emulator) they cost nothing.
 
+use crate::error::{Error, Result};
 use dqn_core::learn::net::Parallel;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -172,17 +173,18 @@ fn worker(s: Arc<Shared>, shares: usize) {
 }
 
 /// The process's pool of `threads` threads (built on first use).
-pub fn pool(threads: usize) -> Result<&'static Pool, String> {
+pub fn pool(threads: usize) -> Result<&'static Pool> {
     static POOLS: OnceLock<Mutex<Vec<&'static Pool>>> = OnceLock::new();
     let pools = POOLS.get_or_init(|| Mutex::new(Vec::new()));
-    let mut pools = pools
-        .lock()
-        .map_err(|_| "worker pool registry poisoned".to_string())?;
+    // The list is only pushed to, so a panic elsewhere cannot leave it half-changed.
+    let mut pools = pools.lock().unwrap_or_else(|e| e.into_inner());
     if let Some(p) = pools.iter().find(|p| p.threads == threads) {
         return Ok(p);
     }
     if threads == 0 {
-        return Err("a worker pool needs at least one thread".to_string());
+        return Err(Error::Usage(
+            "a worker pool needs at least one thread".to_string(),
+        ));
     }
     let shared = Arc::new(Shared {
         job: Mutex::new((0, None)),
@@ -198,7 +200,7 @@ pub fn pool(threads: usize) -> Result<&'static Pool, String> {
         std::thread::Builder::new()
             .name(format!("dqn-worker-{t}"))
             .spawn(move || worker(s, threads))
-            .map_err(|e| format!("cannot start {threads} worker threads: {e}"))?;
+            .map_err(|source| Error::Threads { threads, source })?;
     }
     // One pool per thread count for the whole process: leaked on purpose.
     let p: &'static Pool = Box::leak(Box::new(Pool {

@@ -18,6 +18,7 @@
 
 use crate::builtin;
 use crate::checkpoint::hex_encode;
+use crate::error::{Error, Result, ResultExt};
 use dqn_core::ale::{self, Game};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -43,36 +44,38 @@ impl Rom {
 
 /// Resolves `spec` (a path or a game name) and reads the ROM, refusing files that cannot
 /// be a cartridge.
-pub fn load(spec: &str) -> Result<Rom, String> {
+pub fn load(spec: &str) -> Result<Rom> {
     if !Path::new(spec).is_file() && known_game(spec) == Some(builtin::NAME) {
         return Ok(built_in());
     }
     let path = resolve(spec)?;
     // The size from the file's metadata, before reading: a huge (or sparse) file is
     // refused without being read into memory.
-    let meta =
-        std::fs::metadata(&path).map_err(|e| format!("cannot read ROM {}: {e}", path.display()))?;
+    let meta = std::fs::metadata(&path).map_err(Error::io("read ROM", &path))?;
     if !meta.is_file() {
-        return Err(format!("ROM {} is not a regular file", path.display()));
+        return Err(Error::Usage(format!(
+            "ROM {} is not a regular file",
+            path.display()
+        )));
     }
+    let too_large = |len: u64| {
+        Error::format(
+            &path,
+            format!(
+                "the ROM image has {len} bytes, more than the {MAX_ROM_BYTES} any supported \
+                 cartridge has"
+            ),
+        )
+    };
     if meta.len() > MAX_ROM_BYTES as u64 {
-        return Err(format!(
-            "ROM {} is {} bytes, more than the {MAX_ROM_BYTES} any supported cartridge has",
-            path.display(),
-            meta.len()
-        ));
+        return Err(too_large(meta.len()));
     }
-    let bytes =
-        std::fs::read(&path).map_err(|e| format!("cannot read ROM {}: {e}", path.display()))?;
+    let bytes = std::fs::read(&path).map_err(Error::io("read ROM", &path))?;
     if bytes.is_empty() {
-        return Err(format!("ROM {} is empty", path.display()));
+        return Err(Error::format(&path, "the ROM image is empty"));
     }
     if bytes.len() > MAX_ROM_BYTES {
-        return Err(format!(
-            "ROM {} is {} bytes, more than the {MAX_ROM_BYTES} any supported cartridge has",
-            path.display(),
-            bytes.len()
-        ));
+        return Err(too_large(bytes.len() as u64));
     }
     Ok(Rom { path, bytes })
 }
@@ -85,8 +88,8 @@ pub fn identify<'r>(
     stem: &str,
     path: &str,
     force_game: bool,
-) -> Result<ale::Rom<'r>, String> {
-    let rom = ale::Rom::identify(bytes, stem).map_err(|e| format!("ROM {path}: {e}"))?;
+) -> Result<ale::Rom<'r>> {
+    let rom = ale::Rom::identify(bytes, stem).with_context(|| format!("ROM {path}"))?;
     if rom.md5_matches() {
         return Ok(rom);
     }
@@ -99,11 +102,11 @@ pub fn identify<'r>(
         );
         return Ok(rom);
     }
-    Err(format!(
+    Err(Error::Usage(format!(
         "ROM {path} is {game} only by its file name: its MD5 {theirs} is not that of ALE's \
          {game} ROM ({ale_md5}), so it may be another game, which {game}'s rules (score, \
          lives, game over) would read wrongly; give --force-game to play it as {game} anyway"
-    ))
+    )))
 }
 
 /// The built-in game, under a path whose stem is its name (the path is only shown).
@@ -114,18 +117,20 @@ pub fn built_in() -> Rom {
     }
 }
 
-fn resolve(spec: &str) -> Result<PathBuf, String> {
+fn resolve(spec: &str) -> Result<PathBuf> {
     let direct = Path::new(spec);
     if direct.is_file() {
         return Ok(direct.to_path_buf());
     }
     if direct.is_dir() {
-        return Err(format!("ROM {spec} is a directory, not a ROM file"));
+        return Err(Error::Usage(format!(
+            "ROM {spec} is a directory, not a ROM file"
+        )));
     }
     if direct.exists() {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "ROM {spec} is not a regular file (a device or a pipe?)"
-        ));
+        )));
     }
     // A Gymnasium id (`ALE/Pong-v5`, `PongNoFrameskip-v4`) or a name in any case.
     let known = Game::from_name(spec)
@@ -134,7 +139,7 @@ fn resolve(spec: &str) -> Result<PathBuf, String> {
     let looks_like_name =
         !spec.is_empty() && !spec.contains(['/', '\\']) && direct.extension().is_none();
     if known.is_none() && !looks_like_name {
-        return Err(format!("ROM file {spec} does not exist"));
+        return Err(Error::Usage(format!("ROM file {spec} does not exist")));
     }
     let name = known.map_or_else(|| spec.to_string(), str::to_string);
     let file = format!("{name}.bin");
@@ -165,11 +170,11 @@ fn resolve(spec: &str) -> Result<PathBuf, String> {
         } else {
             format!("; did you mean {}?", near.join(" or "))
         };
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "no ROM named {spec}, and {spec} is not a game this build knows{guess} ({hint})"
-        ));
+        )));
     }
-    Err(format!("no ROM named {name}: {hint}"))
+    Err(Error::Usage(format!("no ROM named {name}: {hint}")))
 }
 
 /// A name's letters and digits, lower-cased: `Space-Invaders` -> `spaceinvaders`.
@@ -258,7 +263,7 @@ mod tests {
         // process; its metadata says the size.
         f.set_len(64 << 30).unwrap();
         drop(f);
-        let e = load(p.to_str().unwrap()).err().unwrap();
+        let e = load(p.to_str().unwrap()).err().unwrap().report();
         let _ = std::fs::remove_file(&p);
         assert!(e.contains("68719476736 bytes, more than the 524288"), "{e}");
     }
@@ -266,7 +271,7 @@ mod tests {
     #[test]
     fn a_directory_or_a_device_is_named_as_such() {
         let dir = std::env::temp_dir();
-        let e = load(dir.to_str().unwrap()).err().unwrap();
+        let e = load(dir.to_str().unwrap()).err().unwrap().report();
         assert!(e.contains("is a directory"), "{e}");
         #[cfg(unix)]
         {
@@ -274,7 +279,7 @@ mod tests {
             // Only where /dev/null is the device (some machines here have had a file).
             let dev = std::fs::metadata("/dev/null").map(|m| m.file_type().is_char_device());
             if dev.unwrap_or(false) {
-                let e = load("/dev/null").err().unwrap();
+                let e = load("/dev/null").err().unwrap().report();
                 assert!(e.contains("not a regular file"), "{e}");
             }
         }
@@ -285,7 +290,9 @@ mod tests {
         // Catch's bytes with one changed, as pong.bin: no game's MD5, Pong's name.
         let mut bytes = builtin::ROM.to_vec();
         bytes[100] ^= 1;
-        let e = identify(&bytes, "pong", "x/pong.bin", false).unwrap_err();
+        let e = identify(&bytes, "pong", "x/pong.bin", false)
+            .unwrap_err()
+            .report();
         assert!(
             e.starts_with("ROM x/pong.bin is pong only by its file name: its MD5 ")
                 && e.contains("--force-game"),
@@ -302,7 +309,9 @@ mod tests {
                 .game(),
             Game::Catch
         );
-        let e = identify(&bytes, "notagame", "x/notagame.bin", true).unwrap_err();
+        let e = identify(&bytes, "notagame", "x/notagame.bin", true)
+            .unwrap_err()
+            .report();
         assert!(e.starts_with("ROM x/notagame.bin: unknown game"), "{e}");
     }
 
@@ -322,7 +331,7 @@ mod tests {
         assert_eq!(nearest_games("brekout")[0], "breakout");
         assert_eq!(nearest_games("seaquet")[0], "seaquest");
         assert!(nearest_games("zzzzzzzzzzzz").is_empty());
-        let e = load("brekout").err().unwrap();
+        let e = load("brekout").err().unwrap().report();
         assert!(e.contains("did you mean breakout?"), "{e}");
     }
 }

@@ -540,7 +540,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                 name: &str,
                 resumable: bool,
                 state: AgentState|
-     -> Result<PathBuf, String> {
+     -> crate::error::Result<PathBuf> {
         let replay = c.checkpoint_replay.then(|| agent.replay());
         checkpoint::save(
             &checkpoints,
