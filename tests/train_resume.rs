@@ -281,7 +281,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         fs::copy(&f, old.join(f.file_name().unwrap())).unwrap();
     }
     fs::remove_file(old.join("state.digest")).unwrap();
-    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap().report();
     assert!(e.contains("state.digest") && e.contains("missing"), "{e}");
     let state = fs::read_to_string(old.join("state.json")).unwrap();
     assert!(state.contains("\"format\": 2"), "{state}");
@@ -295,7 +295,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let v1 = fs::read_to_string(old.join("state.json")).unwrap();
     let noop = with_number(&v1, "\"noop_max\": ", "4000000000");
     fs::write(old.join("state.json"), noop).unwrap();
-    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap().report();
     assert!(
         e.contains("state.json: noop_max 4000000000 is not in 0..=10000"),
         "{e}"
@@ -304,7 +304,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let bad_phi = v1.replacen("\"phi\": \"", "\"phi\": \"no-such-", 1);
     assert_ne!(bad_phi, v1, "state.json names its phi");
     fs::write(old.join("state.json"), bad_phi).unwrap();
-    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap().report();
     assert!(
         e.contains("state.json: the run configuration it holds is not one"),
         "{e}"
@@ -314,7 +314,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     // Another architecture.
     let mut other = eval(&fin, "catch");
     other.arch = Some(NetArch::Nature2015);
-    let e = evaluate(&other).err().unwrap();
+    let e = evaluate(&other).err().unwrap().report();
     assert!(e.contains("nips2013") && e.contains("nature2015"), "{e}");
     // A bare safetensors file.
     let bare = scratch("bare");
@@ -330,7 +330,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let ckpt = std_host::checkpoint::latest(&run).unwrap().unwrap();
     let net = ckpt.join("network.safetensors");
     corrupt(&net);
-    let e = evaluate(&eval(&ckpt, "catch")).err().unwrap();
+    let e = evaluate(&eval(&ckpt, "catch")).err().unwrap().report();
     assert!(
         e.contains("network.safetensors") && e.contains("corrupt"),
         "{e}"
@@ -372,7 +372,8 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     .unwrap();
     let e = evaluate(&eval(&bare.join("junk.safetensors"), "catch"))
         .err()
-        .unwrap();
+        .unwrap()
+        .report();
     assert!(e.contains("junk.safetensors"), "{e}");
     let _ = fs::remove_dir_all(&run);
     let _ = fs::remove_dir_all(&bare);
@@ -409,14 +410,14 @@ fn another_games_roms_are_refused() {
         json: false,
     };
     // A checkpoint of another game (Catch has 3 actions, Breakout 4): refused, naming both.
-    let e = evaluate(&eval(&run.join("final"))).err().unwrap();
+    let e = evaluate(&eval(&run.join("final"))).err().unwrap().report();
     assert!(e.contains("catch") && e.contains("breakout"), "{e}");
     // A bare safetensors file with the wrong action count.
     let bare = scratch("other-game-bare");
     fs::create_dir_all(&bare).unwrap();
     let net = bare.join("net.safetensors");
     fs::copy(run.join("final/network.safetensors"), &net).unwrap();
-    let e = evaluate(&eval(&net)).err().unwrap();
+    let e = evaluate(&eval(&net)).err().unwrap().report();
     assert!(e.contains("3 actions") && e.contains("breakout"), "{e}");
     let _ = fs::remove_dir_all(&run);
     let _ = fs::remove_dir_all(&bare);
@@ -489,7 +490,8 @@ fn non_finite_weights_are_refused_naming_the_file_and_the_tensor() {
     fs::write(bare.join("net.safetensors"), &b).unwrap();
     let e = evaluate(&eval_args(&bare.join("net.safetensors")))
         .err()
-        .unwrap();
+        .unwrap()
+        .report();
     assert!(
         e.contains("net.safetensors")
             && e.contains("`conv1.weight` holds a non-finite value")
@@ -654,7 +656,7 @@ fn a_rom_named_after_another_game_needs_force_game() {
     let net = bare.join("net.safetensors");
     fs::copy(run.join("final/network.safetensors"), &net).unwrap();
     eval.checkpoint = net;
-    let e = evaluate(&eval).err().unwrap();
+    let e = evaluate(&eval).err().unwrap().report();
     assert!(e.contains("--force-game"), "{e}");
     eval.force_game = true;
     evaluate(&eval).unwrap();

@@ -11,6 +11,7 @@
 
 use crate::arch::{NetArch, with_arch};
 use crate::args::PrecisionArg;
+use crate::error::{Error, Result};
 use crate::learner::{ThreadedLearner, set_up_threads};
 use clap::Args;
 use dqn_core::ale::Game;
@@ -42,7 +43,7 @@ pub struct NetBenchArgs {
     json: bool,
 }
 
-pub fn run(args: NetBenchArgs) -> Result<(), String> {
+pub fn run(args: NetBenchArgs) -> Result<()> {
     let train = args.arch.preset().core().for_game(Game::Pong).train;
     let (update_ms, forward_us, kernel) = with_arch!(args.arch, bench(&args, train))?;
     let arch = args.arch.name();
@@ -77,7 +78,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn bench<A: Arch, const P: usize, const S: usize>(
     args: &NetBenchArgs,
     config: TrainConfig,
-) -> Result<(f64, f64, &'static str), String> {
+) -> Result<(f64, f64, &'static str)> {
     const N_ACTIONS: usize = 6;
     let n = MAX_BATCH;
     let mut x = 0x2013_u64;
@@ -104,17 +105,17 @@ fn bench<A: Arch, const P: usize, const S: usize>(
         next_states: &next_states,
     };
     let mut trainer = boxed::<Trainer<A, P, S>>(config);
-    trainer.init(1, N_ACTIONS).map_err(|e| e.to_string())?;
+    trainer.init(1, N_ACTIONS)?;
     // Threads as `train` sets them up, and its learner.
     let precision = args.precision.precision();
     let mut extra = set_up_threads(&mut trainer, precision, args.threads as usize)?;
     let kernel = trainer.workspace.kernel_name();
-    let mut update = |trainer: &mut Trainer<A, P, S>| -> Result<f32, String> {
+    let mut update = |trainer: &mut Trainer<A, P, S>| -> Result<f32> {
         let mut learner = ThreadedLearner {
             trainer,
             extra: &mut extra,
         };
-        let stats = learner.update(&batch).map_err(|e| e.to_string())?;
+        let stats = learner.update(&batch)?;
         Ok(stats.td_loss)
     };
 
@@ -127,7 +128,7 @@ fn bench<A: Arch, const P: usize, const S: usize>(
         let loss = update(&mut trainer)?;
         times.push(t.elapsed().as_secs_f64() * 1e3);
         if !loss.is_finite() {
-            return Err(format!("loss diverged: {loss}"));
+            return Err(Error::Diverged(format!("loss diverged: {loss}")));
         }
     }
     let update_ms = median(times);
@@ -137,7 +138,7 @@ fn bench<A: Arch, const P: usize, const S: usize>(
     for i in 0..args.forwards as usize + 10 {
         let s = &states[(i % n) * STATE_LEN..(i % n + 1) * STATE_LEN];
         let t = Instant::now();
-        let a = ws.act(online, s).map_err(|e| e.to_string())?;
+        let a = ws.act(online, s)?;
         let dt = t.elapsed().as_secs_f64() * 1e6;
         std::hint::black_box(a);
         if i >= 10 {

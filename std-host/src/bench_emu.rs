@@ -11,6 +11,7 @@
 //! rate is all their frames over the wall time. An environment's run depends only on its
 //! seed, so each one ends exactly as it does alone (`run_env`).
 
+use crate::error::{Result, ResultExt};
 use crate::rom;
 use clap::{Args, ValueEnum};
 use dqn_core::ale::Rom;
@@ -96,13 +97,13 @@ pub fn run_env(
     phi: ScreensRead,
     seed: u64,
     frames: u64,
-) -> Result<EnvRun, String> {
+) -> Result<EnvRun> {
     let config = Config {
         repeat_action_probability: 0.0,
         frame_skip,
         ..Config::default()
     };
-    let mut env = rom.env(config).map_err(|e| e.to_string())?;
+    let mut env = rom.env(config)?;
     let minimal = env.minimal_action_set();
     let drawn = phi.drawn(frame_skip);
     let mut rng = XorShiftRng::seed_from_u64(0x2600 + seed);
@@ -124,7 +125,7 @@ pub fn run_env(
             run.frames += env.frame_number() - before;
             if env.game_over() {
                 run.games += 1;
-                env.reset().map_err(|e| e.to_string())?;
+                env.reset()?;
             }
         }
     }
@@ -146,10 +147,10 @@ pub fn run_envs(
     envs: u32,
     frames: u64,
     threads: usize,
-) -> Result<Vec<EnvRun>, String> {
+) -> Result<Vec<EnvRun>> {
     let next = AtomicUsize::new(0);
     let envs = envs as usize;
-    let mut runs: Vec<Option<Result<EnvRun, String>>> = vec![None; envs];
+    let mut runs: Vec<Option<Result<EnvRun>>> = (0..envs).map(|_| None).collect();
     std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.clamp(1, envs))
             .map(|_| {
@@ -176,7 +177,7 @@ pub fn run_envs(
         .collect()
 }
 
-pub fn run(args: EmuBenchArgs) -> Result<(), String> {
+pub fn run(args: EmuBenchArgs) -> Result<()> {
     let rom = rom::load(&args.rom)?;
     let path = rom.path.display().to_string();
     let identified = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?;
@@ -192,7 +193,7 @@ pub fn run(args: EmuBenchArgs) -> Result<(), String> {
             args.frames,
             threads,
         )
-        .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+        .with_context(|| format!("ROM {}", rom.path.display()))?;
         let frames: u64 = runs.iter().map(|r| r.frames).sum();
         fps.push(frames as f64 / start.elapsed().as_secs_f64());
     }

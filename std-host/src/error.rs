@@ -88,7 +88,7 @@ impl Error {
     pub fn io<'p>(
         action: &'static str,
         path: &'p Path,
-    ) -> impl FnOnce(std::io::Error) -> Error + 'p {
+    ) -> impl FnOnce(std::io::Error) -> Error + Copy + 'p {
         move |source| Error::Io {
             path: path.to_path_buf(),
             action,
@@ -107,7 +107,7 @@ impl Error {
     /// `Error::Encode` of `what` for `map_err`.
     pub fn encode<E: std::error::Error + Send + Sync + 'static>(
         what: &'static str,
-    ) -> impl FnOnce(E) -> Error {
+    ) -> impl FnOnce(E) -> Error + Copy {
         move |e| Error::Encode {
             what,
             source: Box::new(e),

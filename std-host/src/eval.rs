@@ -13,6 +13,7 @@ use dqn_core::util::md5::md5;
 
 use crate::arch::{NetArch, with_arch};
 use crate::checkpoint;
+use crate::error::{Error, Result, ResultExt};
 use crate::train::{PhiArg, RunConfig, Source, check_manifest};
 
 #[derive(Args, Debug, Clone)]
@@ -68,7 +69,7 @@ pub struct EvalArgs {
 }
 
 /// The architecture of a safetensors network (see [`crate::infer::detect_arch`]).
-fn infer_arch(bytes: &[u8], path: &Path) -> Result<NetArch, String> {
+fn infer_arch(bytes: &[u8], path: &Path) -> Result<NetArch> {
     crate::infer::detect_arch(bytes, path)
 }
 
@@ -80,7 +81,7 @@ pub struct EvalReport {
     pub epsilon: f64,
 }
 
-pub fn run(args: EvalArgs) -> Result<(), String> {
+pub fn run(args: EvalArgs) -> Result<()> {
     let r = evaluate(&args)?;
     let s = &r.stats;
     if args.json {
@@ -123,18 +124,18 @@ pub struct Loaded {
 
 impl Loaded {
     /// The environment factory of the evaluation settings (the ROM checked by [`load`]).
-    pub fn factory(&self) -> Result<EnvFactory<'_>, String> {
+    pub fn factory(&self) -> Result<EnvFactory<'_>> {
         Rom::identify(&self.rom.bytes, &self.rom.stem())
             .and_then(|r| {
                 let c = agent::env_config(self.sticky, self.max_episode_frames);
                 EnvFactory::new(r, self.variant.apply(c))
             })
-            .map_err(|e| format!("ROM {}: {e}", self.rom.path.display()))
+            .with_context(|| format!("ROM {}", self.rom.path.display()))
     }
 }
 
 /// Loads the checkpoint, checks it against the ROM and plays.
-pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
+pub fn evaluate(args: &EvalArgs) -> Result<EvalReport> {
     let l = load(args)?;
     let factory = l.factory()?;
     let config = agent::EvalConfig {
@@ -160,7 +161,7 @@ pub fn evaluate(args: &EvalArgs) -> Result<EvalReport, String> {
 /// Resolves and checks the checkpoint of `args` (its network, architecture, game and
 /// ROM) and the settings to play with (the arguments, else the checkpoint's run
 /// configuration, else the architecture's preset).
-pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
+pub fn load(args: &EvalArgs) -> Result<Loaded> {
     let (dir, net_path) = checkpoint::resolve(&args.checkpoint)?;
     let manifest = match &dir {
         Some(d) => Some(checkpoint::read_manifest(d, checkpoint::Needed::Network)?),
@@ -173,9 +174,9 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let run_config: Option<RunConfig> = match (&manifest, &dir) {
         (Some(m), Some(d)) if holds_config(&m.config) => {
             Some(serde_json::from_value(m.config.clone()).map_err(|e| {
-                format!(
-                    "{}: the run configuration it holds is not one: {e}",
-                    d.join("state.json").display()
+                Error::format(
+                    &d.join("state.json"),
+                    format!("the run configuration it holds is not one: {e}"),
                 )
             })?)
         }
@@ -193,15 +194,18 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
             .map(|c| c.rom_path.clone())
             .filter(|p| Path::new(p).is_file())
             .unwrap_or_else(|| m.game.clone()),
-        (None, None) => return Err("--rom is required with a bare safetensors file".into()),
+        (None, None) => {
+            return Err(Error::Usage(
+                "--rom is required with a bare safetensors file".into(),
+            ));
+        }
     };
     let rom = crate::rom::load(&rom_spec)?;
     let net_bytes = match (&dir, &manifest) {
         (Some(d), Some(m)) if net_path.file_name() == Some("network.safetensors".as_ref()) => {
             checkpoint::read_checked(d, m, "network.safetensors")?
         }
-        _ => std::fs::read(&net_path)
-            .map_err(|e| format!("cannot read {}: {e}", net_path.display()))?,
+        _ => std::fs::read(&net_path).map_err(Error::io("read", &net_path))?,
     };
     let arch = match (args.arch, &manifest) {
         (Some(a), _) => a,
@@ -217,7 +221,7 @@ pub fn load(args: &EvalArgs) -> Result<Loaded, String> {
     let path = rom.path.display().to_string();
     let r = crate::rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game || forced)?;
     let probe =
-        EnvFactory::new(r, agent::env_config(0.0, 0)).map_err(|e| format!("ROM {path}: {e}"))?;
+        EnvFactory::new(r, agent::env_config(0.0, 0)).with_context(|| format!("ROM {path}"))?;
     let game = probe.game();
     if let (Some(m), Some(d)) = (&manifest, &dir) {
         check_manifest(
@@ -275,18 +279,18 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
     path: &Path,
     game: dqn_core::ale::Game,
     precision: Precision,
-) -> Result<Box<Policy<A, P, S>>, String> {
+) -> Result<Box<Policy<A, P, S>>> {
     let mut policy = boxed::<Policy<A, P, S>>(());
-    policy.set_precision(precision).map_err(|e| e.to_string())?;
+    policy.set_precision(precision)?;
     checkpoint::load_network(bytes, path, &mut policy.params)?;
     let want = game.spec().minimal_actions.len();
     if policy.params.n_actions() != want {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "{}: the network has {} actions, but {} has {want}",
             path.display(),
             policy.params.n_actions(),
             game.name()
-        ));
+        )));
     }
     Ok(policy)
 }
@@ -298,9 +302,9 @@ fn play<A: Arch, const P: usize, const S: usize>(
     factory: &EnvFactory<'_>,
     config: &agent::EvalConfig,
     seed: u64,
-) -> Result<agent::EvalStats, String> {
+) -> Result<agent::EvalStats> {
     let mut policy = load_net::<A, P, S>(bytes, path, factory.game(), precision)?;
-    agent::evaluate(factory, config, &mut *policy, seed).map_err(|e| e.to_string())
+    Ok(agent::evaluate(factory, config, &mut *policy, seed)?)
 }
 
 #[cfg(test)]

@@ -128,7 +128,7 @@ pub fn listing(json: bool) -> String {
     out
 }
 
-pub fn run(args: GamesArgs) -> Result<(), String> {
+pub fn run(args: GamesArgs) -> std_host::error::Result<()> {
     print!("{}", listing(args.json));
     Ok(())
 }

@@ -7,6 +7,7 @@
 
 use crate::arch::{NetArch, with_arch};
 use crate::checkpoint;
+use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
 use clap::Args;
 use dqn_core::ale::Game;
@@ -37,23 +38,21 @@ pub struct InferArgs {
 }
 
 /// The architecture of safetensors weights, from `conv1.weight`'s output channels.
-pub fn detect_arch(bytes: &[u8], path: &Path) -> Result<NetArch, String> {
-    let st = SafeTensors::parse(bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    let t = st
-        .tensor("conv1.weight")
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn detect_arch(bytes: &[u8], path: &Path) -> Result<NetArch> {
+    let at = || path.display().to_string();
+    let st = SafeTensors::parse(bytes).with_context(at)?;
+    let t = st.tensor("conv1.weight").with_context(at)?;
     match t.shape().first() {
         Some(16) => Ok(NetArch::Nips2013),
         Some(32) => Ok(NetArch::Nature2015),
-        _ => Err(format!(
-            "{}: conv1.weight has shape {:?}, neither network's",
-            path.display(),
-            t.shape()
+        _ => Err(Error::format(
+            path,
+            format!("conv1.weight has shape {:?}, neither network's", t.shape()),
         )),
     }
 }
 
-pub fn run(args: InferArgs) -> Result<(), String> {
+pub fn run(args: InferArgs) -> Result<()> {
     let (dir, net_path) = checkpoint::resolve(&args.weights)?;
     let (weights, game) = match &dir {
         Some(d) if net_path.file_name() == Some("network.safetensors".as_ref()) => {
@@ -64,12 +63,11 @@ pub fn run(args: InferArgs) -> Result<(), String> {
             )
         }
         _ => (
-            std::fs::read(&net_path).map_err(|e| format!("{}: {e}", net_path.display()))?,
+            std::fs::read(&net_path).map_err(Error::io("read", &net_path))?,
             None,
         ),
     };
-    let states =
-        std::fs::read(&args.states).map_err(|e| format!("{}: {e}", args.states.display()))?;
+    let states = std::fs::read(&args.states).map_err(Error::io("read", &args.states))?;
     let arch = match args.arch {
         Some(a) => a,
         None => detect_arch(&weights, &net_path)?,
@@ -80,7 +78,7 @@ pub fn run(args: InferArgs) -> Result<(), String> {
         q_values(&weights, &net_path, &states, &args.states, precision)
     )?;
     let bytes: Vec<u8> = q.iter().flat_map(|x| x.to_le_bytes()).collect();
-    write_atomically(&args.out, &bytes).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    write_atomically(&args.out, &bytes).map_err(Error::io("write", &args.out))?;
     let n = q.len() / a.max(1);
     let names = match game.filter(|g| g.spec().minimal_actions.len() == a) {
         Some(g) => {
@@ -108,21 +106,20 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
     states: &[u8],
     states_path: &Path,
     precision: dqn_core::learn::net::Precision,
-) -> Result<(Vec<f32>, usize), String> {
+) -> Result<(Vec<f32>, usize)> {
     if states.len() % STATE_LEN != 0 {
-        return Err(format!(
-            "{}: {} bytes is not a whole number of [4, 84, 84] u8 states ({STATE_LEN} bytes each)",
-            states_path.display(),
-            states.len()
+        return Err(Error::format(
+            states_path,
+            format!(
+                "{} bytes is not a whole number of [4, 84, 84] u8 states ({STATE_LEN} bytes each)",
+                states.len()
+            ),
         ));
     }
     let mut policy = boxed::<Policy<A, P, S>>(());
-    policy
-        .params
-        .load_safetensors(weights)
-        .map_err(|e| format!("{}: not {} weights: {e}", weights_path.display(), A::NAME))?;
+    checkpoint::load_network(weights, weights_path, &mut policy.params)?;
     let a = policy.params.n_actions();
-    policy.set_precision(precision).map_err(|e| e.to_string())?;
+    policy.set_precision(precision)?;
     let n = states.len() / STATE_LEN;
     let mut q = vec![0.0f32; n * a];
     for (chunk, out) in states
@@ -131,7 +128,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
     {
         policy
             .q_values(chunk, out)
-            .map_err(|e| format!("{}: {e}", states_path.display()))?;
+            .with_context(|| states_path.display().to_string())?;
     }
     Ok((q, a))
 }
@@ -177,12 +174,16 @@ mod tests {
         let (wp, sp) = (Path::new("w.safetensors"), Path::new("s.u8"));
         let nips = q_values::<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>;
         let f32 = dqn_core::learn::net::Precision::F32;
-        let e = nips(&weights[..1000], wp, &states, sp, f32).unwrap_err();
+        let e = nips(&weights[..1000], wp, &states, sp, f32)
+            .unwrap_err()
+            .report();
         assert!(
             e.contains("w.safetensors") && e.contains("truncated"),
             "{e}"
         );
-        let e = nips(&weights, wp, &states[..STATE_LEN + 5], sp, f32).unwrap_err();
+        let e = nips(&weights, wp, &states[..STATE_LEN + 5], sp, f32)
+            .unwrap_err()
+            .report();
         assert!(
             e.contains("s.u8") && e.contains("not a whole number"),
             "{e}"
@@ -190,7 +191,8 @@ mod tests {
         let e = q_values::<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>(
             &weights, wp, &states, sp, f32,
         )
-        .unwrap_err();
+        .unwrap_err()
+        .report();
         assert!(e.contains("wrong shape") || e.contains("missing"), "{e}");
         let e = run(InferArgs {
             weights: dir.join("absent.safetensors"),
@@ -199,7 +201,8 @@ mod tests {
             arch: None,
             precision: crate::args::PrecisionArg::F32,
         })
-        .unwrap_err();
+        .unwrap_err()
+        .report();
         assert!(e.contains("absent.safetensors"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }

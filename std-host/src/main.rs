@@ -71,7 +71,8 @@ fn main() -> ExitCode {
         Some(Command::Record(args)) => record::run(args),
         Some(Command::Infer(args)) => infer::run(args),
         Some(Command::States(args)) => states::run(args),
-        Some(Command::Train(args)) => train::run(*args),
+        // TEMPORARY until train returns the host error.
+        Some(Command::Train(args)) => train::run(*args).map_err(std_host::error::Error::Usage),
         Some(Command::Eval(args)) => eval::run(args),
         Some(Command::Play(args)) => play::run(args),
         Some(Command::Plot(args)) => plot::run(args),
@@ -85,8 +86,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
-            eprintln!("error: {msg}");
+        Err(e) => {
+            // The error and its causes on one line: `error: context: cause`.
+            eprintln!("error: {}", e.report());
             ExitCode::FAILURE
         }
     }

@@ -24,6 +24,7 @@ use rand_core::SeedableRng;
 use rand_xorshift::XorShiftRng;
 
 use crate::arch::{NetArch, with_arch};
+use crate::error::{Error, Result};
 use crate::eval::{self, EvalArgs, Loaded};
 use crate::files::write_atomically;
 use crate::font;
@@ -97,7 +98,7 @@ pub struct PlaySummary {
     pub bytes: usize,
 }
 
-pub fn run(args: PlayArgs) -> Result<(), String> {
+pub fn run(args: PlayArgs) -> Result<()> {
     let s = play(&args)?;
     println!(
         "{}: {} score {} in {} agent steps{}; {} frames {}x{}, {} bytes",
@@ -134,7 +135,7 @@ struct Episode {
 }
 
 /// Plays the game, renders it and writes the GIF atomically.
-pub fn play(args: &PlayArgs) -> Result<PlaySummary, String> {
+pub fn play(args: &PlayArgs) -> Result<PlaySummary> {
     let eval_args = EvalArgs {
         checkpoint: args.checkpoint.clone(),
         rom: args.rom.clone(),
@@ -156,8 +157,7 @@ pub fn play(args: &PlayArgs) -> Result<PlaySummary, String> {
     let factory = l.factory()?;
     let episode = with_arch!(l.arch, record(&l, &factory, args))?;
     let (gif, width, height) = render(&l, &factory, args, &episode)?;
-    write_atomically(&args.out, &gif)
-        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    write_atomically(&args.out, &gif).map_err(Error::io("write", &args.out))?;
     Ok(PlaySummary {
         game: l.game.name().to_string(),
         steps: episode.steps.len() as u64,
@@ -178,13 +178,11 @@ fn start<'r>(
     frame_skip: u32,
     noop_max: u32,
     seed: u64,
-) -> Result<(Actor<'r>, XorShiftRng), String> {
+) -> Result<(Actor<'r>, XorShiftRng)> {
     let mut rng = XorShiftRng::seed_from_u64(seed);
-    let env = factory.build(seed).map_err(|e| e.to_string())?;
+    let env = factory.build(seed)?;
     let mut actor = Actor::new(env, phi, frame_skip);
-    actor
-        .begin_episode(noop_max, &mut rng)
-        .map_err(|e| e.to_string())?;
+    actor.begin_episode(noop_max, &mut rng)?;
     Ok((actor, rng))
 }
 
@@ -194,7 +192,7 @@ fn record<A: Arch, const P: usize, const S: usize>(
     l: &Loaded,
     factory: &EnvFactory<'_>,
     args: &PlayArgs,
-) -> Result<Episode, String> {
+) -> Result<Episode> {
     let mut policy = eval::load_net::<A, P, S>(&l.net_bytes, &l.net_path, l.game, l.precision)?;
     let n = policy.n_actions() as u64;
     let (mut actor, mut rng) = start(factory, l.phi.mode(), l.frame_skip, l.noop_max, args.seed)?;
@@ -204,7 +202,7 @@ fn record<A: Arch, const P: usize, const S: usize>(
         game_over: false,
     };
     loop {
-        let (greedy, q) = policy.greedy(actor.state()).map_err(|e| e.to_string())?;
+        let (greedy, q) = policy.greedy(actor.state())?;
         ep.values.push(q);
         if ep.game_over || ep.steps.len() as u64 >= args.max_steps {
             break;
@@ -344,7 +342,7 @@ fn render(
     factory: &EnvFactory<'_>,
     args: &PlayArgs,
     ep: &Episode,
-) -> Result<(Vec<u8>, usize, usize), String> {
+) -> Result<(Vec<u8>, usize, usize)> {
     let s = args.scale as usize;
     let w = SCREEN_WIDTH * s;
     let strip_h = if args.values { STRIP_H } else { 0 };
@@ -386,24 +384,24 @@ fn render(
     let mut out = Vec::new();
     {
         let mut enc = gif::Encoder::new(&mut out, w as u16, h as u16, &palette.bytes())
-            .map_err(|e| format!("GIF: {e}"))?;
+            .map_err(Error::encode("the GIF"))?;
         enc.set_repeat(gif::Repeat::Infinite)
-            .map_err(|e| format!("GIF: {e}"))?;
-        let mut rgb = vec![0u8; SCREEN_RGB_BYTES];
+            .map_err(Error::encode("the GIF"))?;
+        let mut rgb = [0u8; SCREEN_RGB_BYTES];
         let mut score = 0i64;
         for (i, &delay) in delays.iter().enumerate() {
             if i > 0 {
                 let st = &ep.steps[i - 1];
                 let o = actor.act(st.action);
                 if o.reward != st.reward {
-                    return Err("the replayed game differs from the recorded one".into());
+                    return Err(Error::Encode {
+                        what: "the GIF",
+                        source: "the replayed game differs from the recorded one".into(),
+                    });
                 }
                 score += i64::from(o.reward);
             }
-            let screen: &mut [u8; SCREEN_RGB_BYTES] = (&mut rgb[..])
-                .try_into()
-                .map_err(|_| "screen buffer size".to_string())?;
-            actor.env().screen_rgb(screen);
+            actor.env().screen_rgb(&mut rgb);
             for y in 0..SCREEN_HEIGHT {
                 for x in 0..SCREEN_WIDTH {
                     let p = &rgb[(y * SCREEN_WIDTH + x) * 3..][..3];
@@ -469,7 +467,7 @@ fn render(
                 buffer: Cow::Borrowed(&canvas.px[..]),
                 ..gif::Frame::default()
             };
-            enc.write_frame(&f).map_err(|e| format!("GIF: {e}"))?;
+            enc.write_frame(&f).map_err(Error::encode("the GIF"))?;
         }
     }
     Ok((out, w, h))

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use plotters::prelude::*;
 
+use crate::error::{Error, Result};
 use crate::files::write_atomically;
 use crate::font;
 
@@ -54,30 +55,30 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-pub fn run(args: PlotArgs) -> Result<(), String> {
+pub fn run(args: PlotArgs) -> Result<()> {
     let out = plot(&args)?;
     println!("wrote {}", out.display());
     Ok(())
 }
 
 /// Reads the runs' metrics and writes the PNG; returns its path.
-pub fn plot(args: &PlotArgs) -> Result<PathBuf, String> {
+pub fn plot(args: &PlotArgs) -> Result<PathBuf> {
     let runs = args
         .run_dirs
         .iter()
         .map(|d| read_metrics(d))
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect::<Result<Vec<_>>>()?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| args.run_dirs[0].join("plots.png"));
     let png = render(&runs, args.window as usize)?;
-    write_atomically(&out, &png).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    write_atomically(&out, &png).map_err(Error::io("write", &out))?;
     Ok(out)
 }
 
 /// `RUN_DIR/plots.png` of one run (what `train` redraws after every evaluation).
-pub fn plot_run(run_dir: &Path) -> Result<PathBuf, String> {
+pub fn plot_run(run_dir: &Path) -> Result<PathBuf> {
     plot(&PlotArgs {
         run_dirs: vec![run_dir.to_path_buf()],
         out: None,
@@ -89,9 +90,9 @@ pub fn plot_run(run_dir: &Path) -> Result<PathBuf, String> {
 /// a JSON object (cut by a crash) is skipped with a note; any other line that is not
 /// one is an error naming the file and the line. A file with no metric of the plots is
 /// an error.
-pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
+pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics> {
     let p = run_dir.join("metrics.jsonl");
-    let bytes = fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let bytes = fs::read(&p).map_err(Error::io("read", &p))?;
     let name = run_dir
         .canonicalize()
         .unwrap_or_else(|_| run_dir.to_path_buf())
@@ -118,13 +119,13 @@ pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
                 };
                 if i == cut {
                     eprintln!(
-                        "note: {} line {}: skipped, cut short ({why})",
+                        "note: {}: line {}: skipped, cut short ({why})",
                         p.display(),
                         i + 1
                     );
                     continue;
                 }
-                return Err(format!("{} line {}: {why}", p.display(), i + 1));
+                return Err(Error::format(&p, format!("line {}: {why}", i + 1)));
             }
         };
         let Some(step) = o.get("global_step").and_then(|v| v.as_f64()) else {
@@ -145,9 +146,9 @@ pub fn read_metrics(run_dir: &Path) -> Result<RunMetrics, String> {
         }
     }
     if m.episodic_return.is_empty() && m.eval_mean_score.is_empty() && m.eval_avg_max_q.is_empty() {
-        return Err(format!(
-            "{}: no charts/episodic_return, eval/mean_score or eval/avg_max_q lines",
-            p.display()
+        return Err(Error::format(
+            &p,
+            "no charts/episodic_return, eval/mean_score or eval/avg_max_q lines",
         ));
     }
     Ok(m)
@@ -239,8 +240,8 @@ fn panel(
     y_name: &str,
     series: &Series<'_>,
     xs: (f64, f64),
-) -> Result<Vec<Label>, String> {
-    let err = |e: DrawingAreaErrorKind<_>| format!("plot: {e:?}");
+) -> Result<Vec<Label>> {
+    let err = Error::encode::<DrawingAreaErrorKind<_>>("the plot");
     let mut labels = Vec::new();
     let (aw, _) = area.dim_in_pixel();
     let (ox, oy) = area.get_base_pixel();
@@ -365,8 +366,8 @@ fn legend_height(n: usize) -> u32 {
 fn legend(
     area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
     entries: &[(String, RGBColor)],
-) -> Result<Vec<Label>, String> {
-    let err = |e: DrawingAreaErrorKind<_>| format!("plot: {e:?}");
+) -> Result<Vec<Label>> {
+    let err = Error::encode::<DrawingAreaErrorKind<_>>("the plot");
     let (ox, oy) = area.get_base_pixel();
     let mut labels = Vec::new();
     for (i, (name, c)) in entries.iter().enumerate() {
@@ -385,7 +386,7 @@ fn legend(
 }
 
 /// The PNG of the runs' plots.
-pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>, String> {
+pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>> {
     let (w, h) = (WIDTH as usize, HEIGHT as usize);
     let mut buf = vec![255u8; w * h * 3];
     let smoothed: Vec<Vec<(f64, f64)>> = runs
@@ -438,7 +439,7 @@ pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>, String> {
             &q,
             xs,
         )?);
-        root.present().map_err(|e| format!("plot: {e:?}"))?;
+        root.present().map_err(Error::encode("the plot"))?;
     }
     for l in &labels {
         let scale = 2;
@@ -461,8 +462,9 @@ pub fn render(runs: &[RunMetrics], window: usize) -> Result<Vec<u8>, String> {
         let mut enc = png::Encoder::new(&mut png, WIDTH, HEIGHT);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(|e| format!("PNG: {e}"))?;
-        wr.write_image_data(&buf).map_err(|e| format!("PNG: {e}"))?;
+        let mut wr = enc.write_header().map_err(Error::encode("the PNG"))?;
+        wr.write_image_data(&buf)
+            .map_err(Error::encode("the PNG"))?;
     }
     Ok(png)
 }
@@ -493,17 +495,17 @@ mod tests {
         );
         for bad in ["[1, 2]\n", "{\"global_st\n", "\u{0}\u{ff}\n"] {
             fs::write(&p, format!("{good}{bad}{good}")).unwrap();
-            let e = read_metrics(&d).unwrap_err();
+            let e = read_metrics(&d).unwrap_err().report();
             assert!(
-                e.starts_with(&format!("{} line 2: ", p.display())),
+                e.starts_with(&format!("{}: line 2: ", p.display())),
                 "{bad:?}: {e}"
             );
         }
         let mut invalid_utf8 = good.as_bytes().to_vec();
         invalid_utf8.extend_from_slice(b"{\"a\":\"\xff\"}\n");
         fs::write(&p, &invalid_utf8).unwrap();
-        let e = read_metrics(&d).unwrap_err();
-        assert!(e.contains("metrics.jsonl line 2: "), "{e}");
+        let e = read_metrics(&d).unwrap_err().report();
+        assert!(e.contains("metrics.jsonl: line 2: "), "{e}");
         let _ = fs::remove_dir_all(&d);
     }
 }

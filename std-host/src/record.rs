@@ -6,6 +6,7 @@
 //! RAM bytes, i32 reward, u8 game_over, i32 lives, u32 episode frame number. After a step
 //! that ends the game, the game is reset before the next action.
 
+use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
 use crate::rom;
 use clap::Args;
@@ -36,17 +37,18 @@ pub struct RecordArgs {
 }
 
 /// Reads whitespace-separated action ids, naming the position of a bad one.
-pub fn read_actions(path: &Path) -> Result<Vec<Action>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read actions file {}: {e}", path.display()))?;
+pub fn read_actions(path: &Path) -> Result<Vec<Action>> {
+    let text = std::fs::read_to_string(path).map_err(Error::io("read actions file", path))?;
     text.split_whitespace()
         .enumerate()
         .map(|(i, tok)| {
             let bad = || {
-                format!(
-                    "{}: action {} (position {i}): {tok:?} is not an ALE action id (0..17)",
-                    path.display(),
-                    i + 1
+                Error::format(
+                    path,
+                    format!(
+                        "action {} (position {i}): {tok:?} is not an ALE action id (0..17)",
+                        i + 1
+                    ),
                 )
             };
             let id: u8 = tok.parse().map_err(|_| bad())?;
@@ -55,7 +57,7 @@ pub fn read_actions(path: &Path) -> Result<Vec<Action>, String> {
         .collect()
 }
 
-pub fn run(args: RecordArgs) -> Result<(), String> {
+pub fn run(args: RecordArgs) -> Result<()> {
     let rom = rom::load(&args.rom)?;
     let actions = read_actions(&args.actions)?;
     let config = args.variant.apply(Config {
@@ -66,15 +68,13 @@ pub fn run(args: RecordArgs) -> Result<(), String> {
     let path = rom.path.display().to_string();
     let mut env = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?
         .env(config)
-        .map_err(|e| format!("{path}: {e}"))?;
+        .with_context(|| format!("ROM {path}"))?;
     if args.variant != crate::args::GameVariant::default() {
         // As ale-py: setMode / setDifficulty after loading take effect at one reset_game.
-        env.reset()
-            .map_err(|e| format!("{}: {e}", rom.path.display()))?;
+        env.reset().with_context(|| format!("ROM {path}"))?;
     }
     let trace = record(&mut env, &actions);
-    write_atomically(&args.out, &trace)
-        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    write_atomically(&args.out, &trace).map_err(Error::io("write", &args.out))?;
     let overs = trace_game_overs(&trace, actions.len());
     println!(
         "{}: {} steps, game over at steps {:?}",

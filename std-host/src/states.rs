@@ -8,6 +8,7 @@
 //! as an episode's first state is). A game that ends is reset and its stack starts
 //! again, as the agent's episodes do.
 
+use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
 use crate::record::read_actions;
 use crate::rom;
@@ -43,14 +44,16 @@ pub struct StatesArgs {
     pub seed: u64,
 }
 
-pub fn run(args: StatesArgs) -> Result<(), String> {
+pub fn run(args: StatesArgs) -> Result<()> {
     let rom = rom::load(&args.rom)?;
     let actions = read_actions(&args.actions)?;
     let path = rom.path.display().to_string();
     let r = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?;
     let factory =
-        EnvFactory::new(r, agent::env_config(0.0, 0)).map_err(|e| format!("ROM {path}: {e}"))?;
-    let env = factory.build(args.seed).map_err(|e| e.to_string())?;
+        EnvFactory::new(r, agent::env_config(0.0, 0)).with_context(|| format!("ROM {path}"))?;
+    let env = factory
+        .build(args.seed)
+        .with_context(|| format!("ROM {path}"))?;
     let mut actor = Actor::new(env, args.phi.mode(), args.frame_skip);
     let minimal = actor.actions();
     // Index of each action in the minimal set, refusing the others by position.
@@ -63,36 +66,34 @@ pub fn run(args: StatesArgs) -> Result<(), String> {
                     .iter()
                     .map(|m| format!("{} {}", m.id(), m.name()))
                     .collect();
-                format!(
-                    "{}: action {} ({} {}) is not one of {}'s: {}",
-                    args.actions.display(),
-                    i + 1,
-                    a.id(),
-                    a.name(),
-                    factory.game().name(),
-                    names.join(", ")
+                Error::format(
+                    &args.actions,
+                    format!(
+                        "action {} ({} {}) is not one of {}'s: {}",
+                        i + 1,
+                        a.id(),
+                        a.name(),
+                        factory.game().name(),
+                        names.join(", ")
+                    ),
                 )
             })
         })
-        .collect::<Result<Vec<usize>, String>>()?;
+        .collect::<Result<Vec<usize>>>()?;
     // No no-op frames are drawn, so the generator is never used.
     let mut rng = rand_xorshift::XorShiftRng::seed_from_u64(args.seed);
-    actor
-        .begin_episode(0, &mut rng)
-        .map_err(|e| e.to_string())?;
+    actor.begin_episode(0, &mut rng)?;
     let mut out = Vec::with_capacity((indices.len() + 1) * STATE_LEN);
     out.extend_from_slice(actor.state());
     let mut games = 1;
     for &a in &indices {
         if actor.act(a).game_over {
-            actor
-                .begin_episode(0, &mut rng)
-                .map_err(|e| e.to_string())?;
+            actor.begin_episode(0, &mut rng)?;
             games += 1;
         }
         out.extend_from_slice(actor.state());
     }
-    write_atomically(&args.out, &out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    write_atomically(&args.out, &out).map_err(Error::io("write", &args.out))?;
     eprintln!(
         "wrote {}: {} states [4, 84, 84] u8 of {} ({} phi, frame skip {}, {games} game(s))",
         args.out.display(),
@@ -144,7 +145,8 @@ mod tests {
             frame_skip: 4,
             seed: 0,
         })
-        .unwrap_err();
+        .unwrap_err()
+        .report();
         assert!(
             e.contains("action 2 (1 FIRE)") && e.contains("catch"),
             "{e}"

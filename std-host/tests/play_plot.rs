@@ -153,7 +153,7 @@ fn play_names_a_missing_or_corrupt_checkpoint() {
     let dir = temp_dir("bad-ck");
     let out = dir.join("x.gif");
     let missing = dir.join("nothing-here");
-    let e = play(&play_args(&missing, &out)).unwrap_err();
+    let e = play(&play_args(&missing, &out)).unwrap_err().report();
     assert!(e.contains("nothing-here"), "{e}");
 
     let ck = tiny_checkpoint(&dir);
@@ -162,16 +162,16 @@ fn play_names_a_missing_or_corrupt_checkpoint() {
     let last = bytes.len() - 1;
     bytes[last] ^= 0xff;
     fs::write(&net, &bytes).unwrap();
-    let e = play(&play_args(&ck, &out)).unwrap_err();
+    let e = play(&play_args(&ck, &out)).unwrap_err().report();
     assert!(
         e.contains("network.safetensors") && e.contains("corrupt"),
         "{e}"
     );
     fs::write(&net, &bytes[..100]).unwrap();
-    let e = play(&play_args(&ck, &out)).unwrap_err();
+    let e = play(&play_args(&ck, &out)).unwrap_err().report();
     assert!(e.contains("network.safetensors"), "{e}");
     fs::write(ck.join("state.json"), b"{ not json").unwrap();
-    let e = play(&play_args(&ck, &out)).unwrap_err();
+    let e = play(&play_args(&ck, &out)).unwrap_err().report();
     assert!(e.contains("state.json"), "{e}");
     assert!(!out.exists());
     let _ = fs::remove_dir_all(&dir);
@@ -251,7 +251,8 @@ fn plot_names_a_run_without_metrics() {
         out: None,
         window: 20,
     })
-    .unwrap_err();
+    .unwrap_err()
+    .report();
     assert!(e.contains("metrics.jsonl"), "{e}");
     let bad = |text: &str| {
         fs::write(dir.join("metrics.jsonl"), text).unwrap();
@@ -261,9 +262,10 @@ fn plot_names_a_run_without_metrics() {
             window: 20,
         })
         .unwrap_err()
+        .report()
     };
     let e = bad("garbage\n{\"global_step\":1}\n");
-    assert!(e.contains("metrics.jsonl line 1: "), "{e}");
+    assert!(e.contains("metrics.jsonl: line 1: "), "{e}");
     let e = bad("{\"global_step\":1}\n");
     assert!(e.contains("metrics.jsonl") && e.contains("no "), "{e}");
     assert!(!dir.join("plots.png").exists());

@@ -370,7 +370,11 @@ mod tests {
     fn refusal(flags: &[&str]) -> Option<String> {
         match parse(flags) {
             Err(e) => Some(e),
-            Ok(a) => a.config(Game::Catch).validate(Source::Flags).err(),
+            Ok(a) => a
+                .config(Game::Catch)
+                .validate(Source::Flags)
+                .err()
+                .map(|e| e.report()),
         }
     }
 
@@ -414,7 +418,7 @@ mod tests {
         let ok = parse(&["--rom", "pong", "--preset", "nature2015", "--lr", "1e-4"]).unwrap();
         assert_eq!(ok.preset, Some(Preset::Nature2015));
         assert_eq!(ok.lr, Some(1e-4));
-        assert_eq!(ok.config(Game::Pong).validate(Source::Flags), Ok(()));
+        ok.config(Game::Pong).validate(Source::Flags).unwrap();
     }
 
     #[test]
@@ -426,13 +430,13 @@ mod tests {
                 .validate(Source::Flags)
         };
         for bad in ["0", "31"] {
-            let e = check(bad).unwrap_err();
+            let e = check(bad).unwrap_err().report();
             assert!(
                 e.contains("--learning-starts") && e.contains("--batch-size 32"),
                 "{e}"
             );
         }
-        assert_eq!(check("32"), Ok(()));
+        check("32").unwrap();
     }
 
     #[test]

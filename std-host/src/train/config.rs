@@ -6,6 +6,7 @@ use std::path::Path;
 
 use crate::arch::NetArch;
 use crate::args::{MAX_NOOP, PrecisionArg};
+use crate::error::{Error, Result};
 use clap::ValueEnum;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::{self, AgentConfig, EpsilonSchedule, EvalConfig};
@@ -356,16 +357,16 @@ impl RunConfig {
     /// Checks every value and the relations between them: the one check of a run's
     /// settings, for the flags of a new run and for `config.json` read back on
     /// `--resume` alike. The message names the flag, or the file and its field.
-    pub fn validate(&self, source: Source<'_>) -> Result<(), String> {
+    pub fn validate(&self, source: Source<'_>) -> Result<()> {
         let bad = |field: &str, value: &dyn std::fmt::Display, why: &str| match source {
-            Source::Flags => format!("--{} {value} {why}", field.replace('_', "-")),
-            Source::File(p) => format!(
-                "{}: {field} {value} {why} (the file was edited or damaged)",
-                p.display()
+            Source::Flags => Error::Usage(format!("--{} {value} {why}", field.replace('_', "-"))),
+            Source::File(p) => Error::format(
+                p,
+                format!("{field} {value} {why} (the file was edited or damaged)"),
             ),
         };
         // Whole numbers in `lo..=hi`.
-        let range = |field: &str, v: u64, lo: u64, hi: u64| -> Result<(), String> {
+        let range = |field: &str, v: u64, lo: u64, hi: u64| -> Result<()> {
             if (lo..=hi).contains(&v) {
                 Ok(())
             } else if hi == u64::MAX {
@@ -388,7 +389,7 @@ impl RunConfig {
         if self.target_network || self.double_dqn {
             range("target_update_every", self.target_update_every, 1, u64::MAX)?;
         }
-        let positive = |field: &str, v: f32| -> Result<(), String> {
+        let positive = |field: &str, v: f32| -> Result<()> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
@@ -400,7 +401,7 @@ impl RunConfig {
         if !(0.0..1.0).contains(&self.opt_decay) {
             return Err(bad("opt_decay", &self.opt_decay, "is not in [0, 1)"));
         }
-        let unit = |field: &str, v: f64| -> Result<(), String> {
+        let unit = |field: &str, v: f64| -> Result<()> {
             if (0.0..=1.0).contains(&v) {
                 Ok(())
             } else {
@@ -472,31 +473,31 @@ impl RunConfig {
 
     /// Refuses settings whose memory does not fit in `available` bytes (the machine's
     /// available memory; `None`: unknown, nothing checked), naming the sizes.
-    pub fn check_memory(&self, source: Source<'_>, available: Option<u64>) -> Result<(), String> {
+    pub fn check_memory(&self, source: Source<'_>, available: Option<u64>) -> Result<()> {
         let Some(available) = available else {
             return Ok(());
         };
         let gb = |b: u64| format!("{:.1} GB", b as f64 / 1e9);
-        let what = match source {
-            Source::Flags => format!("--replay-size {}", self.replay_size),
-            Source::File(p) => format!("{}: replay_size {}", p.display(), self.replay_size),
+        let refuse = |why: String| match source {
+            Source::Flags => Error::Usage(format!("--replay-size {} {why}", self.replay_size)),
+            Source::File(p) => Error::format(p, format!("replay_size {} {why}", self.replay_size)),
         };
         let (replay, rest) = self.memory_needed().ok_or_else(|| {
-            format!(
-                "{what} with {} threads: the memory size overflows",
+            refuse(format!(
+                "with {} threads: the memory size overflows",
                 self.threads
-            )
+            ))
         })?;
         if replay.saturating_add(rest) > available {
-            return Err(format!(
-                "{what} needs {} for the replay memory and {} for the networks, the optimizer \
-                 and the workspaces of {} thread{}; this machine has {} available",
+            return Err(refuse(format!(
+                "needs {} for the replay memory and {} for the networks, the optimizer and the \
+                 workspaces of {} thread{}; this machine has {} available",
                 gb(replay),
                 gb(rest),
                 self.threads,
                 if self.threads == 1 { "" } else { "s" },
                 gb(available)
-            ));
+            )));
         }
         Ok(())
     }
@@ -516,10 +517,9 @@ mod tests {
     #[test]
     fn edited_config_values_are_refused_naming_the_file_and_the_field() {
         let p = Path::new("runs/x/config.json");
-        assert_eq!(
-            RunConfig::preset(Preset::Catch, Game::Catch).validate(Source::File(p)),
-            Ok(())
-        );
+        RunConfig::preset(Preset::Catch, Game::Catch)
+            .validate(Source::File(p))
+            .unwrap();
         for (field, value) in [
             ("replay_size", serde_json::json!(1u64 << 62)),
             ("replay_size", serde_json::json!(2_000_000_000u64)),
@@ -535,7 +535,8 @@ mod tests {
         ] {
             let e = edited(field, value.clone())
                 .validate(Source::File(p))
-                .unwrap_err();
+                .unwrap_err()
+                .report();
             assert!(
                 e.starts_with(&format!("runs/x/config.json: {field} {value} ")),
                 "{field} {value}: {e}"
@@ -553,20 +554,24 @@ mod tests {
         assert!(rest > 0 && rest < 200_000_000, "{rest}");
         let e = c
             .check_memory(Source::Flags, Some(23_400_000_000))
-            .unwrap_err();
+            .unwrap_err()
+            .report();
         assert!(
             e.starts_with("--replay-size 4000000 needs 28.2 GB for the replay memory and ")
                 && e.ends_with("the workspaces of 2 threads; this machine has 23.4 GB available"),
             "{e}"
         );
         let p = Path::new("r/config.json");
-        let e = c.check_memory(Source::File(p), Some(1 << 30)).unwrap_err();
+        let e = c
+            .check_memory(Source::File(p), Some(1 << 30))
+            .unwrap_err()
+            .report();
         assert!(
             e.starts_with("r/config.json: replay_size 4000000 needs"),
             "{e}"
         );
-        assert_eq!(c.check_memory(Source::Flags, Some(40_000_000_000)), Ok(()));
-        assert_eq!(c.check_memory(Source::Flags, None), Ok(()));
+        c.check_memory(Source::Flags, Some(40_000_000_000)).unwrap();
+        c.check_memory(Source::Flags, None).unwrap();
         // Sizes that overflow are refused, not wrapped.
         c.replay_size = usize::MAX / 2;
         assert!(c.memory_needed().is_none());

@@ -12,6 +12,7 @@ use std::path::Path;
 use serde_json::json;
 
 use super::tensorboard::EventWriter;
+use crate::error::{Error, Result};
 use crate::files::write_atomically;
 
 /// Appends JSON lines to `metrics.jsonl` and scalars to the TensorBoard event file.
@@ -24,16 +25,15 @@ pub struct Metrics {
 impl Metrics {
     /// Opens `metrics.jsonl` in `run_dir` for appending and rebuilds the event file from
     /// the lines it holds.
-    pub fn open(run_dir: &Path) -> Result<Self, String> {
+    pub fn open(run_dir: &Path) -> Result<Self> {
         let path = run_dir.join(FILE);
         let file = OpenOptions::new()
             .create(true)
             .append(true)
             .open(&path)
-            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+            .map_err(Error::io("open", &path))?;
         let mut events = EventWriter::create(run_dir)?;
-        let text = fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = fs::read_to_string(&path).map_err(Error::io("read", &path))?;
         for line in text.lines() {
             if let Ok(v) = serde_json::from_str::<serde_json::Value>(line) {
                 events.line(&v)?;
@@ -45,20 +45,14 @@ impl Metrics {
 
     /// Appends one line; a failed write (a full disk) is an error naming the file, so
     /// that no line is dropped silently. The TensorBoard copy only warns.
-    pub fn write(
-        &mut self,
-        steps: u64,
-        frames: u64,
-        fields: serde_json::Value,
-    ) -> Result<(), String> {
+    pub fn write(&mut self, steps: u64, frames: u64, fields: serde_json::Value) -> Result<()> {
         let mut obj = json!({"global_step": steps, "emulator_frames": frames});
         if let (Some(o), serde_json::Value::Object(f)) = (obj.as_object_mut(), fields) {
             o.extend(f);
         }
-        writeln!(self.file, "{obj}")
-            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))?;
+        writeln!(self.file, "{obj}").map_err(Error::io("write", &self.path))?;
         if let Err(e) = self.events.line(&obj).and_then(|()| self.events.flush()) {
-            eprintln!("note: {e}");
+            eprintln!("note: {}", e.report());
         }
         Ok(())
     }
@@ -69,11 +63,11 @@ pub const FILE: &str = "metrics.jsonl";
 
 /// Removes the lines after agent step `step` (and any line that is not a whole JSON
 /// object, as a killed run can leave at the end); returns how many were removed.
-pub fn truncate_after(path: &Path, step: u64) -> Result<usize, String> {
+pub fn truncate_after(path: &Path, step: u64) -> Result<usize> {
     let text = match fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
-        Err(e) => return Err(format!("cannot read {}: {e}", path.display())),
+        Err(e) => return Err(Error::io("read", path)(e)),
     };
     let mut kept = String::with_capacity(text.len());
     let mut removed = 0;
@@ -90,8 +84,7 @@ pub fn truncate_after(path: &Path, step: u64) -> Result<usize, String> {
         }
     }
     if removed > 0 {
-        write_atomically(path, kept.as_bytes())
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        write_atomically(path, kept.as_bytes()).map_err(Error::io("write", path))?;
     }
     Ok(removed)
 }
@@ -134,7 +127,7 @@ mod tests {
             path: full,
             events: EventWriter::create(&dir).unwrap(),
         };
-        let e = m.write(1, 4, json!({"a": 1})).unwrap_err();
+        let e = m.write(1, 4, json!({"a": 1})).unwrap_err().report();
         assert!(e.starts_with("cannot write /dev/full"), "{e}");
         let _ = fs::remove_dir_all(&dir);
     }

@@ -25,6 +25,7 @@ use serde_json::json;
 
 use crate::arch::with_arch;
 use crate::checkpoint::{self, Manifest, SaveRequest};
+use crate::error::Error;
 use crate::files::write_atomically;
 use crate::learner::{ThreadedLearner, set_up_threads};
 use crate::rom;
@@ -694,7 +695,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                            "epoch": epoch}),
                 )?;
                 if let Err(e) = crate::plot::plot_run(&ctx.run_dir) {
-                    eprintln!("note: plots not drawn: {e}");
+                    eprintln!("note: plots not drawn: {}", e.report());
                 }
                 let total = times.total().max(1) as f64;
                 let (rss, hwm) = resident_memory().unwrap_or((0, 0));
@@ -863,34 +864,34 @@ pub fn check_manifest(
     game: &str,
     n_actions: usize,
     rom_md5: &str,
-) -> Result<(), String> {
+) -> crate::error::Result<()> {
     if m.arch != arch {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} holds a {} network, but this run uses {arch}",
             dir.display(),
             m.arch
-        ));
+        )));
     }
     if m.game != game {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} was trained on {}, not {game}",
             dir.display(),
             m.game
-        ));
+        )));
     }
     if m.n_actions != n_actions {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} has {} actions, but {game} has {n_actions}",
             dir.display(),
             m.n_actions
-        ));
+        )));
     }
     if !rom_md5.is_empty() && m.rom_md5 != rom_md5 {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} was made with another {game} ROM (MD5 {} vs {rom_md5})",
             dir.display(),
             m.rom_md5
-        ));
+        )));
     }
     Ok(())
 }

@@ -19,6 +19,8 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
+use crate::error::{Error, Result};
+
 /// Where event files start their name (TensorBoard finds files containing `tfevents`).
 pub const PREFIX: &str = "events.out.tfevents.";
 
@@ -30,7 +32,7 @@ pub struct EventWriter {
 
 impl EventWriter {
     /// Removes the run's old event files and starts a new one in `dir`.
-    pub fn create(dir: &Path) -> Result<Self, String> {
+    pub fn create(dir: &Path) -> Result<Self> {
         if let Ok(entries) = fs::read_dir(dir) {
             for e in entries.flatten() {
                 if e.file_name().to_string_lossy().starts_with(PREFIX) {
@@ -40,8 +42,7 @@ impl EventWriter {
         }
         let now = wall_time();
         let path = dir.join(format!("{PREFIX}{}.std-host", now as u64));
-        let file =
-            File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        let file = File::create(&path).map_err(Error::io("create", &path))?;
         let mut w = EventWriter {
             out: BufWriter::new(file),
             path,
@@ -59,7 +60,7 @@ impl EventWriter {
 
     /// Writes the numbers of one metrics line (booleans as 0/1; `global_step`,
     /// `emulator_frames` and `epoch` are the step, not scalars).
-    pub fn line(&mut self, line: &serde_json::Value) -> Result<(), String> {
+    pub fn line(&mut self, line: &serde_json::Value) -> Result<()> {
         let Some(obj) = line.as_object() else {
             return Ok(());
         };
@@ -94,13 +95,11 @@ impl EventWriter {
     }
 
     /// Makes what was written visible to a reader.
-    pub fn flush(&mut self) -> Result<(), String> {
-        self.out
-            .flush()
-            .map_err(|e| format!("{}: {e}", self.path.display()))
+    pub fn flush(&mut self) -> Result<()> {
+        self.out.flush().map_err(Error::io("write", &self.path))
     }
 
-    fn record(&mut self, payload: &[u8]) -> Result<(), String> {
+    fn record(&mut self, payload: &[u8]) -> Result<()> {
         let len = (payload.len() as u64).to_le_bytes();
         let mut rec = Vec::with_capacity(payload.len() + 16);
         rec.extend_from_slice(&len);
@@ -109,7 +108,7 @@ impl EventWriter {
         rec.extend_from_slice(&masked_crc(payload).to_le_bytes());
         self.out
             .write_all(&rec)
-            .map_err(|e| format!("{}: {e}", self.path.display()))
+            .map_err(Error::io("write", &self.path))
     }
 }
 
