@@ -241,7 +241,7 @@ fn check_sequence(
 ) -> Result<usize, String> {
     let rom = std::fs::read(rom_path).map_err(|e| format!("{}: {e}", rom_path.display()))?;
     let actions_path = fixture("golden", fixture_game, seq, "actions");
-    let actions = read_actions(&actions_path)?;
+    let actions = read_actions(&actions_path).map_err(|e| e.report())?;
     let (frame_skip, expected) = read_digest(&fixture("golden", fixture_game, seq, "digest"));
     assert_eq!(
         expected.len(),
@@ -297,7 +297,7 @@ fn check_sequence(
 /// screen is compared after every `act` that drew its last frame, and at every game over.
 fn check_sequence_undrawn(rom_path: &Path, game: &str, seq: &str) -> Result<usize, String> {
     let rom = std::fs::read(rom_path).map_err(|e| format!("{}: {e}", rom_path.display()))?;
-    let actions = read_actions(&fixture("golden", game, seq, "actions"))?;
+    let actions = read_actions(&fixture("golden", game, seq, "actions")).map_err(|e| e.report())?;
     let (frame_skip, expected) = read_digest(&fixture("golden", game, seq, "digest"));
     let mut env = sequence_env(&rom, game, frame_skip, seq)?;
     let mut into_episode = 0usize;

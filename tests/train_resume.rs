@@ -149,7 +149,7 @@ fn resumed_runs_end_identical_to_uninterrupted_ones() {
         lr: Some(0.1),
         ..TrainArgs::default()
     };
-    let e = train(bad).err().unwrap();
+    let e = train(bad).err().unwrap().report();
     assert!(e.contains("--lr"), "{e}");
     let _ = fs::remove_dir_all(&split);
     let _ = fs::remove_dir_all(&whole);
@@ -249,7 +249,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     train(args.clone()).unwrap();
 
     // A run directory holding a run is never reused.
-    let e = train(args.clone()).err().unwrap();
+    let e = train(args.clone()).err().unwrap().report();
     assert!(e.contains("already holds a run"), "{e}");
 
     // Without the replay memory in the checkpoint, a resume starts with an empty one.
@@ -340,14 +340,14 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         no_progress: true,
         ..TrainArgs::default()
     };
-    let e = train(resume.clone()).err().unwrap();
+    let e = train(resume.clone()).err().unwrap().report();
     assert!(
         e.contains("network.safetensors") && e.contains("corrupt"),
         "{e}"
     );
     let b = fs::read(&net).unwrap();
     fs::write(&net, &b[..b.len() - 100]).unwrap();
-    let e = train(resume.clone()).err().unwrap();
+    let e = train(resume.clone()).err().unwrap().report();
     assert!(
         e.contains("network.safetensors") && e.contains("truncated"),
         "{e}"
@@ -359,10 +359,10 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let mut edited = state.clone().into_bytes();
     edited[at] = if digit == b'9' { b'8' } else { digit + 1 };
     fs::write(ckpt.join("state.json"), &edited).unwrap();
-    let e = train(resume.clone()).err().unwrap();
+    let e = train(resume.clone()).err().unwrap().report();
     assert!(e.contains("state.json") && e.contains("edited"), "{e}");
     fs::write(ckpt.join("state.json"), b"{\"format\": 1, \"arch\": ").unwrap();
-    let e = train(resume).err().unwrap();
+    let e = train(resume).err().unwrap().report();
     assert!(e.contains("state.json") && e.contains("corrupt"), "{e}");
     // Garbage as a bare network.
     fs::write(
@@ -446,7 +446,9 @@ fn a_diverging_run_stops_and_keeps_its_finite_checkpoints() {
     let mut args = tiny(&run, 600, 1);
     args.lr = Some(1e30);
     args.checkpoint_replay = false;
-    let e = train(args).expect_err("a run with --lr 1e30 diverges");
+    let e = train(args)
+        .expect_err("a run with --lr 1e30 diverges")
+        .report();
     eprintln!("{e}");
     assert!(
         e.contains("diverged") && e.contains("--lr") && e.contains("newest finite one"),
@@ -509,7 +511,7 @@ fn oversized_runs_and_edited_configs_are_refused_before_anything_is_written() {
     let big = scratch("too-big");
     let mut args = tiny(&big, 100, 1);
     args.replay_size = Some(100_000_000);
-    let e = train(args).err().unwrap();
+    let e = train(args).err().unwrap().report();
     assert!(
         e.starts_with("--replay-size 100000000 needs 706.2 GB for the replay memory and ")
             && e.contains("GB available"),
@@ -548,7 +550,8 @@ fn oversized_runs_and_edited_configs_are_refused_before_anything_is_written() {
         fs::write(&path, &text).unwrap();
         let e = resume()
             .err()
-            .unwrap_or_else(|| panic!("{field} {value} was accepted"));
+            .unwrap_or_else(|| panic!("{field} {value} was accepted"))
+            .report();
         eprintln!("{e}");
         assert!(
             e.contains(&format!("config.json: {field} {value} ")),
@@ -631,7 +634,7 @@ fn a_rom_named_after_another_game_needs_force_game() {
     let mut args = tiny(&run, 250, 1);
     args.rom = Some(rom.display().to_string());
     args.checkpoint_replay = false;
-    let e = train(args.clone()).err().unwrap();
+    let e = train(args.clone()).err().unwrap().report();
     assert!(
         e.contains("is pong only by its file name") && e.contains("--force-game"),
         "{e}"

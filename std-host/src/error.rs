@@ -127,13 +127,6 @@ impl Error {
     }
 }
 
-// TEMPORARY, while the subcommands move from `String` errors: removed once none is left.
-impl From<Error> for String {
-    fn from(e: Error) -> String {
-        e.report()
-    }
-}
-
 /// Says what a failed step was doing: `rom::load(s).context("cannot resume")`.
 pub trait ResultExt<T> {
     /// The error behind `context`.

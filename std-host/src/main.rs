@@ -71,8 +71,7 @@ fn main() -> ExitCode {
         Some(Command::Record(args)) => record::run(args),
         Some(Command::Infer(args)) => infer::run(args),
         Some(Command::States(args)) => states::run(args),
-        // TEMPORARY until train returns the host error.
-        Some(Command::Train(args)) => train::run(*args).map_err(std_host::error::Error::Usage),
+        Some(Command::Train(args)) => train::run(*args),
         Some(Command::Eval(args)) => eval::run(args),
         Some(Command::Play(args)) => play::run(args),
         Some(Command::Plot(args)) => plot::run(args),

@@ -25,7 +25,7 @@ use serde_json::json;
 
 use crate::arch::with_arch;
 use crate::checkpoint::{self, Manifest, SaveRequest};
-use crate::error::Error;
+use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
 use crate::learner::{ThreadedLearner, set_up_threads};
 use crate::rom;
@@ -54,7 +54,7 @@ pub struct LoadedRom {
     pub path: String,
 }
 
-fn load_rom(spec: Option<&str>) -> Result<LoadedRom, String> {
+fn load_rom(spec: Option<&str>) -> Result<LoadedRom> {
     match spec {
         Some(s) => {
             let r = rom::load(s)?;
@@ -70,16 +70,18 @@ fn load_rom(spec: Option<&str>) -> Result<LoadedRom, String> {
                 bytes,
                 stem,
             }),
-            None => Err("--rom is required: give a ROM file or a game name such as pong".into()),
+            None => Err(Error::Usage(
+                "--rom is required: give a ROM file or a game name such as pong".into(),
+            )),
         },
     }
 }
 
 /// The ROM of a run being resumed: its recorded path, else its game's name, and in
 /// both cases the recorded MD5.
-fn reload_rom(config: &RunConfig) -> Result<LoadedRom, String> {
+fn reload_rom(config: &RunConfig) -> Result<LoadedRom> {
     let candidates = [config.rom_path.as_str(), config.game.as_str()];
-    let mut last_err = String::new();
+    let mut last_err = None;
     for spec in candidates {
         let r = if let Some(stem) = spec.strip_prefix("builtin:") {
             match default_rom() {
@@ -88,7 +90,9 @@ fn reload_rom(config: &RunConfig) -> Result<LoadedRom, String> {
                     stem: s,
                     path: spec.to_string(),
                 }),
-                _ => Err(format!("this build has no built-in ROM {stem}")),
+                _ => Err(Error::Usage(format!(
+                    "this build has no built-in ROM {stem}"
+                ))),
             }
         } else {
             load_rom(Some(spec))
@@ -97,19 +101,22 @@ fn reload_rom(config: &RunConfig) -> Result<LoadedRom, String> {
             Ok(r) if crate::checkpoint::hex_encode(&md5(&r.bytes)) == config.rom_md5 => {
                 return Ok(r);
             }
-            Ok(r) => last_err = format!("ROM {} is not the one the run used (MD5 differs)", r.path),
-            Err(e) => last_err = e,
+            Ok(r) => {
+                last_err = Some(Error::format(
+                    Path::new(&r.path),
+                    "not the ROM the run used (its MD5 differs)",
+                ));
+            }
+            Err(e) => last_err = Some(e),
         }
     }
-    Err(format!(
-        "cannot find the run's ROM ({}): {last_err}",
-        config.rom_path
-    ))
+    let e = last_err.unwrap_or_else(|| Error::Usage("the run names no ROM".into()));
+    Err(e).with_context(|| format!("cannot find the run's ROM ({})", config.rom_path))
 }
 
 /// The environments of a run's settings (its ROM, already checked by
 /// [`rom::identify`], mode, difficulty, sticky actions and episode limit).
-fn env_factory<'r>(rom: &'r LoadedRom, c: &RunConfig) -> Result<EnvFactory<'r>, String> {
+fn env_factory<'r>(rom: &'r LoadedRom, c: &RunConfig) -> Result<EnvFactory<'r>> {
     Rom::identify(&rom.bytes, &rom.stem)
         .and_then(|r| {
             let env = agent::env_config(c.sticky_actions, c.max_episode_frames);
@@ -119,7 +126,7 @@ fn env_factory<'r>(rom: &'r LoadedRom, c: &RunConfig) -> Result<EnvFactory<'r>, 
             };
             EnvFactory::new(r, variant.apply(env))
         })
-        .map_err(|e| format!("ROM {}: {e}", rom.path))
+        .with_context(|| format!("ROM {}", rom.path))
 }
 
 /// The memory the kernel could give this process without swapping (MemAvailable, else
@@ -205,7 +212,7 @@ impl EvalLine {
 
 /// Runs `std-host train`: trains, then says what the run made and how to look at it.
 /// A run stopped by a signal is an error (non-zero exit) naming its resume command.
-pub fn run(args: TrainArgs) -> Result<(), String> {
+pub fn run(args: TrainArgs) -> Result<()> {
     let s = train(args)?;
     let total = s.times.total().max(1) as f64;
     let f = |x: u64| 100.0 * x as f64 / total;
@@ -243,10 +250,11 @@ pub fn run(args: TrainArgs) -> Result<(), String> {
         eprintln!("checkpoint:    {}", c.display());
     }
     if let Some(signal) = s.interrupted {
-        return Err(format!(
-            "stopped by {signal} at agent step {}; continue with: std-host train --resume {dir}",
-            s.steps
-        ));
+        return Err(Error::Interrupted {
+            signal,
+            step: s.steps,
+            run_dir: s.run_dir.clone(),
+        });
     }
     eprintln!(
         "look at it:    std-host eval --checkpoint {dir}\n               std-host play \
@@ -257,10 +265,7 @@ pub fn run(args: TrainArgs) -> Result<(), String> {
 
 /// A fresh run directory: the one asked for (which must not hold a run), or
 /// `runs/GAME-PRESET-sSEED` numbered until free.
-fn new_run_dir(
-    asked: Option<&Path>,
-    c: &RunConfig,
-) -> Result<(PathBuf, crate::files::RunLock), String> {
+fn new_run_dir(asked: Option<&Path>, c: &RunConfig) -> Result<(PathBuf, crate::files::RunLock)> {
     let holds_run = |d: &Path| {
         d.join("config.json").exists()
             || d.join("metrics.jsonl").exists()
@@ -269,15 +274,15 @@ fn new_run_dir(
     let dir = match asked {
         Some(d) => {
             // Locked first, so that of two runs started on one directory only one gets it.
-            fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+            fs::create_dir_all(d).map_err(Error::io("create", d))?;
             let lock = crate::files::lock_run_dir(d)?;
             if holds_run(d) {
-                return Err(format!(
+                return Err(Error::Usage(format!(
                     "run directory {} already holds a run; use --resume {} to continue it, \
                      or another --run-dir",
                     d.display(),
                     d.display()
-                ));
+                )));
             }
             return Ok((d.to_path_buf(), lock));
         }
@@ -292,13 +297,13 @@ fn new_run_dir(
             d
         }
     };
-    fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let lock = crate::files::lock_run_dir(&dir)?;
     Ok((dir, lock))
 }
 
 /// Trains (or resumes) and returns the summary.
-pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
+pub fn train(args: TrainArgs) -> Result<RunSummary> {
     let (config, run_dir, resume_from, rom, _lock) = match &args.resume {
         Some(dir) => {
             // Held until this process ends; a missing directory is reported below.
@@ -309,20 +314,21 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             };
             let given = args.settings_given();
             if !given.is_empty() {
-                return Err(format!(
+                return Err(Error::Usage(format!(
                     "--resume continues a run with its own settings; drop {}",
                     given.join(", ")
-                ));
+                )));
             }
             let p = dir.join("config.json");
-            let text = fs::read(&p).map_err(|e| format!("cannot resume: {}: {e}", p.display()))?;
+            let text = fs::read(&p)
+                .map_err(Error::io("read", &p))
+                .context("cannot resume")?;
             let mut config: RunConfig = serde_json::from_slice(&text)
-                .map_err(|e| format!("cannot resume: {} is corrupt: {e}", p.display()))?;
+                .map_err(|e| Error::format(&p, format!("corrupt: {e}")))
+                .context("cannot resume")?;
             // The file's values as the flags' are checked, then the flags given with
             // --resume.
-            config
-                .validate(Source::File(&p))
-                .map_err(|e| format!("cannot resume: {e}"))?;
+            config.validate(Source::File(&p)).context("cannot resume")?;
             if let Some(s) = args.steps {
                 config.steps = s;
             }
@@ -337,11 +343,11 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             rom::identify(&rom.bytes, &rom.stem, &rom.path, config.force_game)?;
             env_factory(&rom, &config)?;
             let Some(ckpt) = checkpoint::latest(dir)? else {
-                return Err(format!(
+                return Err(Error::Usage(format!(
                     "cannot resume: {} has no checkpoint (the run stopped before its first \
                      one); remove the directory and start the run again",
                     dir.display()
-                ));
+                )));
             };
             (config, dir.clone(), Some(ckpt), rom, lock)
         }
@@ -350,24 +356,23 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
             // Checks the mode and difficulty too, before anything is written.
             let r = rom::identify(&rom.bytes, &rom.stem, &rom.path, args.force_game)?;
             let factory = EnvFactory::new(r, args.variant.apply(agent::env_config(0.0, 0)))
-                .map_err(|e| format!("ROM {}: {e}", rom.path))?;
+                .with_context(|| format!("ROM {}", rom.path))?;
             let mut config = args.config(factory.game());
             config.rom_path = rom.path.clone();
             config.rom_md5 = crate::checkpoint::hex_encode(&md5(&rom.bytes));
             config.validate(Source::Flags)?;
             config.check_memory(Source::Flags, available_memory())?;
             let (dir, lock) = new_run_dir(args.run_dir.as_deref(), &config)?;
-            let json = serde_json::to_vec_pretty(&config).map_err(|e| e.to_string())?;
+            let json = serde_json::to_vec_pretty(&config).map_err(Error::encode("config.json"))?;
             let p = dir.join("config.json");
-            write_atomically(&p, &json)
-                .map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+            write_atomically(&p, &json).map_err(Error::io("write", &p))?;
             (config, dir, None, rom, Some(lock))
         }
     };
     if args.resume.is_some() {
-        let json = serde_json::to_vec_pretty(&config).map_err(|e| e.to_string())?;
+        let json = serde_json::to_vec_pretty(&config).map_err(Error::encode("config.json"))?;
         let p = run_dir.join("config.json");
-        write_atomically(&p, &json).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        write_atomically(&p, &json).map_err(Error::io("write", &p))?;
     }
     eprintln!(
         "{} {} with the {} preset to agent step {}; run directory {}",
@@ -417,18 +422,14 @@ impl Recent {
     }
 }
 
-fn train_arch<A: Arch, const P: usize, const S: usize>(
-    ctx: &Context,
-) -> Result<RunSummary, String> {
+fn train_arch<A: Arch, const P: usize, const S: usize>(ctx: &Context) -> Result<RunSummary> {
     let c = &ctx.config;
     let factory = env_factory(&ctx.rom, c)?;
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
 
     let mut trainer = boxed::<Trainer<A, P, S>>(c.train_config());
-    trainer
-        .init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)
-        .map_err(|e| e.to_string())?;
+    trainer.init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)?;
     let mut extra = set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
 
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
@@ -450,17 +451,14 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let game_name = game.name().to_string();
 
     let (replay, state) = match &ctx.resume_from {
-        None => (
-            ReplayMemory::new(&mut storage, c.replay_size).map_err(|e| e.to_string())?,
-            None,
-        ),
+        None => (ReplayMemory::new(&mut storage, c.replay_size)?, None),
         Some(dir) => {
             let m: Manifest = checkpoint::read_manifest(dir, checkpoint::Needed::Everything)?;
             check_manifest(&m, dir, arch_name, &game_name, n_actions, &c.rom_md5)?;
             if !m.resumable {
-                return Err(format!(
-                    "checkpoint {} was not taken at an episode boundary and cannot be resumed",
-                    dir.display()
+                return Err(Error::format(
+                    dir,
+                    "not taken at an episode boundary, so it cannot be resumed",
                 ));
             }
             checkpoint::load_trainer(dir, &m, &mut trainer)?;
@@ -469,7 +467,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                 Some(info) if info.capacity == c.replay_size => {
                     let mut r =
                         ReplayMemory::restore(&mut storage, info.capacity, info.cursor, info.len)
-                            .map_err(|e| format!("checkpoint {}: {e}", dir.display()))?;
+                            .with_context(|| format!("checkpoint {}", dir.display()))?;
                     checkpoint::load_replay(dir, &m, &mut r)?;
                     eprintln!(
                         "resuming from {} at agent step {} with its replay memory ({} transitions)",
@@ -492,7 +490,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                         state.counters.steps,
                         c.learning_starts + 1
                     );
-                    ReplayMemory::new(&mut storage, c.replay_size).map_err(|e| e.to_string())?
+                    ReplayMemory::new(&mut storage, c.replay_size)?
                 }
             };
             // The stopped run's lines after the checkpoint are steps this run redoes.
@@ -525,23 +523,21 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
         4,
         seeds::derive(c.seed, seeds::Q_STATES, 0),
         &mut q_states,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
 
     let agent_config = c.agent_config();
     let mut agent = match state {
         None => Agent::new(factory, replay, &mut minibatch, agent_config, c.seed),
         Some(s) => Agent::resume(factory, replay, &mut minibatch, agent_config, c.seed, s),
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
 
-    let config_json = serde_json::to_value(c).map_err(|e| e.to_string())?;
+    let config_json = serde_json::to_value(c).map_err(Error::encode("the run configuration"))?;
     let save = |agent: &Agent<'_>,
                 trainer: &Trainer<A, P, S>,
                 name: &str,
                 resumable: bool,
                 state: AgentState|
-     -> crate::error::Result<PathBuf> {
+     -> Result<PathBuf> {
         let replay = c.checkpoint_replay.then(|| agent.replay());
         checkpoint::save(
             &checkpoints,
@@ -605,13 +601,11 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
         };
         if start_steps == 0 {
             // The untrained network on the held-out states.
-            let q = agent::average_max_q(&mut learner, &q_states).map_err(|e| e.to_string())?;
+            let q = agent::average_max_q(&mut learner, &q_states)?;
             metrics.write(0, 0, json!({"eval/avg_max_q": q, "epoch": 0}))?;
         }
         while agent.counters().steps < c.steps {
-            let r = agent
-                .step(&mut learner, &clock)
-                .map_err(|e| e.to_string())?;
+            let r = agent.step(&mut learner, &clock)?;
             times.add(&r.times);
             let n = *agent.counters();
             if let Some(u) = r.update {
@@ -669,9 +663,8 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
                     &c.eval_config(c.eval_epsilon, Some(c.eval_steps), 0),
                     &mut learner,
                     seeds::derive(c.seed, seeds::EVAL, epoch),
-                )
-                .map_err(|e| e.to_string())?;
-                let q = agent::average_max_q(&mut learner, &q_states).map_err(|e| e.to_string())?;
+                )?;
+                let q = agent::average_max_q(&mut learner, &q_states)?;
                 eval_time += t.elapsed();
                 let line = EvalLine {
                     step: n.steps,
@@ -842,8 +835,8 @@ fn diverged(
     what: &str,
     c: &RunConfig,
     last: &Option<PathBuf>,
-) -> String {
-    format!(
+) -> Error {
+    Error::Diverged(format!(
         "training diverged at agent step {} (update {}): {what}; stopped without writing \
          a checkpoint of it ({}); a lower --lr than {} may help",
         n.steps,
@@ -853,7 +846,7 @@ fn diverged(
             None => "there is no earlier checkpoint".to_string(),
         },
         c.lr
-    )
+    ))
 }
 
 /// Refuses a checkpoint made for another network, game or ROM.
@@ -864,7 +857,7 @@ pub fn check_manifest(
     game: &str,
     n_actions: usize,
     rom_md5: &str,
-) -> crate::error::Result<()> {
+) -> Result<()> {
     if m.arch != arch {
         return Err(Error::Usage(format!(
             "checkpoint {} holds a {} network, but this run uses {arch}",
