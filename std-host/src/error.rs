@@ -23,8 +23,8 @@ pub enum Error {
         action: &'static str,
         source: std::io::Error,
     },
-    /// A file whose contents are bad: truncated, corrupt, edited, or not what it should
-    /// hold.
+    /// A file whose contents are bad or unusable here: truncated, corrupt, edited, not
+    /// what it should hold, or a setting this machine or run cannot take.
     #[error("{}: {detail}", path.display())]
     Format { path: PathBuf, detail: String },
     /// The arguments ask for what cannot be done: flags that do not go together, a name
@@ -127,7 +127,9 @@ impl Error {
     }
 }
 
-/// Says what a failed step was doing: `rom::load(s).context("cannot resume")`.
+/// Says what a failed step was doing: `rom::load(s).context("cannot resume")`. Any
+/// error that converts into [`Error`] takes it; an `std::io::Error` has none, so that
+/// its path is given with [`Error::io`].
 pub trait ResultExt<T> {
     /// The error behind `context`.
     fn context(self, context: impl Into<String>) -> Result<T>;
