@@ -621,7 +621,7 @@ fn record_command_matches_ale_py_in_a_mode_and_on_a_tall_screen() {
             frame_skip: 4,
             variant: std_host::args::GameVariant { mode, difficulty },
         })
-        .unwrap_or_else(|e| panic!("{game}: record: {e}"));
+        .unwrap_or_else(|e| panic!("{game}: record: {}", e.report()));
         let ours = std::fs::read(&out).unwrap();
         let seq = match (mode, difficulty) {
             (Some(m), Some(d)) => format!("fs4m{m}d{d}"),
