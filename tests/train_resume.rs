@@ -149,7 +149,7 @@ fn resumed_runs_end_identical_to_uninterrupted_ones() {
         lr: Some(0.1),
         ..TrainArgs::default()
     };
-    let e = train(bad).err().unwrap();
+    let e = train(bad).err().unwrap().report();
     assert!(e.contains("--lr"), "{e}");
     let _ = fs::remove_dir_all(&split);
     let _ = fs::remove_dir_all(&whole);
@@ -249,7 +249,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     train(args.clone()).unwrap();
 
     // A run directory holding a run is never reused.
-    let e = train(args.clone()).err().unwrap();
+    let e = train(args.clone()).err().unwrap().report();
     assert!(e.contains("already holds a run"), "{e}");
 
     // Without the replay memory in the checkpoint, a resume starts with an empty one.
@@ -281,7 +281,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         fs::copy(&f, old.join(f.file_name().unwrap())).unwrap();
     }
     fs::remove_file(old.join("state.digest")).unwrap();
-    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap().report();
     assert!(e.contains("state.digest") && e.contains("missing"), "{e}");
     let state = fs::read_to_string(old.join("state.json")).unwrap();
     assert!(state.contains("\"format\": 2"), "{state}");
@@ -295,7 +295,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let v1 = fs::read_to_string(old.join("state.json")).unwrap();
     let noop = with_number(&v1, "\"noop_max\": ", "4000000000");
     fs::write(old.join("state.json"), noop).unwrap();
-    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap().report();
     assert!(
         e.contains("state.json: noop_max 4000000000 is not in 0..=10000"),
         "{e}"
@@ -304,7 +304,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let bad_phi = v1.replacen("\"phi\": \"", "\"phi\": \"no-such-", 1);
     assert_ne!(bad_phi, v1, "state.json names its phi");
     fs::write(old.join("state.json"), bad_phi).unwrap();
-    let e = evaluate(&eval(&old, "catch")).err().unwrap();
+    let e = evaluate(&eval(&old, "catch")).err().unwrap().report();
     assert!(
         e.contains("state.json: the run configuration it holds is not one"),
         "{e}"
@@ -314,7 +314,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     // Another architecture.
     let mut other = eval(&fin, "catch");
     other.arch = Some(NetArch::Nature2015);
-    let e = evaluate(&other).err().unwrap();
+    let e = evaluate(&other).err().unwrap().report();
     assert!(e.contains("nips2013") && e.contains("nature2015"), "{e}");
     // A bare safetensors file.
     let bare = scratch("bare");
@@ -330,7 +330,7 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let ckpt = std_host::checkpoint::latest(&run).unwrap().unwrap();
     let net = ckpt.join("network.safetensors");
     corrupt(&net);
-    let e = evaluate(&eval(&ckpt, "catch")).err().unwrap();
+    let e = evaluate(&eval(&ckpt, "catch")).err().unwrap().report();
     assert!(
         e.contains("network.safetensors") && e.contains("corrupt"),
         "{e}"
@@ -340,14 +340,14 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
         no_progress: true,
         ..TrainArgs::default()
     };
-    let e = train(resume.clone()).err().unwrap();
+    let e = train(resume.clone()).err().unwrap().report();
     assert!(
         e.contains("network.safetensors") && e.contains("corrupt"),
         "{e}"
     );
     let b = fs::read(&net).unwrap();
     fs::write(&net, &b[..b.len() - 100]).unwrap();
-    let e = train(resume.clone()).err().unwrap();
+    let e = train(resume.clone()).err().unwrap().report();
     assert!(
         e.contains("network.safetensors") && e.contains("truncated"),
         "{e}"
@@ -359,10 +359,10 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     let mut edited = state.clone().into_bytes();
     edited[at] = if digit == b'9' { b'8' } else { digit + 1 };
     fs::write(ckpt.join("state.json"), &edited).unwrap();
-    let e = train(resume.clone()).err().unwrap();
+    let e = train(resume.clone()).err().unwrap().report();
     assert!(e.contains("state.json") && e.contains("edited"), "{e}");
     fs::write(ckpt.join("state.json"), b"{\"format\": 1, \"arch\": ").unwrap();
-    let e = train(resume).err().unwrap();
+    let e = train(resume).err().unwrap().report();
     assert!(e.contains("state.json") && e.contains("corrupt"), "{e}");
     // Garbage as a bare network.
     fs::write(
@@ -372,7 +372,8 @@ fn bad_checkpoints_and_run_dirs_are_refused() {
     .unwrap();
     let e = evaluate(&eval(&bare.join("junk.safetensors"), "catch"))
         .err()
-        .unwrap();
+        .unwrap()
+        .report();
     assert!(e.contains("junk.safetensors"), "{e}");
     let _ = fs::remove_dir_all(&run);
     let _ = fs::remove_dir_all(&bare);
@@ -409,14 +410,14 @@ fn another_games_roms_are_refused() {
         json: false,
     };
     // A checkpoint of another game (Catch has 3 actions, Breakout 4): refused, naming both.
-    let e = evaluate(&eval(&run.join("final"))).err().unwrap();
+    let e = evaluate(&eval(&run.join("final"))).err().unwrap().report();
     assert!(e.contains("catch") && e.contains("breakout"), "{e}");
     // A bare safetensors file with the wrong action count.
     let bare = scratch("other-game-bare");
     fs::create_dir_all(&bare).unwrap();
     let net = bare.join("net.safetensors");
     fs::copy(run.join("final/network.safetensors"), &net).unwrap();
-    let e = evaluate(&eval(&net)).err().unwrap();
+    let e = evaluate(&eval(&net)).err().unwrap().report();
     assert!(e.contains("3 actions") && e.contains("breakout"), "{e}");
     let _ = fs::remove_dir_all(&run);
     let _ = fs::remove_dir_all(&bare);
@@ -445,7 +446,9 @@ fn a_diverging_run_stops_and_keeps_its_finite_checkpoints() {
     let mut args = tiny(&run, 600, 1);
     args.lr = Some(1e30);
     args.checkpoint_replay = false;
-    let e = train(args).expect_err("a run with --lr 1e30 diverges");
+    let e = train(args)
+        .expect_err("a run with --lr 1e30 diverges")
+        .report();
     eprintln!("{e}");
     assert!(
         e.contains("diverged") && e.contains("--lr") && e.contains("newest finite one"),
@@ -489,7 +492,8 @@ fn non_finite_weights_are_refused_naming_the_file_and_the_tensor() {
     fs::write(bare.join("net.safetensors"), &b).unwrap();
     let e = evaluate(&eval_args(&bare.join("net.safetensors")))
         .err()
-        .unwrap();
+        .unwrap()
+        .report();
     assert!(
         e.contains("net.safetensors")
             && e.contains("`conv1.weight` holds a non-finite value")
@@ -507,7 +511,7 @@ fn oversized_runs_and_edited_configs_are_refused_before_anything_is_written() {
     let big = scratch("too-big");
     let mut args = tiny(&big, 100, 1);
     args.replay_size = Some(100_000_000);
-    let e = train(args).err().unwrap();
+    let e = train(args).err().unwrap().report();
     assert!(
         e.starts_with("--replay-size 100000000 needs 706.2 GB for the replay memory and ")
             && e.contains("GB available"),
@@ -546,7 +550,8 @@ fn oversized_runs_and_edited_configs_are_refused_before_anything_is_written() {
         fs::write(&path, &text).unwrap();
         let e = resume()
             .err()
-            .unwrap_or_else(|| panic!("{field} {value} was accepted"));
+            .unwrap_or_else(|| panic!("{field} {value} was accepted"))
+            .report();
         eprintln!("{e}");
         assert!(
             e.contains(&format!("config.json: {field} {value} ")),
@@ -605,7 +610,7 @@ fn eval_needs_only_the_network_and_a_removed_latest_checkpoint_falls_back() {
         }
     }
     fs::write(run.join("checkpoints/latest"), "step-0000000399").unwrap();
-    let e = std_host::checkpoint::latest(&run).unwrap_err();
+    let e = std_host::checkpoint::latest(&run).unwrap_err().report();
     assert!(
         e.contains("names") && e.contains("step-0000000399, which does not exist"),
         "{e}"
@@ -629,7 +634,7 @@ fn a_rom_named_after_another_game_needs_force_game() {
     let mut args = tiny(&run, 250, 1);
     args.rom = Some(rom.display().to_string());
     args.checkpoint_replay = false;
-    let e = train(args.clone()).err().unwrap();
+    let e = train(args.clone()).err().unwrap().report();
     assert!(
         e.contains("is pong only by its file name") && e.contains("--force-game"),
         "{e}"
@@ -654,7 +659,7 @@ fn a_rom_named_after_another_game_needs_force_game() {
     let net = bare.join("net.safetensors");
     fs::copy(run.join("final/network.safetensors"), &net).unwrap();
     eval.checkpoint = net;
-    let e = evaluate(&eval).err().unwrap();
+    let e = evaluate(&eval).err().unwrap().report();
     assert!(e.contains("--force-game"), "{e}");
     eval.force_game = true;
     evaluate(&eval).unwrap();

@@ -85,8 +85,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
-            eprintln!("error: {msg}");
+        Err(e) => {
+            // The error and its causes on one line: `error: context: cause`.
+            eprintln!("error: {}", e.report());
             ExitCode::FAILURE
         }
     }

@@ -23,6 +23,7 @@ use serde_json::json;
 
 use crate::arch::with_arch;
 use crate::checkpoint::{self, Manifest};
+use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
 use crate::learner::{ThreadedLearner, set_up_threads};
 use crate::rom;
@@ -39,31 +40,29 @@ use session::Session;
 
 /// The ROM of a run being resumed: its recorded path, else its game's name (the
 /// built-in game's, or one in the ROM directory), and in both cases the recorded MD5.
-fn reload_rom(config: &RunConfig) -> Result<rom::Rom, String> {
-    let mut last_err = String::new();
+fn reload_rom(config: &RunConfig) -> Result<rom::Rom> {
+    let mut last_err = None;
     for spec in [config.rom_path.as_str(), config.game.as_str()] {
         match rom::load(spec) {
             Ok(r) if crate::checkpoint::hex_encode(&md5(&r.bytes)) == config.rom_md5 => {
                 return Ok(r);
             }
             Ok(r) => {
-                last_err = format!(
-                    "ROM {} is not the one the run used (MD5 differs)",
-                    r.path.display()
-                )
+                last_err = Some(Error::format(
+                    &r.path,
+                    "not the ROM the run used (its MD5 differs)",
+                ));
             }
-            Err(e) => last_err = e,
+            Err(e) => last_err = Some(e),
         }
     }
-    Err(format!(
-        "cannot find the run's ROM ({}): {last_err}",
-        config.rom_path
-    ))
+    let e = last_err.unwrap_or_else(|| Error::Usage("the run names no ROM".into()));
+    Err(e).with_context(|| format!("cannot find the run's ROM ({})", config.rom_path))
 }
 
 /// The environments of a run's settings (its ROM, already checked by
 /// [`rom::identify`], mode, difficulty, sticky actions and episode limit).
-fn env_factory<'r>(rom: &'r rom::Rom, c: &RunConfig) -> Result<EnvFactory<'r>, String> {
+fn env_factory<'r>(rom: &'r rom::Rom, c: &RunConfig) -> Result<EnvFactory<'r>> {
     dqn_core::ale::Rom::identify(&rom.bytes, &rom.stem())
         .and_then(|r| {
             let env = agent::env_config(c.sticky_actions, c.max_episode_frames);
@@ -73,7 +72,7 @@ fn env_factory<'r>(rom: &'r rom::Rom, c: &RunConfig) -> Result<EnvFactory<'r>, S
             };
             EnvFactory::new(r, variant.apply(env))
         })
-        .map_err(|e| format!("ROM {}: {e}", rom.path.display()))
+        .with_context(|| format!("ROM {}", rom.path.display()))
 }
 
 /// The memory the kernel could give this process without swapping (MemAvailable, else
@@ -159,7 +158,7 @@ impl EvalLine {
 
 /// Runs `std-host train`: trains, then says what the run made and how to look at it.
 /// A run stopped by a signal is an error (non-zero exit) naming its resume command.
-pub fn run(args: TrainArgs) -> Result<(), String> {
+pub fn run(args: TrainArgs) -> Result<()> {
     let s = train(args)?;
     let total = s.times.total().max(1) as f64;
     let f = |x: u64| 100.0 * x as f64 / total;
@@ -197,10 +196,11 @@ pub fn run(args: TrainArgs) -> Result<(), String> {
         eprintln!("checkpoint:    {}", c.display());
     }
     if let Some(signal) = s.interrupted {
-        return Err(format!(
-            "stopped by {signal} at agent step {}; continue with: std-host train --resume {dir}",
-            s.steps
-        ));
+        return Err(Error::Interrupted {
+            signal,
+            step: s.steps,
+            run_dir: s.run_dir.clone(),
+        });
     }
     eprintln!(
         "look at it:    std-host eval --checkpoint {dir}\n               std-host play \
@@ -211,10 +211,7 @@ pub fn run(args: TrainArgs) -> Result<(), String> {
 
 /// A fresh run directory: the one asked for (which must not hold a run), or
 /// `runs/GAME-PRESET-sSEED` numbered until free.
-fn new_run_dir(
-    asked: Option<&Path>,
-    c: &RunConfig,
-) -> Result<(PathBuf, crate::files::RunLock), String> {
+fn new_run_dir(asked: Option<&Path>, c: &RunConfig) -> Result<(PathBuf, crate::files::RunLock)> {
     let holds_run = |d: &Path| {
         d.join("config.json").exists()
             || d.join("metrics.jsonl").exists()
@@ -223,15 +220,15 @@ fn new_run_dir(
     let dir = match asked {
         Some(d) => {
             // Locked first, so that of two runs started on one directory only one gets it.
-            fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+            fs::create_dir_all(d).map_err(Error::io("create", d))?;
             let lock = crate::files::lock_run_dir(d)?;
             if holds_run(d) {
-                return Err(format!(
+                return Err(Error::Usage(format!(
                     "run directory {} already holds a run; use --resume {} to continue it, \
                      or another --run-dir",
                     d.display(),
                     d.display()
-                ));
+                )));
             }
             return Ok((d.to_path_buf(), lock));
         }
@@ -246,13 +243,13 @@ fn new_run_dir(
             d
         }
     };
-    fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    fs::create_dir_all(&dir).map_err(Error::io("create", &dir))?;
     let lock = crate::files::lock_run_dir(&dir)?;
     Ok((dir, lock))
 }
 
 /// Trains (or resumes) and returns the summary.
-pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
+pub fn train(args: TrainArgs) -> Result<RunSummary> {
     let progress = !args.no_progress && std::io::stderr().is_terminal();
     let ctx = match &args.resume {
         Some(dir) => resumed(&args, dir, progress)?,
@@ -275,14 +272,14 @@ pub fn train(args: TrainArgs) -> Result<RunSummary, String> {
 
 /// A new run: the ROM and settings checked, a run directory made and `config.json`
 /// written.
-fn fresh(args: &TrainArgs, progress: bool) -> Result<Context, String> {
+fn fresh(args: &TrainArgs, progress: bool) -> Result<Context> {
     // Without --rom, the built-in game.
     let rom = rom::load(args.rom.as_deref().unwrap_or(crate::builtin::NAME))?;
     let path = rom.path.display().to_string();
     // Checks the mode and difficulty too, before anything is written.
     let r = rom::identify(&rom.bytes, &rom.stem(), &path, args.force_game)?;
     let factory = EnvFactory::new(r, args.variant.apply(agent::env_config(0.0, 0)))
-        .map_err(|e| format!("ROM {path}: {e}"))?;
+        .with_context(|| format!("ROM {path}"))?;
     let mut config = args.config(factory.game());
     config.rom_path = path;
     config.rom_md5 = crate::checkpoint::hex_encode(&md5(&rom.bytes));
@@ -302,7 +299,7 @@ fn fresh(args: &TrainArgs, progress: bool) -> Result<Context, String> {
 
 /// A run continued from its latest checkpoint with its own settings (only `--steps`
 /// and `--threads` may change), its ROM found again and checked.
-fn resumed(args: &TrainArgs, dir: &Path, progress: bool) -> Result<Context, String> {
+fn resumed(args: &TrainArgs, dir: &Path, progress: bool) -> Result<Context> {
     // Held until this process ends; a missing directory is reported below.
     let lock = if dir.is_dir() {
         Some(crate::files::lock_run_dir(dir)?)
@@ -311,19 +308,20 @@ fn resumed(args: &TrainArgs, dir: &Path, progress: bool) -> Result<Context, Stri
     };
     let given = args.settings_given();
     if !given.is_empty() {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "--resume continues a run with its own settings; drop {}",
             given.join(", ")
-        ));
+        )));
     }
     let p = dir.join("config.json");
-    let text = fs::read(&p).map_err(|e| format!("cannot resume: {}: {e}", p.display()))?;
+    let text = fs::read(&p)
+        .map_err(Error::io("read", &p))
+        .context("cannot resume")?;
     let mut config: RunConfig = serde_json::from_slice(&text)
-        .map_err(|e| format!("cannot resume: {} is corrupt: {e}", p.display()))?;
+        .map_err(|e| Error::format(&p, format!("corrupt: {e}")))
+        .context("cannot resume")?;
     // The file's values as the flags' are checked, then the flags given with --resume.
-    config
-        .validate(Source::File(&p))
-        .map_err(|e| format!("cannot resume: {e}"))?;
+    config.validate(Source::File(&p)).context("cannot resume")?;
     if let Some(s) = args.steps {
         config.steps = s;
     }
@@ -339,11 +337,11 @@ fn resumed(args: &TrainArgs, dir: &Path, progress: bool) -> Result<Context, Stri
     rom::identify(&rom.bytes, &rom.stem(), &path, config.force_game)?;
     env_factory(&rom, &config)?;
     let Some(ckpt) = checkpoint::latest(dir)? else {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "cannot resume: {} has no checkpoint (the run stopped before its first \
              one); remove the directory and start the run again",
             dir.display()
-        ));
+        )));
     };
     write_config(dir, &config)?;
     Ok(Context {
@@ -356,10 +354,10 @@ fn resumed(args: &TrainArgs, dir: &Path, progress: bool) -> Result<Context, Stri
     })
 }
 
-fn write_config(run_dir: &Path, config: &RunConfig) -> Result<(), String> {
-    let json = serde_json::to_vec_pretty(config).map_err(|e| e.to_string())?;
+fn write_config(run_dir: &Path, config: &RunConfig) -> Result<()> {
+    let json = serde_json::to_vec_pretty(config).map_err(Error::encode("config.json"))?;
     let p = run_dir.join("config.json");
-    write_atomically(&p, &json).map_err(|e| format!("cannot write {}: {e}", p.display()))
+    write_atomically(&p, &json).map_err(Error::io("write", &p))
 }
 
 /// A run about to train: its settings, directory, ROM and the checkpoint it resumes.
@@ -375,9 +373,7 @@ struct Context {
 
 /// Algorithm 1 ("deep Q-learning with experience replay") on network `A`: set-up, the
 /// loop over agent steps, finish.
-fn train_arch<A: Arch, const P: usize, const S: usize>(
-    ctx: &Context,
-) -> Result<RunSummary, String> {
+fn train_arch<A: Arch, const P: usize, const S: usize>(ctx: &Context) -> Result<RunSummary> {
     let c = &ctx.config;
     // Set-up: the environments, the networks and their threads, the replay memory
     // ("initialize replay memory D to capacity N"), the agent and the metrics, fresh
@@ -386,9 +382,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let game = factory.game();
     let n_actions = game.spec().minimal_actions.len();
     let mut trainer = boxed::<Trainer<A, P, S>>(c.train_config());
-    trainer
-        .init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)
-        .map_err(|e| e.to_string())?;
+    trainer.init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)?;
     let mut extra = set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
     let mut storage = vec![0u8; ReplayMemory::bytes_for(c.replay_size)];
@@ -396,7 +390,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     remove_leftovers(&ctx.run_dir);
     let (replay, state, metrics) = match &ctx.resume_from {
         None => (
-            ReplayMemory::new(&mut storage, c.replay_size).map_err(|e| e.to_string())?,
+            ReplayMemory::new(&mut storage, c.replay_size)?,
             None,
             Metrics::open(&ctx.run_dir)?,
         ),
@@ -412,8 +406,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let mut agent = match state {
         None => Agent::new(factory, replay, &mut minibatch, agent_config, c.seed),
         Some(s) => Agent::resume(factory, replay, &mut minibatch, agent_config, c.seed, s),
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
     let mut learner = ThreadedLearner {
         trainer: &mut trainer,
         extra: &mut extra,
@@ -433,9 +426,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     // The loop: act epsilon-greedily, store the transition, learn from a minibatch
     // (all in `Agent::step`); then log, evaluate at the end of an epoch, checkpoint.
     while agent.counters().steps < c.steps {
-        let r = agent
-            .step(&mut learner, &clock)
-            .map_err(|e| e.to_string())?;
+        let r = agent.step(&mut learner, &clock)?;
         let n = *agent.counters();
         session.times.add(&r.times);
         if let Some(u) = r.update {
@@ -483,14 +474,14 @@ fn restore<'s, A: Arch, const P: usize, const S: usize>(
     game: &str,
     trainer: &mut Trainer<A, P, S>,
     storage: &'s mut [u8],
-) -> Result<(ReplayMemory<'s>, AgentState, bool), String> {
+) -> Result<(ReplayMemory<'s>, AgentState, bool)> {
     let m: Manifest = checkpoint::read_manifest(dir, checkpoint::Needed::Everything)?;
     let n_actions = trainer.online.n_actions();
     check_manifest(&m, dir, arch, game, n_actions, &c.rom_md5)?;
     if !m.resumable {
-        return Err(format!(
-            "checkpoint {} was not taken at an episode boundary and cannot be resumed",
-            dir.display()
+        return Err(Error::format(
+            dir,
+            "not taken at an episode boundary, so it cannot be resumed",
         ));
     }
     checkpoint::load_trainer(dir, &m, trainer)?;
@@ -498,7 +489,7 @@ fn restore<'s, A: Arch, const P: usize, const S: usize>(
     match m.replay {
         Some(info) if info.capacity == c.replay_size => {
             let mut r = ReplayMemory::restore(storage, info.capacity, info.cursor, info.len)
-                .map_err(|e| format!("checkpoint {}: {e}", dir.display()))?;
+                .with_context(|| format!("checkpoint {}", dir.display()))?;
             checkpoint::load_replay(dir, &m, &mut r)?;
             eprintln!(
                 "resuming from {} at agent step {} with its replay memory ({} transitions)",
@@ -521,7 +512,7 @@ fn restore<'s, A: Arch, const P: usize, const S: usize>(
                 state.counters.steps,
                 c.learning_starts + 1
             );
-            let r = ReplayMemory::new(storage, c.replay_size).map_err(|e| e.to_string())?;
+            let r = ReplayMemory::new(storage, c.replay_size)?;
             Ok((r, state, false))
         }
     }
@@ -534,7 +525,7 @@ fn reopen_metrics(
     checkpoint: &Path,
     state: &AgentState,
     replay_restored: bool,
-) -> Result<Metrics, String> {
+) -> Result<Metrics> {
     let path = ctx.run_dir.join(metrics::FILE);
     let at = state.counters;
     let removed = metrics::truncate_after(&path, at.steps)?;
@@ -558,7 +549,7 @@ fn reopen_metrics(
 
 /// The fixed held-out states the average max Q is measured on: random play, before
 /// any training, the same for every session of a run.
-fn held_out_states(factory: &EnvFactory<'_>, c: &RunConfig) -> Result<Vec<u8>, String> {
+fn held_out_states(factory: &EnvFactory<'_>, c: &RunConfig) -> Result<Vec<u8>> {
     let mut q_states = vec![0u8; c.q_states * STATE_LEN];
     agent::collect_random_states(
         factory,
@@ -567,8 +558,7 @@ fn held_out_states(factory: &EnvFactory<'_>, c: &RunConfig) -> Result<Vec<u8>, S
         4,
         seeds::derive(c.seed, seeds::Q_STATES, 0),
         &mut q_states,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     Ok(q_states)
 }
 
@@ -580,34 +570,34 @@ pub fn check_manifest(
     game: &str,
     n_actions: usize,
     rom_md5: &str,
-) -> Result<(), String> {
+) -> Result<()> {
     if m.arch != arch {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} holds a {} network, but this run uses {arch}",
             dir.display(),
             m.arch
-        ));
+        )));
     }
     if m.game != game {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} was trained on {}, not {game}",
             dir.display(),
             m.game
-        ));
+        )));
     }
     if m.n_actions != n_actions {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} has {} actions, but {game} has {n_actions}",
             dir.display(),
             m.n_actions
-        ));
+        )));
     }
     if !rom_md5.is_empty() && m.rom_md5 != rom_md5 {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "checkpoint {} was made with another {game} ROM (MD5 {} vs {rom_md5})",
             dir.display(),
             m.rom_md5
-        ));
+        )));
     }
     Ok(())
 }

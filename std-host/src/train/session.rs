@@ -17,6 +17,7 @@ use serde_json::json;
 use super::metrics::{Metrics, name};
 use super::{Context, EvalLine, RunConfig, RunSummary, resident_memory};
 use crate::checkpoint::{self, SaveRequest};
+use crate::error::{Error, Result};
 
 /// Resumable checkpoints kept besides the newest.
 const KEEP_CHECKPOINTS: usize = 2;
@@ -78,9 +79,10 @@ impl<'a> Session<'a> {
         start_steps: u64,
         policy: &mut impl QPolicy,
         q_states: &[u8],
-    ) -> Result<Self, String> {
+    ) -> Result<Self> {
         let c = &ctx.config;
-        let config_json = serde_json::to_value(c).map_err(|e| e.to_string())?;
+        let config_json =
+            serde_json::to_value(c).map_err(Error::encode("the run configuration"))?;
         let bar = if ctx.progress {
             let b = ProgressBar::with_draw_target(Some(c.steps), ProgressDrawTarget::stderr());
             b.set_style(
@@ -95,7 +97,7 @@ impl<'a> Session<'a> {
         };
         crate::signals::install();
         if start_steps == 0 {
-            let q = agent::average_max_q(policy, q_states).map_err(|e| e.to_string())?;
+            let q = agent::average_max_q(policy, q_states)?;
             metrics.write(0, 0, json!({(name::AVG_MAX_Q): q, (name::EPOCH): 0}))?;
         }
         let now = Instant::now();
@@ -136,7 +138,7 @@ impl<'a> Session<'a> {
         u: UpdateStats,
         epsilon: f64,
         trainer: &Trainer<A, P, S>,
-    ) -> Result<(), String> {
+    ) -> Result<()> {
         // Free: the loss is computed anyway, and a NaN or infinity in the online network
         // reaches it (the ReLUs pass NaN on, as PyTorch's do).
         if !u.td_loss.is_finite() {
@@ -172,12 +174,7 @@ impl<'a> Session<'a> {
     }
 
     /// Writes the game that ended.
-    pub fn log_episode(
-        &mut self,
-        n: &Counters,
-        ep: EpisodeStats,
-        epsilon: f64,
-    ) -> Result<(), String> {
+    pub fn log_episode(&mut self, n: &Counters, ep: EpisodeStats, epsilon: f64) -> Result<()> {
         self.recent.push(ep.score);
         self.metrics.write(
             n.steps,
@@ -199,7 +196,7 @@ impl<'a> Session<'a> {
         factory: &EnvFactory<'_>,
         policy: &mut impl QPolicy,
         q_states: &[u8],
-    ) -> Result<(), String> {
+    ) -> Result<()> {
         let c = self.config();
         let t = Instant::now();
         let epoch = n.steps / c.epoch_steps;
@@ -208,9 +205,8 @@ impl<'a> Session<'a> {
             &c.eval_config(c.eval_epsilon, Some(c.eval_steps), 0),
             policy,
             seeds::derive(c.seed, seeds::EVAL, epoch),
-        )
-        .map_err(|e| e.to_string())?;
-        let q = agent::average_max_q(policy, q_states).map_err(|e| e.to_string())?;
+        )?;
+        let q = agent::average_max_q(policy, q_states)?;
         self.eval_time += t.elapsed();
         let line = EvalLine {
             step: n.steps,
@@ -231,7 +227,7 @@ impl<'a> Session<'a> {
                    (name::EPOCH): epoch}),
         )?;
         if let Err(e) = crate::plot::plot_run(&self.ctx.run_dir) {
-            eprintln!("note: plots not drawn: {e}");
+            eprintln!("note: plots not drawn: {}", e.report());
         }
         let t = &self.times;
         let total = t.total().max(1) as f64;
@@ -257,7 +253,7 @@ impl<'a> Session<'a> {
         &mut self,
         agent: &Agent<'_>,
         trainer: &Trainer<A, P, S>,
-    ) -> Result<(), String> {
+    ) -> Result<()> {
         let Some(state) = agent.boundary_state() else {
             return Ok(());
         };
@@ -326,7 +322,7 @@ impl<'a> Session<'a> {
         mut self,
         agent: &Agent<'_>,
         trainer: &Trainer<A, P, S>,
-    ) -> Result<RunSummary, String> {
+    ) -> Result<RunSummary> {
         let c = self.config();
         self.bar.finish_and_clear();
         let n = *agent.counters();
@@ -385,7 +381,7 @@ impl<'a> Session<'a> {
         trainer: &Trainer<A, P, S>,
         resumable: bool,
         state: AgentState,
-    ) -> Result<PathBuf, String> {
+    ) -> Result<PathBuf> {
         let c = self.config();
         checkpoint::save(
             dir,
@@ -415,8 +411,8 @@ impl<'a> Session<'a> {
 
     /// The error a diverged run stops with: where, what was not finite, and the finite
     /// checkpoint it leaves.
-    fn diverged(&self, n: &Counters, what: &str) -> String {
-        format!(
+    fn diverged(&self, n: &Counters, what: &str) -> Error {
+        Error::Diverged(format!(
             "training diverged at agent step {} (update {}): {what}; stopped without writing \
              a checkpoint of it ({}); a lower --lr than {} may help",
             n.steps,
@@ -426,6 +422,6 @@ impl<'a> Session<'a> {
                 None => "there is no earlier checkpoint".to_string(),
             },
             self.config().lr
-        )
+        ))
     }
 }
