@@ -76,15 +76,21 @@ pub struct Layout {
     pub flat: usize,
     pub hidden: usize,
     pub params: usize,
-    /// The activations and scratch of a forward pass, `0..forward`.
+    /// The activations of a forward pass and the regrouped conv weights.
     pub fwd: ForwardLayout,
-    /// Floats of [`Layout::fwd`].
-    pub forward: usize,
-    /// The gradients and scratch of a backward pass, `forward..scratch`.
+    /// The gradients of a backward pass.
     pub bwd: BackwardLayout,
-    /// Floats of a training workspace's memory (forward and backward).
+    /// One lane's scratch (offsets inside the lane).
+    pub lane: LaneLayout,
+    /// [`LANES`] lanes' scratch, one after another.
+    pub lanes: Region,
+    /// Floats of a training workspace's memory (forward, backward and the lanes).
     pub scratch: usize,
 }
+
+/// Threads an f32 pass splits its work over at most: each has its own [`LaneLayout`]
+/// scratch (and GEMM packing buffers), so the count is fixed at compile time.
+pub const LANES: usize = 4;
 
 /// A region of a flat buffer: offset and length (floats).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -111,14 +117,9 @@ pub struct ForwardLayout {
     pub hidden: Region,
     /// Q-values, `[B, MAX_ACTIONS]` (row stride MAX_ACTIONS).
     pub q: Region,
-    /// One sample's widened conv output, `[C_out, H', H / s]` of the largest conv.
-    pub ext: Region,
     /// Each conv's weights regrouped for the shifted GEMMs (`layers::regroup_weights`),
     /// `[t * t, C_out, C_in * s * s]`.
     pub wg: [Region; MAX_CONVS],
-    /// Space-to-depth copy of one sample's conv input (the largest, `[4, 84, 84]`), plus
-    /// zero padding.
-    pub s2d: Region,
 }
 
 /// Backward-pass memory.
@@ -130,13 +131,29 @@ pub struct BackwardLayout {
     pub dhidden: Region,
     /// dL/d(flattened last conv output), `[B, flat]`.
     pub dflat: Region,
-    /// One sample's conv output gradients, two ping-pong buffers of the largest conv
-    /// output `[C_out, H', W']`.
-    pub dconv: [Region; 2],
-    /// One sample's im2row matrix, `[H' * W', C_in * k * k]` of the largest conv.
+    /// dL/d(output of conv `i`) below the last conv (whose gradient is `dflat`),
+    /// `[B, C_out, H', W']`.
+    pub dconv: [Region; MAX_CONVS],
+}
+
+/// The scratch one lane (thread) of an f32 pass works in, for one sample at a time.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneLayout {
+    /// The widened conv output, `[C_out, H', H / s]` of the largest conv (forward), and
+    /// the widened output gradient (backward).
+    pub ext: Region,
+    /// Space-to-depth copy of a conv input (the largest, `[4, 84, 84]`), plus zero
+    /// padding; a conv input gradient before [`depth_to_space`](super::layers), and the
+    /// first layer's scaled frames.
+    pub s2d: Region,
+    /// An im2row matrix, `[H' * W', C_in * k * k]` of the largest conv (or the columns
+    /// of the lane's input channels).
     pub row: Region,
-    /// One sample's widened output gradient, `[C_out, H', H / s]`.
-    pub dext: Region,
+    /// The lane's columns of a conv weight gradient, `[C_out, C_in * k * k]` of the
+    /// largest conv at most.
+    pub dw: Region,
+    /// Floats of one lane.
+    pub len: usize,
 }
 
 /// Hands out consecutive regions.
@@ -169,7 +186,7 @@ impl Layout {
         let mut arr = [convs[0]; MAX_CONVS];
         let mut off = 0;
         let mut i = 0;
-        let mut max_out = 0;
+        let mut max_w = 0;
         let mut max_col = 0;
         let mut max_ext = 0;
         while i < convs.len() {
@@ -190,8 +207,8 @@ impl Layout {
                 fan_in: c.patch(),
             };
             off += c.weights() + c.c_out;
-            if c.out_len() > max_out {
-                max_out = c.out_len();
+            if c.weights() > max_w {
+                max_w = c.weights();
             }
             if c.patch() * c.positions() > max_col {
                 max_col = c.patch() * c.positions();
@@ -232,21 +249,34 @@ impl Layout {
         }
         let hidden_r = at.take(MAX_BATCH * hidden);
         let q = at.take(MAX_BATCH * MAX_ACTIONS);
-        let ext = at.take(max_ext);
         let mut wg = [Region::EMPTY; MAX_CONVS];
         let mut i = 0;
         while i < convs.len() {
             wg[i] = at.take(convs[i].weights());
             i += 1;
         }
-        let s2d = at.take(STATE_LEN + S2D_PAD);
-        let forward = at.0;
         let dq = at.take(MAX_BATCH * MAX_ACTIONS);
         let dhidden = at.take(MAX_BATCH * hidden);
         let dflat = at.take(MAX_BATCH * flat);
-        let dconv = [at.take(max_out), at.take(max_out)];
-        let row = at.take(max_col);
-        let dext = at.take(max_ext);
+        let mut dconv = [Region::EMPTY; MAX_CONVS];
+        let mut i = 0;
+        while i + 1 < convs.len() {
+            dconv[i] = at.take(MAX_BATCH * convs[i].out_len());
+            i += 1;
+        }
+        let mut lane_at = Alloc(0);
+        let lane = LaneLayout {
+            ext: lane_at.take(max_ext),
+            s2d: lane_at.take(STATE_LEN + S2D_PAD),
+            row: lane_at.take(max_col),
+            dw: lane_at.take(max_w),
+            len: 0,
+        };
+        let lane = LaneLayout {
+            len: lane_at.0,
+            ..lane
+        };
+        let lanes = at.take(LANES * lane.len);
         Layout {
             convs: arr,
             n_convs: n,
@@ -258,19 +288,16 @@ impl Layout {
                 conv,
                 hidden: hidden_r,
                 q,
-                ext,
                 wg,
-                s2d,
             },
-            forward,
             bwd: BackwardLayout {
                 dq,
                 dhidden,
                 dflat,
                 dconv,
-                row,
-                dext,
             },
+            lane,
+            lanes,
             scratch: at.0,
         }
     }
@@ -302,8 +329,6 @@ pub trait Arch: 'static + Copy + Default + Send + Sync + core::fmt::Debug {
     /// passes' layout, then the mixed passes' f32 buffers and their bf16 buffers (two
     /// per float).
     const SCRATCH: usize = Self::SCRATCH_F32 + Self::MIXED.f_len + Self::MIXED.h_len.div_ceil(2);
-    /// Floats of an inference workspace's memory (forward only).
-    const FORWARD: usize = Self::LAYOUT.forward;
 }
 
 /// The architectures by name, for settings and files (a preset, a checkpoint's

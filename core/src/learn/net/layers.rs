@@ -4,6 +4,8 @@
 //! scratch. A layer's parameters travel as one struct ([`ConvLayer`], [`Linear`]), its
 //! gradients as another ([`LayerGrads`]), and the GEMM it runs on as a third ([`Gemm`]).
 
+use core::ops::Range;
+
 use super::arch::Conv;
 use super::gemm::{GemmScratch, Kernel, View};
 
@@ -36,16 +38,6 @@ pub struct ConvLayer<'a> {
 pub struct ConvScratch<'a> {
     /// The widened output `[C_out, H', q]` (`q = H / s`).
     pub ext: &'a mut [f32],
-    /// `[C_in * s * s, q, q]` + [`S2D_PAD`].
-    pub s2d: &'a mut [f32],
-}
-
-/// One sample's scratch of [`conv_backward`].
-pub struct ConvBackScratch<'a> {
-    /// im2row `[H' * W', C_in * k * k]`.
-    pub row: &'a mut [f32],
-    /// The widened output gradient `[C_out, H', q]`.
-    pub dext: &'a mut [f32],
     /// `[C_in * s * s, q, q]` + [`S2D_PAD`].
     pub s2d: &'a mut [f32],
 }
@@ -155,31 +147,32 @@ fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
     }
 }
 
-/// `row[(oy, ox), (c, ky, kx)] = inp[c, oy * s + ky, ox * s + kx]`: the transpose of
-/// im2col, built directly (runs of `k` contiguous inputs), so that the weight
-/// gradient reads it as a row-major operand without a transposing copy.
-pub fn im2row(row: &mut [f32], inp: &[f32], cv: &Conv) {
+/// `row[(oy, ox), (c - c0, ky, kx)] = inp[c, oy * s + ky, ox * s + kx]` for the input
+/// channels `c` in `chans` (`c0 = chans.start`): the transpose of im2col (or of the
+/// columns of those channels), built directly (runs of `k` contiguous inputs), so that
+/// the weight gradient reads it as a row-major operand without a transposing copy.
+pub fn im2row(row: &mut [f32], inp: &[f32], cv: &Conv, chans: Range<usize>) {
     // One copy per kernel size, so that each run is a fixed-size move: with the sizes
     // matched at run time the compiler merges the arms back into a `memcpy` call per
     // 4- or 8-float run.
     match cv.k {
-        8 => im2row_k::<8>(row, inp, cv),
-        4 => im2row_k::<4>(row, inp, cv),
-        3 => im2row_k::<3>(row, inp, cv),
-        _ => im2row_k::<0>(row, inp, cv),
+        8 => im2row_k::<8>(row, inp, cv, chans),
+        4 => im2row_k::<4>(row, inp, cv, chans),
+        3 => im2row_k::<3>(row, inp, cv, chans),
+        _ => im2row_k::<0>(row, inp, cv, chans),
     }
 }
 
 /// [`im2row`] for kernel size `K` (0: any, read from `cv`).
-fn im2row_k<const K: usize>(row: &mut [f32], x: &[f32], cv: &Conv) {
-    // row: [H' * W', C_in * k * k], x: [C_in, H, W]
+fn im2row_k<const K: usize>(row: &mut [f32], x: &[f32], cv: &Conv, chans: Range<usize>) {
+    // row: [H' * W', chans * k * k], x: [C_in, H, W]
     let (k, s, side, so) = (cv.k, cv.stride, cv.side_in, cv.side_out());
-    let kk = cv.patch();
+    let kk = chans.len() * k * k;
     for oy in 0..so {
         for ox in 0..so {
             let dst = &mut row[(oy * so + ox) * kk..(oy * so + ox + 1) * kk];
             let mut o = 0;
-            for c in 0..cv.c_in {
+            for c in chans.clone() {
                 for ky in 0..k {
                     let at = c * side * side + (oy * s + ky) * side + ox * s;
                     let d = &mut dst[o..o + k];
@@ -273,35 +266,37 @@ pub fn conv_forward(
     }
 }
 
-/// Backward of [`conv_forward`] for one sample: accumulates `dw` `[C_out, C_in, k, k]`
-/// and `db`; writes `dinp` when given (the first layer's input needs no gradient).
-pub fn conv_backward(
-    dinp: Option<&mut [f32]>, // [C_in, H, W]
-    grads: LayerGrads<'_>,
+/// The weight gradient of [`conv_forward`] for one sample, the columns of input channels
+/// `chans`: accumulates `dw` `[C_out, chans * k * k]`, with `row` (im2row) and `s2d` (the
+/// first layer's frames scaled) as scratch.
+#[allow(clippy::too_many_arguments)]
+pub fn conv_weight_grad(
+    dw: &mut [f32],
     dout: &[f32],   // [C_out, H', W']
     inp: Input<'_>, // [C_in, H, W]
-    layer: &ConvLayer<'_>,
-    scratch: ConvBackScratch<'_>,
+    cv: &Conv,
+    chans: Range<usize>,
+    row: &mut [f32],
+    s2d: &mut [f32],
     g: &mut Gemm<'_>,
 ) {
-    let ConvLayer { conv: cv, wg, .. } = *layer;
-    let ConvBackScratch { row, dext, s2d } = scratch;
-    let LayerGrads { dw, db } = grads;
-    let (p, kk, co) = (cv.positions(), cv.patch(), cv.c_out);
+    let (p, co) = (cv.positions(), cv.c_out);
+    let kk = chans.len() * cv.k * cv.k;
     let dout = &dout[..co * p];
     // Frames are scaled once (28,224 values for nips2013, not the 102,400 of its patch
-    // matrix) into the s2d scratch, which the input gradient below rewrites anyway.
+    // matrix), only the planes of `chans`, into the s2d scratch.
     let inp: &[f32] = match inp {
         Input::F32(x) => x,
         Input::U8(x) => {
-            let f = &mut s2d[..x.len()];
-            for (d, v) in f.iter_mut().zip(x) {
+            let plane = cv.side_in * cv.side_in;
+            let planes = chans.start * plane..chans.end * plane;
+            for (d, v) in s2d[planes.clone()].iter_mut().zip(&x[planes]) {
                 *d = unit(*v);
             }
-            f
+            &s2d[..x.len()]
         }
     };
-    im2row(row, inp, cv);
+    im2row(row, inp, cv, chans);
     // dW[co, r] += Σ_p dout[co, p] · row[p, r]
     g.kernel.gemm(
         co,
@@ -315,40 +310,57 @@ pub fn conv_backward(
         true,
         g.scratch,
     );
-    for (d, r) in db[..co].iter_mut().zip(dout.chunks_exact(p)) {
+}
+
+/// `db[r] += Σ_p dout[r, p]` for one sample's output gradient rows `dout` `[rows, p]`.
+pub fn conv_bias_grad(db: &mut [f32], dout: &[f32], p: usize) {
+    for (d, r) in db.iter_mut().zip(dout.chunks_exact(p)) {
         *d += sum(r);
     }
-    if let Some(dinp) = dinp {
-        // The adjoint of the shifted GEMMs: ds2d[c', base + j] += Σ_co wg[co, c'] dext[co, j],
-        // with dout spread over the q-wide rows (junk columns zero).
-        let (s, so, side) = (cv.stride, cv.side_out(), cv.side_in);
-        let (q, t, cs) = (side / s, cv.k / s, cv.c_in * s * s);
-        let n = so * q;
-        let dext = &mut dext[..co * n];
-        for (e, d) in dext.chunks_exact_mut(q).zip(dout.chunks_exact(so)) {
-            copy_short(&mut e[..so], d);
-            for x in &mut e[so..] {
-                *x = 0.0;
-            }
+}
+
+/// The input gradient of [`conv_forward`] for one sample into `dinp`, with `dext` (the
+/// widened output gradient) and `s2d` as scratch.
+pub fn conv_input_grad(
+    dinp: &mut [f32], // [C_in, H, W]
+    dout: &[f32],     // [C_out, H', W']
+    layer: &ConvLayer<'_>,
+    dext: &mut [f32],
+    s2d: &mut [f32],
+    g: &mut Gemm<'_>,
+) {
+    let ConvLayer { conv: cv, wg, .. } = *layer;
+    let co = cv.c_out;
+    let dout = &dout[..co * cv.positions()];
+    // The adjoint of the shifted GEMMs: ds2d[c', base + j] += Σ_co wg[co, c'] dext[co, j],
+    // with dout spread over the q-wide rows (junk columns zero).
+    let (s, so, side) = (cv.stride, cv.side_out(), cv.side_in);
+    let (q, t, cs) = (side / s, cv.k / s, cv.c_in * s * s);
+    let n = so * q;
+    let dext = &mut dext[..co * n];
+    for (e, d) in dext.chunks_exact_mut(q).zip(dout.chunks_exact(so)) {
+        copy_short(&mut e[..so], d);
+        for x in &mut e[so..] {
+            *x = 0.0;
         }
-        s2d[..cv.in_len() + S2D_PAD].fill(0.0);
-        for grp in 0..t * t {
-            let base = (grp / t) * q + grp % t;
-            g.kernel.gemm(
-                cs,
-                n,
-                co,
-                View::trans(&wg[grp * co * cs..(grp + 1) * co * cs], cs),
-                View::rows(dext, n),
-                &mut s2d[base..],
-                q * q,
-                1,
-                true,
-                g.scratch,
-            );
-        }
-        depth_to_space(dinp, s2d, cv);
     }
+    s2d[..cv.in_len() + S2D_PAD].fill(0.0);
+    for grp in 0..t * t {
+        let base = (grp / t) * q + grp % t;
+        g.kernel.gemm(
+            cs,
+            n,
+            co,
+            View::trans(&wg[grp * co * cs..(grp + 1) * co * cs], cs),
+            View::rows(dext, n),
+            &mut s2d[base..],
+            q * q,
+            1,
+            true,
+            g.scratch,
+        );
+    }
+    depth_to_space(dinp, s2d, cv);
 }
 
 /// The inverse permutation of [`space_to_depth`].
@@ -371,11 +383,14 @@ fn depth_to_space(out: &mut [f32], s2d: &[f32], cv: &Conv) {
     }
 }
 
-/// [`Linear`] forward: `out[b, ..o] = W inp[b] + bias` for the `n` samples.
+/// [`Linear`] forward: `out[b, ..o] = W inp[b] + bias` for the `n` samples. `one_state`:
+/// the pass is on a single state (acting), a matrix-vector product; a minibatch's
+/// samples are columns of one GEMM, whichever of them this call computes.
 pub fn linear_forward(
     out: &mut [f32], // [n, ld_out], first `o` columns written
     inp: &[f32],     // [n, i]
     layer: &Linear<'_>,
+    one_state: bool,
     g: &mut Gemm<'_>,
 ) {
     let Linear {
@@ -389,7 +404,7 @@ pub fn linear_forward(
     for row in out.chunks_mut(ld_out).take(n) {
         row[..o].copy_from_slice(&b[..o]);
     }
-    if n == 1 {
+    if one_state {
         g.kernel.gemv(out, w, inp, o, i);
     } else {
         // out^T[o, n] = W[o, i] · inp^T[i, n]: the weights are read in place, only the
@@ -409,14 +424,19 @@ pub fn linear_forward(
     }
 }
 
-/// Backward of [`linear_forward`]: writes (overwrites) `dw` `[o, i]` and `db`, and
-/// `dinp` when given.
+/// Backward of [`linear_forward`] on the `n` samples, in two independent parts a thread
+/// may take a share of: writes (overwrites) the output rows `rows` of `dw` `[o, i]` and
+/// `db` (`grads` holds those rows), and, when given, the rows `samples` of `dinp`
+/// `[n, i]` (`dinp` holds those rows).
+#[allow(clippy::too_many_arguments)]
 pub fn linear_backward(
-    dinp: Option<&mut [f32]>, // [n, i]
-    grads: LayerGrads<'_>,
-    dout: &[f32], // [n, ld_out]
-    inp: &[f32],  // [n, i]
+    dinp: Option<&mut [f32]>, // [samples, i]
+    grads: LayerGrads<'_>,    // [rows, i], [rows]
+    dout: &[f32],             // [n, ld_out]
+    inp: &[f32],              // [n, i]
     layer: &Linear<'_>,
+    rows: Range<usize>,
+    samples: Range<usize>,
     g: &mut Gemm<'_>,
 ) {
     let Linear {
@@ -425,10 +445,10 @@ pub fn linear_backward(
     let LayerGrads { dw, db } = grads;
     // dW[o, i] = Σ_b dout[b, o] · inp[b, i]
     g.kernel.gemm(
-        o,
+        rows.len(),
         i,
         n,
-        View::trans(dout, ld_out),
+        View::trans(&dout[rows.start..], ld_out),
         View::rows(&inp[..n * i], i),
         dw,
         i,
@@ -436,7 +456,7 @@ pub fn linear_backward(
         false,
         g.scratch,
     );
-    for (j, d) in db[..o].iter_mut().enumerate() {
+    for (j, d) in rows.zip(db.iter_mut()) {
         let mut s = 0.0;
         for b in 0..n {
             s += dout[b * ld_out + j];
@@ -446,10 +466,10 @@ pub fn linear_backward(
     if let Some(dinp) = dinp {
         // dinp[b, i] = Σ_o dout[b, o] · W[o, i]
         g.kernel.gemm(
-            n,
+            samples.len(),
             i,
             o,
-            View::rows(dout, ld_out),
+            View::rows(&dout[samples.start * ld_out..], ld_out),
             View::rows(&w[..o * i], i),
             dinp,
             i,

@@ -29,19 +29,21 @@
 //!
 //! | | parameters | `size_of` trainer | `size_of` workspace | `size_of` f32-only workspace |
 //! |---|---|---|---|---|
-//! | [`Nips2013Trainer`] | 680,770 | NIPS_T | NIPS_W | NIPS_F |
-//! | [`Nature2015Trainer`] | 1,693,362 | NAT_T | NAT_W | NAT_F |
+//! | [`Nips2013Trainer`] | 680,770 | 40,813,992 | 29,921,608 | 12,061,512 |
+//! | [`Nature2015Trainer`] | 1,693,362 | 80,797,032 | 53,703,176 | 20,110,600 |
 //!
-//! (online + target + two moments + the workspace's gradient, activations for 32
-//! samples, one sample's convolution scratch, regrouped conv weights, activation
-//! gradients for 32 samples, and 1.1 MB of GEMM packing buffers; a workspace that can run
-//! in bf16 adds the buffers of [`mixed`], sized for 32 samples). They are too big for a
-//! default stack: put them in a `static` or on the heap.
+//! (online + target + two moments + the workspace's gradient, activations and their
+//! gradients for 32 samples, regrouped conv weights, and for each of the [`LANES`]
+//! threads an f32 pass may use one sample's convolution scratch, a conv weight gradient
+//! and 1.1 MB of GEMM packing buffers; a workspace that can run in bf16 adds the buffers
+//! of [`mixed`], sized for 32 samples). They are too big for a default stack: put them in
+//! a `static` or on the heap.
 //!
-//! Splitting a minibatch: [`Workspace::td_gradient`] computes the gradient of a range of
-//! the minibatch (scaled as part of the whole mean), and [`Trainer::apply`] adds the
-//! other workspaces' gradients to its own in the order given and steps the optimizer;
-//! a host with `k` threads gets the same result on every run.
+//! Threads: a host hands the workspace a [`Parallel`] pool ([`Workspace::set_parallel`])
+//! and both precisions split every layer's products over it, and [`Trainer::apply`] the
+//! optimizer step; no sum is split, so a run gives the same bits on any number of
+//! threads. [`Workspace::td_gradient`] can also compute the gradient of a range of the
+//! minibatch (scaled as part of the whole mean).
 
 pub mod arch;
 pub mod bf16;
@@ -61,7 +63,7 @@ pub mod workspace;
 use core::fmt;
 
 pub use arch::{
-    Arch, ArchKind, Conv, Layout, MAX_ACTIONS, MAX_BATCH, Nature2015, Nips2013, STATE_LEN,
+    Arch, ArchKind, Conv, LANES, Layout, MAX_ACTIONS, MAX_BATCH, Nature2015, Nips2013, STATE_LEN,
 };
 pub use bf16::Bf16Kernel;
 pub use gemm::{GemmScratch, Kernel};
@@ -82,7 +84,7 @@ pub type Nips2013Workspace = Workspace<Nips2013, { Nips2013::PARAMS }, { Nips201
 /// A worker of the Nature network (either precision).
 pub type Nature2015Workspace =
     Workspace<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>;
-/// A worker of the paper's network that runs in f32 only (a quarter of the memory).
+/// A worker of the paper's network that runs in f32 only (less than half the memory).
 pub type Nips2013F32Workspace =
     Workspace<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH_F32 }>;
 /// A worker of the Nature network that runs in f32 only.

@@ -145,6 +145,76 @@ impl<'a, T> Shares<'a, T> {
     }
 }
 
+/// Disjoint column bands of one row-major matrix, each written by one thread of a
+/// [`super::parallel::Parallel`] job at most once: the columns of a weight gradient that
+/// a thread computed for its share of the input channels.
+pub(super) struct ColumnShares<'a> {
+    ptr: *mut f32,
+    rows: usize,
+    ld: usize,
+    bands: [(usize, usize); 16],
+    n: usize,
+    taken: [core::sync::atomic::AtomicBool; 16],
+    _data: core::marker::PhantomData<&'a mut [f32]>,
+}
+
+// SAFETY: as `Shares`: each band is written at most once (`write` swaps its flag), and
+// the bands were checked disjoint and inside every row, so threads never alias.
+unsafe impl Sync for ColumnShares<'_> {}
+
+impl<'a> ColumnShares<'a> {
+    /// Column bands `band(0)..band(n - 1)` of `data` `[rows, ld]`, which must be ordered,
+    /// disjoint and inside a row (a bug otherwise, so it panics).
+    pub fn new(
+        data: &'a mut [f32],
+        rows: usize,
+        ld: usize,
+        band: impl Fn(usize) -> core::ops::Range<usize>,
+        n: usize,
+    ) -> Self {
+        assert!(n <= Shares::<f32>::MAX && rows * ld <= data.len());
+        let mut bands = [(0, 0); 16];
+        let mut end = 0;
+        for (t, b) in bands.iter_mut().enumerate().take(n) {
+            let r = band(t);
+            assert!(
+                r.start >= end && r.end >= r.start && r.end <= ld,
+                "bad column band {t}"
+            );
+            *b = (r.start, r.end);
+            end = r.end;
+        }
+        ColumnShares {
+            ptr: data.as_mut_ptr(),
+            rows,
+            ld,
+            bands,
+            n,
+            taken: core::array::from_fn(|_| core::sync::atomic::AtomicBool::new(false)),
+            _data: core::marker::PhantomData,
+        }
+    }
+
+    /// Copies `src` `[rows, width of band t]` into band `t`'s columns; panics if `t` is
+    /// out of range, was written before, or `src` has another size.
+    pub fn write(&self, t: usize, src: &[f32]) {
+        assert!(t < self.n, "no column band {t}");
+        let again = self.taken[t].swap(true, core::sync::atomic::Ordering::AcqRel);
+        assert!(!again, "column band {t} written twice");
+        let (start, end) = self.bands[t];
+        let w = end - start;
+        assert_eq!(src.len(), self.rows * w, "column band {t} size");
+        for (r, src) in src.chunks_exact(w.max(1)).enumerate().take(self.rows) {
+            // SAFETY: row `r < rows` of the borrowed `[rows, ld]` slice, columns
+            // `start..end <= ld` (checked in `new`), disjoint from every other band and
+            // written only here (the flag); `src` is a different borrow.
+            unsafe {
+                core::ptr::copy_nonoverlapping(src.as_ptr(), self.ptr.add(r * self.ld + start), w)
+            }
+        }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::gemm::Micro;

@@ -322,9 +322,10 @@ fn bad_input_is_an_error() {
         let data = OwnedBatch::new(2, 3, 1);
         let l0 = t.update(&data.batch()).unwrap();
         assert!(l0.is_finite());
-        let (on, tg, td, ws) = t.parts();
+        let t = &mut *t;
         assert_eq!(
-            ws.td_gradient(on, tg, &data.batch(), 1..3, td),
+            t.workspace
+                .td_gradient(&t.online, &t.target, &data.batch(), 1..3, &t.config.td),
             Err(NetError::BadRange)
         );
     });
@@ -337,15 +338,12 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        std::println!(
-            "SIZES {} {} {} {} {} {}",
-            size_of::<Nips2013Trainer>(),
-            size_of::<Nips2013Workspace>(),
-            size_of::<Nips2013F32Workspace>(),
-            size_of::<Nature2015Trainer>(),
-            size_of::<Nature2015Workspace>(),
-            size_of::<Nature2015F32Workspace>()
-        );
+        assert_eq!(size_of::<Nips2013Trainer>(), 40_813_992);
+        assert_eq!(size_of::<Nips2013Workspace>(), 29_921_608);
+        assert_eq!(size_of::<Nips2013F32Workspace>(), 12_061_512);
+        assert_eq!(size_of::<Nature2015Trainer>(), 80_797_032);
+        assert_eq!(size_of::<Nature2015Workspace>(), 53_703_176);
+        assert_eq!(size_of::<Nature2015F32Workspace>(), 20_110_600);
     }
 }
 
@@ -425,6 +423,75 @@ impl Parallel for Scoped {
             job(0);
         });
     }
+}
+
+/// Losses, online parameters and first moments after two updates on `n` samples in
+/// `precision` on `threads` threads (none set for 1), and the Q-values after them.
+fn two_updates<A: Arch, const P: usize, const S: usize>(
+    precision: Precision,
+    threads: usize,
+    n: usize,
+) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
+    let data = OwnedBatch::new(n, 6, 5);
+    let config = TrainConfig {
+        td: TdConfig {
+            gamma: 0.99,
+            loss: Loss::Huber,
+            target: TargetMode::Double,
+        },
+        optimizer: Optimizer::Adam {
+            lr: 1e-4,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+        },
+    };
+    let mut t = crate::util::in_place::boxed::<Trainer<A, P, S>>(config);
+    t.init(3, 6).unwrap();
+    t.workspace.set_precision(precision).unwrap();
+    if threads > 1 {
+        t.workspace
+            .set_parallel(std::boxed::Box::leak(std::boxed::Box::new(Scoped(threads))));
+    }
+    let losses: Vec<f32> = (0..2).map(|_| t.update(&data.batch()).unwrap()).collect();
+    let mut q = std::vec![0.0f32; n * 6];
+    t.workspace.q_values(&t.online, &data.s, &mut q).unwrap();
+    (losses, t.online.flat().to_vec(), t.m.to_vec(), q)
+}
+
+/// f32 on several threads splits each layer's products, never a sum: the same bits as
+/// one thread, with more threads than lanes too, and on a minibatch that does not split
+/// evenly.
+fn f32_same_bits_on_any_number_of_threads<A: Arch, const P: usize, const S: usize>() {
+    for n in [32, 5] {
+        let one = two_updates::<A, P, S>(Precision::F32, 1, n);
+        assert!(one.0.iter().all(|l| l.is_finite()) && one.0[0] != one.0[1]);
+        for threads in [2, 3, LANES + 1] {
+            let many = two_updates::<A, P, S>(Precision::F32, threads, n);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let what = |w| std::format!("{} {w}, {n} samples, {threads} threads", A::NAME);
+            assert_eq!(bits(&one.0), bits(&many.0), "{}", what("losses"));
+            assert!(bits(&one.1) == bits(&many.1), "{}", what("parameters"));
+            assert!(bits(&one.2) == bits(&many.2), "{}", what("moments"));
+            assert!(bits(&one.3) == bits(&many.3), "{}", what("Q-values"));
+        }
+    }
+}
+
+#[test]
+fn f32_updates_give_the_same_bits_on_any_number_of_threads() {
+    big(|| {
+        f32_same_bits_on_any_number_of_threads::<
+            Nips2013,
+            { Nips2013::PARAMS },
+            { Nips2013::SCRATCH_F32 },
+        >();
+        f32_same_bits_on_any_number_of_threads::<
+            Nature2015,
+            { Nature2015::PARAMS },
+            { Nature2015::SCRATCH_F32 },
+        >();
+    });
 }
 
 #[test]

@@ -1,22 +1,31 @@
-//! Forward and backward on a minibatch: the [`Workspace`] one thread trains and acts with.
+//! Forward and backward on a minibatch: the [`Workspace`] a learner trains and acts with.
 //!
 //! A workspace's memory is one flat buffer laid out by [`Layout`]; each pass sees it as
 //! named views (llm.c's `ActivationTensors`): `Activations` (what forward computes and
-//! backward reads), `ForwardScratch` (one sample's convolution scratch) and, for
-//! training, `Backward` (the activation gradients and backward scratch). Convolutions
-//! run one sample at a time; the fully connected layers on the whole minibatch.
+//! backward reads), `Backward` (the activation gradients) and the scratch of each
+//! [`LANES`] lane. Convolutions run one sample at a time; the fully connected layers on
+//! the whole minibatch.
+//!
+//! In f32 each pass is split over the host's threads ([`Workspace::set_parallel`], at
+//! most [`LANES`]), each thread a lane with its own scratch and GEMM packing buffers:
+//! forward and the input gradients by samples, the weight gradients by output rows
+//! (fully connected) or input channels (conv, whose samples a lane sums in order). Every
+//! output element is computed by one lane with the same kernel and summation order as on
+//! one thread, so the bits do not depend on the number of threads.
 
 use core::marker::PhantomData;
 use core::ops::Range;
 
-use super::arch::{Arch, Layout, MAX_ACTIONS, MAX_BATCH, MAX_CONVS, STATE_LEN};
+use super::arch::{Arch, LANES, LaneLayout, Layout, MAX_ACTIONS, MAX_BATCH, MAX_CONVS, STATE_LEN};
 use super::bf16::Bf16Kernel;
 use super::gemm::{GemmScratch, Kernel};
 use super::layers::{
-    self, ConvBackScratch, ConvLayer, ConvScratch, Gemm, Input, LayerGrads, Linear, conv_backward,
-    conv_forward, linear_backward, linear_forward, relu_backward, relu_forward,
+    self, ConvLayer, ConvScratch, Gemm, Input, LayerGrads, Linear, conv_bias_grad, conv_forward,
+    conv_input_grad, conv_weight_grad, linear_backward, linear_forward, relu_backward,
+    relu_forward,
 };
-use super::parallel::Parallel;
+use super::parallel::{self, Parallel};
+use super::simd::{ColumnShares, Shares};
 use super::td::{self, Batch, TargetMode, TdConfig};
 use super::{NetError, Params};
 use super::{mixed, simd};
@@ -32,17 +41,7 @@ pub(super) struct Activations<'a> {
     pub q: &'a mut [f32],
 }
 
-/// One sample's scratch of the forward convolutions (backward reuses `wg` and `s2d`).
-pub(super) struct ForwardScratch<'a> {
-    /// Widened conv output, `[C_out, H', H / s]`.
-    pub ext: &'a mut [f32],
-    /// Conv `i`'s weights regrouped for the shifted GEMMs, `[t * t, C_out, C_in * s * s]`.
-    pub wg: [&'a mut [f32]; MAX_CONVS],
-    /// Space-to-depth copy of the conv input, `[C_in * s * s, q, q]` + padding.
-    pub s2d: &'a mut [f32],
-}
-
-/// What backward adds: the activation gradients and its scratch.
+/// What backward adds: the activation gradients.
 pub(super) struct Backward<'a> {
     /// dL/dQ, `[B, MAX_ACTIONS]`.
     pub dq: &'a mut [f32],
@@ -50,21 +49,40 @@ pub(super) struct Backward<'a> {
     pub dhidden: &'a mut [f32],
     /// dL/d(flattened last conv output), `[B, flat]`.
     pub dflat: &'a mut [f32],
-    /// One sample's conv output gradients, two ping-pong buffers `[C_out, H', W']`.
-    pub dconv: [&'a mut [f32]; 2],
-    /// One sample's im2row matrix, `[H' * W', C_in * k * k]`.
-    pub row: &'a mut [f32],
-    /// One sample's widened output gradient, `[C_out, H', H / s]`.
-    pub dext: &'a mut [f32],
+    /// dL/d(output of conv `i`) below the last conv, `[B, C_out, H', W']`.
+    pub dconv: [&'a mut [f32]; MAX_CONVS],
 }
 
-/// The forward views of `mem` (at least [`Layout::forward`] floats).
-pub(super) fn forward_views<'a>(
-    mem: &'a mut [f32],
-    l: &Layout,
-) -> (Activations<'a>, ForwardScratch<'a>) {
-    let f = &l.fwd;
-    let [c0, c1, c2, hidden, q, ext, w0, w1, w2, s2d] = split(
+/// Every view of a workspace's f32 memory.
+struct Views<'a> {
+    act: Activations<'a>,
+    /// Conv `i`'s weights regrouped for the shifted GEMMs, `[t * t, C_out, C_in * s * s]`.
+    wg: [&'a mut [f32]; MAX_CONVS],
+    bw: Backward<'a>,
+    /// [`LANES`] lanes' scratch ([`Lane`]).
+    lanes: &'a mut [f32],
+}
+
+/// The views of a workspace's `mem` (at least [`Layout::scratch`] floats).
+fn views<'a>(mem: &'a mut [f32], l: &Layout) -> Views<'a> {
+    let (f, b) = (&l.fwd, &l.bwd);
+    let [
+        c0,
+        c1,
+        c2,
+        hidden,
+        q,
+        w0,
+        w1,
+        w2,
+        dq,
+        dhidden,
+        dflat,
+        d0,
+        d1,
+        d2,
+        lanes,
+    ] = split(
         mem,
         [
             f.conv[0].range(),
@@ -72,63 +90,378 @@ pub(super) fn forward_views<'a>(
             f.conv[2].range(),
             f.hidden.range(),
             f.q.range(),
-            f.ext.range(),
             f.wg[0].range(),
             f.wg[1].range(),
             f.wg[2].range(),
-            f.s2d.range(),
+            b.dq.range(),
+            b.dhidden.range(),
+            b.dflat.range(),
+            b.dconv[0].range(),
+            b.dconv[1].range(),
+            b.dconv[2].range(),
+            l.lanes.range(),
         ],
     );
-    (
-        Activations {
+    Views {
+        act: Activations {
             conv: [c0, c1, c2],
             hidden,
             q,
         },
-        ForwardScratch {
-            ext,
-            wg: [w0, w1, w2],
-            s2d,
-        },
-    )
-}
-
-/// Every view of a training workspace's memory.
-struct Views<'a> {
-    act: Activations<'a>,
-    fs: ForwardScratch<'a>,
-    bw: Backward<'a>,
-}
-
-/// The forward and backward views of a training workspace's `mem`.
-fn views<'a>(mem: &'a mut [f32], l: &Layout) -> Views<'a> {
-    let (fwd, bwd) = mem.split_at_mut(l.forward);
-    let (act, fs) = forward_views(fwd, l);
-    let b = &l.bwd;
-    let at = |r: super::arch::Region| r.offset - l.forward..r.offset - l.forward + r.len;
-    let [dq, dhidden, dflat, d0, d1, row, dext] = split(
-        bwd,
-        [
-            at(b.dq),
-            at(b.dhidden),
-            at(b.dflat),
-            at(b.dconv[0]),
-            at(b.dconv[1]),
-            at(b.row),
-            at(b.dext),
-        ],
-    );
-    Views {
-        act,
-        fs,
+        wg: [w0, w1, w2],
         bw: Backward {
             dq,
             dhidden,
             dflat,
-            dconv: [d0, d1],
-            row,
-            dext,
+            dconv: [d0, d1, d2],
         },
+        lanes,
+    }
+}
+
+/// One lane's scratch ([`LaneLayout`]): what one thread of an f32 pass works in, one
+/// sample at a time.
+struct Lane<'a> {
+    /// A widened conv output `[C_out, H', H / s]`, or its gradient.
+    ext: &'a mut [f32],
+    /// A space-to-depth conv input (+ padding) or input gradient; scaled frames.
+    s2d: &'a mut [f32],
+    /// An im2row matrix (the columns of the lane's input channels).
+    row: &'a mut [f32],
+    /// The lane's columns of a conv weight gradient.
+    dw: &'a mut [f32],
+}
+
+fn lane_views<'a>(mem: &'a mut [f32], l: &LaneLayout) -> Lane<'a> {
+    let [ext, s2d, row, dw] = split(
+        mem,
+        [l.ext.range(), l.s2d.range(), l.row.range(), l.dw.range()],
+    );
+    Lane { ext, s2d, row, dw }
+}
+
+/// What an f32 pass runs on: the GEMM kernel, the host's threads, and the GEMM packing
+/// buffers of each lane.
+struct Threads<'a> {
+    kernel: Kernel,
+    par: Option<&'static dyn Parallel>,
+    /// Lanes the row and column splits use: the threads, at most [`LANES`].
+    count: usize,
+    gemm: &'a mut [GemmScratch; LANES],
+}
+
+/// What one lane of a pass does: `job(t, its scratch, its GEMM)`.
+type LaneJob<'j> = dyn Fn(usize, &mut Lane<'_>, &mut Gemm<'_>) + Sync + 'j;
+
+impl<'a> Threads<'a> {
+    fn new(
+        kernel: Kernel,
+        par: Option<&'static dyn Parallel>,
+        gemm: &'a mut [GemmScratch; LANES],
+    ) -> Self {
+        let count = par.map_or(1, |p| p.threads()).clamp(1, LANES);
+        Threads {
+            kernel,
+            par,
+            count,
+            gemm,
+        }
+    }
+
+    /// Runs `job` for every lane `t < count` (`count <= self.count`), on the host's
+    /// threads when there is more than one, each with lane `t`'s scratch in `lanes`.
+    fn run(&mut self, lanes: &mut [f32], layout: &LaneLayout, count: usize, job: &LaneJob<'_>) {
+        let len = layout.len;
+        let mem = Shares::new(lanes, |t| t * len..(t + 1) * len, count);
+        let gemm = Shares::new(&mut self.gemm[..], |t| t..t + 1, count);
+        let kernel = self.kernel;
+        let one = |t: usize| {
+            let mut lane = lane_views(mem.take(t), layout);
+            let mut g = Gemm {
+                kernel,
+                scratch: &mut gemm.take(t)[0],
+            };
+            job(t, &mut lane, &mut g);
+        };
+        match self.par {
+            Some(p) if count > 1 => p.run(&|t| {
+                if t < count {
+                    one(t)
+                }
+            }),
+            _ => (0..count).for_each(one),
+        }
+    }
+}
+
+/// `data` `[n, len]` in bands of whole samples, one per lane.
+fn sample_shares<'a>(data: &'a mut [f32], n: usize, len: usize, lanes: usize) -> Shares<'a, f32> {
+    Shares::new(
+        &mut data[..n * len],
+        |t| {
+            let r = parallel::band(n, lanes, t, 1);
+            r.start * len..r.end * len
+        },
+        lanes,
+    )
+}
+
+/// `data` `[rows, len]` (a weight gradient) in bands of whole rows, one per lane.
+fn row_shares<'a>(data: &'a mut [f32], rows: usize, len: usize, lanes: usize) -> Shares<'a, f32> {
+    sample_shares(data, rows, len, lanes)
+}
+
+/// Forward on `n <= MAX_BATCH` states `[n, 4, 84, 84]` into `v.act`: every conv
+/// (post-ReLU), the fc layer (post-ReLU) and the Q-values. The samples are split over
+/// the lanes; each computes its samples' every layer as one thread would.
+fn forward<A: Arch, const P: usize>(
+    prm: &Params<A, P>,
+    states: &[u8],
+    n: usize,
+    v: &mut Views<'_>,
+    th: &mut Threads<'_>,
+) {
+    let l = &A::LAYOUT;
+    let w = prm.flat();
+    for i in 0..l.n_convs {
+        let (cv, s) = (&l.convs[i], &l.slots[i]);
+        layers::regroup_weights(v.wg[i], &w[s.w..s.w + s.w_len], cv);
+    }
+    let count = th.count.min(n).max(1);
+    let mut convs = v.act.conv.iter_mut();
+    let convs: [Shares<'_, f32>; MAX_CONVS] = core::array::from_fn(|i| {
+        let len = if i < l.n_convs {
+            l.convs[i].out_len()
+        } else {
+            0
+        };
+        sample_shares(
+            convs.next().map_or(&mut [][..], |c| &mut **c),
+            n,
+            len,
+            count,
+        )
+    });
+    let hidden = sample_shares(v.act.hidden, n, l.hidden, count);
+    let q = sample_shares(v.act.q, n, MAX_ACTIONS, count);
+    let wg: [&[f32]; MAX_CONVS] = [&*v.wg[0], &*v.wg[1], &*v.wg[2]];
+    let (fc, out) = (l.fc(), l.out());
+    let a = prm.n_actions();
+    th.run(v.lanes, &l.lane, count, &|t, lane, g| {
+        let samples = parallel::band(n, count, t, 1);
+        let mut outs: [&mut [f32]; MAX_CONVS] = core::array::from_fn(|i| convs[i].take(t));
+        let (hidden, q) = (hidden.take(t), q.take(t));
+        let nb = samples.len();
+        for (j, b) in samples.enumerate() {
+            let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
+            for (i, &wg) in wg.iter().enumerate().take(l.n_convs) {
+                let (cv, s) = (&l.convs[i], &l.slots[i]);
+                let (below, this) = outs.split_at_mut(i);
+                let out = &mut this[0][j * cv.out_len()..(j + 1) * cv.out_len()];
+                let inp = match below.last() {
+                    None => Input::U8(state),
+                    Some(prev) => Input::F32(&prev[j * cv.in_len()..(j + 1) * cv.in_len()]),
+                };
+                let layer = ConvLayer {
+                    conv: cv,
+                    wg,
+                    b: &w[s.b..s.b + s.b_len],
+                };
+                let scratch = ConvScratch {
+                    ext: lane.ext,
+                    s2d: lane.s2d,
+                };
+                conv_forward(out, inp, &layer, scratch, g);
+                relu_forward(out);
+            }
+        }
+        let flat = &outs[l.n_convs - 1][..nb * l.flat];
+        let fc = Linear {
+            w: &w[fc.w..fc.w + fc.w_len],
+            b: &w[fc.b..fc.b + fc.b_len],
+            i: l.flat,
+            o: l.hidden,
+            n: nb,
+            ld_out: l.hidden,
+        };
+        linear_forward(hidden, flat, &fc, n == 1, g);
+        relu_forward(hidden);
+        let out = Linear {
+            w: &w[out.w..out.w + a * l.hidden],
+            b: &w[out.b..out.b + a],
+            i: l.hidden,
+            o: a,
+            n: nb,
+            ld_out: MAX_ACTIONS,
+        };
+        linear_forward(q, hidden, &out, n == 1, g);
+    });
+}
+
+/// Backward from `v.bw.dq` through the activations of the last forward on `states`,
+/// writing every parameter's gradient into `grads`. Each layer is one job over the
+/// lanes: the weight gradient split by output rows (fully connected) or input channels
+/// (conv: every sample, in order, into the lane's columns), the input gradient by
+/// samples; every element is summed in the order one thread sums it.
+fn backward<A: Arch, const P: usize>(
+    prm: &Params<A, P>,
+    states: &[u8],
+    n: usize,
+    v: &mut Views<'_>,
+    grads: &mut [f32; P],
+    th: &mut Threads<'_>,
+) {
+    let Views { act, wg, bw, lanes } = v;
+    let l = &A::LAYOUT;
+    let w = prm.flat();
+    let (fc, out) = (l.fc(), l.out());
+    let a = prm.n_actions();
+    let all = th.count;
+    let samples = |t| parallel::band(n, all, t, 1);
+    let hid = l.hidden;
+    let hidden = &act.hidden[..n * hid];
+    // Only the used output rows are written; the rest of the layer stays zero.
+    grads[out.w + a * hid..out.b].fill(0.0);
+    grads[out.b + a..out.b + out.b_len].fill(0.0);
+    {
+        let out_layer = Linear {
+            w: &w[out.w..out.w + a * hid],
+            b: &w[out.b..out.b + a],
+            i: hid,
+            o: a,
+            n,
+            ld_out: MAX_ACTIONS,
+        };
+        let rows = |t| parallel::band(a, all, t, 1);
+        let [dw, db] = split(grads, [out.w..out.w + a * hid, out.b..out.b + a]);
+        let (dw, db) = (row_shares(dw, a, hid, all), row_shares(db, a, 1, all));
+        let dhidden = sample_shares(bw.dhidden, n, hid, all);
+        let dq = &bw.dq[..n * MAX_ACTIONS];
+        th.run(lanes, &l.lane, all, &|t, _, g| {
+            let (s, dh) = (samples(t), dhidden.take(t));
+            let grads = LayerGrads {
+                dw: dw.take(t),
+                db: db.take(t),
+            };
+            linear_backward(
+                Some(&mut *dh),
+                grads,
+                dq,
+                hidden,
+                &out_layer,
+                rows(t),
+                s.clone(),
+                g,
+            );
+            relu_backward(dh, &hidden[s.start * hid..s.end * hid]);
+        });
+    }
+    let top = l.n_convs - 1;
+    {
+        let fc_layer = Linear {
+            w: &w[fc.w..fc.w + fc.w_len],
+            b: &w[fc.b..fc.b + fc.b_len],
+            i: l.flat,
+            o: hid,
+            n,
+            ld_out: hid,
+        };
+        let rows = |t| parallel::band(hid, all, t, 1);
+        let [dw, db] = split(grads, [fc.w..fc.w + fc.w_len, fc.b..fc.b + fc.b_len]);
+        let (dw, db) = (
+            row_shares(dw, hid, l.flat, all),
+            row_shares(db, hid, 1, all),
+        );
+        let dflat = sample_shares(bw.dflat, n, l.flat, all);
+        let (dhidden, flat) = (&bw.dhidden[..n * hid], &act.conv[top][..n * l.flat]);
+        th.run(lanes, &l.lane, all, &|t, _, g| {
+            let (s, df) = (samples(t), dflat.take(t));
+            let grads = LayerGrads {
+                dw: dw.take(t),
+                db: db.take(t),
+            };
+            linear_backward(
+                Some(&mut *df),
+                grads,
+                dhidden,
+                flat,
+                &fc_layer,
+                rows(t),
+                s.clone(),
+                g,
+            );
+            // The last conv's ReLU.
+            relu_backward(df, &flat[s.start * l.flat..s.end * l.flat]);
+        });
+    }
+    for i in (0..l.n_convs).rev() {
+        let (cv, s) = (&l.convs[i], &l.slots[i]);
+        let (ol, il, p, kk) = (cv.out_len(), cv.in_len(), cv.positions(), cv.k * cv.k);
+        let chans = |t| parallel::band(cv.c_in, all, t, 1);
+        let rows = |t| parallel::band(cv.c_out, all, t, 1);
+        let [dw, db] = split(grads, [s.w..s.w + s.w_len, s.b..s.b + s.b_len]);
+        let dw = ColumnShares::new(
+            dw,
+            cv.c_out,
+            cv.patch(),
+            |t| {
+                let c = chans(t);
+                c.start * kk..c.end * kk
+            },
+            all,
+        );
+        let db = row_shares(db, cv.c_out, 1, all);
+        // dL/d(this conv's output), its ReLU applied, and where its input's goes.
+        let (below, this) = bw.dconv.split_at_mut(i);
+        let dout: &[f32] = if i == top {
+            &bw.dflat[..n * ol]
+        } else {
+            &this[0][..n * ol]
+        };
+        let dinp = below.last_mut().map(|d| sample_shares(d, n, il, all));
+        let inp = if i > 0 {
+            Some(&act.conv[i - 1][..n * il])
+        } else {
+            None
+        };
+        let layer = ConvLayer {
+            conv: cv,
+            wg: &wg[i][..],
+            b: &w[s.b..s.b + s.b_len],
+        };
+        th.run(lanes, &l.lane, all, &|t, lane, g| {
+            // The weight gradient of the lane's input channels, summed over the samples
+            // in order (from zero, as one thread sums it), then put in its columns.
+            let c = chans(t);
+            let dwl = &mut lane.dw[..cv.c_out * c.len() * kk];
+            dwl.fill(0.0);
+            if !c.is_empty() {
+                for b in 0..n {
+                    let x = match inp {
+                        None => Input::U8(&states[b * STATE_LEN..(b + 1) * STATE_LEN]),
+                        Some(x) => Input::F32(&x[b * il..(b + 1) * il]),
+                    };
+                    let d = &dout[b * ol..(b + 1) * ol];
+                    conv_weight_grad(dwl, d, x, cv, c.clone(), lane.row, lane.s2d, g);
+                }
+            }
+            dw.write(t, dwl);
+            let (r, db) = (rows(t), db.take(t));
+            db.fill(0.0);
+            for b in 0..n {
+                conv_bias_grad(db, &dout[b * ol + r.start * p..b * ol + r.end * p], p);
+            }
+            // The input gradient of the lane's samples, through the ReLU below.
+            if let (Some(dinp), Some(x)) = (&dinp, inp) {
+                let (s, d) = (samples(t), dinp.take(t));
+                for (j, b) in s.enumerate() {
+                    let di = &mut d[j * il..(j + 1) * il];
+                    let d_out = &dout[b * ol..(b + 1) * ol];
+                    conv_input_grad(di, d_out, &layer, lane.ext, lane.s2d, g);
+                    relu_backward(di, &x[b * il..(b + 1) * il]);
+                }
+            }
+        });
     }
 }
 
@@ -154,176 +487,6 @@ pub(super) fn split<T, const N: usize>(mem: &mut [T], r: [Range<usize>; N]) -> [
         base = e;
     }
     out
-}
-
-/// Forward on `n <= MAX_BATCH` states `[n, 4, 84, 84]` into `act`: every conv (post-ReLU),
-/// the fc layer (post-ReLU) and the Q-values.
-pub(super) fn forward<A: Arch, const P: usize>(
-    prm: &Params<A, P>,
-    states: &[u8],
-    n: usize,
-    act: &mut Activations<'_>,
-    fs: &mut ForwardScratch<'_>,
-    g: &mut Gemm<'_>,
-) {
-    let l = &A::LAYOUT;
-    let w = prm.flat();
-    for i in 0..l.n_convs {
-        let (cv, s) = (&l.convs[i], &l.slots[i]);
-        layers::regroup_weights(fs.wg[i], &w[s.w..s.w + s.w_len], cv);
-    }
-    for b in 0..n {
-        let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
-        for i in 0..l.n_convs {
-            let (cv, s) = (&l.convs[i], &l.slots[i]);
-            let (below, this) = act.conv.split_at_mut(i);
-            let out = &mut this[0][b * cv.out_len()..(b + 1) * cv.out_len()];
-            let inp = match below.last() {
-                None => Input::U8(state),
-                Some(prev) => Input::F32(&prev[b * cv.in_len()..(b + 1) * cv.in_len()]),
-            };
-            let layer = ConvLayer {
-                conv: cv,
-                wg: fs.wg[i],
-                b: &w[s.b..s.b + s.b_len],
-            };
-            let scratch = ConvScratch {
-                ext: fs.ext,
-                s2d: fs.s2d,
-            };
-            conv_forward(out, inp, &layer, scratch, g);
-            relu_forward(out);
-        }
-    }
-    let (fc, out) = (l.fc(), l.out());
-    let flat = &act.conv[l.n_convs - 1][..n * l.flat];
-    let hidden = &mut act.hidden[..n * l.hidden];
-    let fc = Linear {
-        w: &w[fc.w..fc.w + fc.w_len],
-        b: &w[fc.b..fc.b + fc.b_len],
-        i: l.flat,
-        o: l.hidden,
-        n,
-        ld_out: l.hidden,
-    };
-    linear_forward(hidden, flat, &fc, g);
-    relu_forward(hidden);
-    let a = prm.n_actions();
-    let out = Linear {
-        w: &w[out.w..out.w + a * l.hidden],
-        b: &w[out.b..out.b + a],
-        i: l.hidden,
-        o: a,
-        n,
-        ld_out: MAX_ACTIONS,
-    };
-    linear_forward(&mut act.q[..n * MAX_ACTIONS], hidden, &out, g);
-}
-
-/// Backward from `bw.dq` through the activations of the last forward on `states`,
-/// writing every parameter's gradient into `grads`.
-fn backward<A: Arch, const P: usize>(
-    prm: &Params<A, P>,
-    states: &[u8],
-    n: usize,
-    v: &mut Views<'_>,
-    grads: &mut [f32; P],
-    g: &mut Gemm<'_>,
-) {
-    let Views { act, fs, bw } = v;
-    let l = &A::LAYOUT;
-    let w = prm.flat();
-    let (fc, out) = (l.fc(), l.out());
-    let a = prm.n_actions();
-    let hidden = &act.hidden[..n * l.hidden];
-    let dhidden = &mut bw.dhidden[..n * l.hidden];
-    {
-        let out_layer = Linear {
-            w: &w[out.w..out.w + a * l.hidden],
-            b: &w[out.b..out.b + a],
-            i: l.hidden,
-            o: a,
-            n,
-            ld_out: MAX_ACTIONS,
-        };
-        let [dw, db] = split(grads, [out.w..out.w + a * l.hidden, out.b..out.b + a]);
-        let dq = &bw.dq[..n * MAX_ACTIONS];
-        linear_backward(
-            Some(&mut *dhidden),
-            LayerGrads { dw, db },
-            dq,
-            hidden,
-            &out_layer,
-            g,
-        );
-        relu_backward(dhidden, hidden);
-        // Only the used output rows are written; the rest of the layer stays zero.
-        grads[out.w + a * l.hidden..out.b].fill(0.0);
-        grads[out.b + a..out.b + out.b_len].fill(0.0);
-    }
-    {
-        let fc_layer = Linear {
-            w: &w[fc.w..fc.w + fc.w_len],
-            b: &w[fc.b..fc.b + fc.b_len],
-            i: l.flat,
-            o: l.hidden,
-            n,
-            ld_out: l.hidden,
-        };
-        let [dw, db] = split(grads, [fc.w..fc.w + fc.w_len, fc.b..fc.b + fc.b_len]);
-        let flat = &act.conv[l.n_convs - 1][..n * l.flat];
-        linear_backward(
-            Some(&mut bw.dflat[..n * l.flat]),
-            LayerGrads { dw, db },
-            dhidden,
-            flat,
-            &fc_layer,
-            g,
-        );
-    }
-    // The conv gradients accumulate over the samples.
-    grads[..l.slots[l.n_convs].w].fill(0.0);
-    for b in 0..n {
-        let state = &states[b * STATE_LEN..(b + 1) * STATE_LEN];
-        let [d0, d1] = &mut bw.dconv;
-        for (step, i) in (0..l.n_convs).rev().enumerate() {
-            let (cv, s) = (&l.convs[i], &l.slots[i]);
-            let (ol, il) = (cv.out_len(), cv.in_len());
-            // dL/d(conv i's output): the top conv's is sample b of dflat; below it they
-            // alternate between the two dconv buffers.
-            let (dout, dinp): (&mut [f32], &mut [f32]) = match step {
-                0 => (&mut bw.dflat[b * ol..(b + 1) * ol], &mut **d0),
-                _ if step % 2 == 1 => (&mut **d0, &mut **d1),
-                _ => (&mut **d1, &mut **d0),
-            };
-            let dout = &mut dout[..ol];
-            relu_backward(dout, &act.conv[i][b * ol..(b + 1) * ol]);
-            let inp = match i {
-                0 => Input::U8(state),
-                _ => Input::F32(&act.conv[i - 1][b * il..(b + 1) * il]),
-            };
-            let [dw, db] = split(grads, [s.w..s.w + s.w_len, s.b..s.b + s.b_len]);
-            let layer = ConvLayer {
-                conv: cv,
-                wg: fs.wg[i],
-                b: &w[s.b..s.b + s.b_len],
-            };
-            let scratch = ConvBackScratch {
-                row: bw.row,
-                dext: bw.dext,
-                s2d: fs.s2d,
-            };
-            conv_backward(
-                if i > 0 { Some(&mut dinp[..il]) } else { None },
-                LayerGrads { dw, db },
-                dout,
-                inp,
-                &layer,
-                scratch,
-                g,
-            );
-        }
-    }
 }
 
 /// Index of the first maximum.
@@ -365,7 +528,8 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     /// [`Activations`], [`ForwardScratch`] and [`Backward`], laid out by [`Layout`];
     /// then, in a workspace that can run in bf16, the buffers of [`super::mixed`].
     mem: [f32; S],
-    gemm: GemmScratch,
+    /// Each lane's GEMM packing buffers.
+    gemm: [GemmScratch; LANES],
     kernel: Option<Kernel>,
     precision: Precision,
     bf16: Option<Bf16Kernel>,
@@ -383,8 +547,8 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
 // `Workspace::zeroed`, built where it is to live (`util::in_place`).
 crate::in_place! {
     impl[A: Arch, const P: usize, const S: usize] Workspace<A, P, S>, (_: ()) {
-        zeroed { grads, mem }
-        nested { gemm = (()) }
+        zeroed { grads, mem, gemm }
+        nested { }
         value {
             kernel = None,
             precision = Precision::F32,
@@ -403,13 +567,15 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         "P, S must match A"
     );
 
+    const NO_GEMM: GemmScratch = GemmScratch::new();
+
     /// Zeroed; the GEMM kernel is detected on first use.
     pub const fn zeroed() -> Self {
         let () = Self::SIZE_OK;
         Workspace {
             grads: [0.0; P],
             mem: [0.0; S],
-            gemm: GemmScratch::new(),
+            gemm: [Self::NO_GEMM; LANES],
             kernel: None,
             precision: Precision::F32,
             bf16: None,
@@ -510,12 +676,14 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         match self.precision {
             Precision::F32 => {
                 let kernel = self.kernel();
-                let (mut act, mut fs) = forward_views(&mut self.mem, &A::LAYOUT);
-                let mut g = Gemm {
-                    kernel,
-                    scratch: &mut self.gemm,
-                };
-                forward(params, states, n, &mut act, &mut fs, &mut g);
+                let mut th = Threads::new(kernel, self.par, &mut self.gemm);
+                forward(
+                    params,
+                    states,
+                    n,
+                    &mut views(&mut self.mem, &A::LAYOUT),
+                    &mut th,
+                );
             }
             Precision::Bf16 => {
                 let kern = self.bf16_kernel();
@@ -545,12 +713,9 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         match self.precision {
             Precision::F32 => {
                 let kernel = self.kernel();
+                let mut th = Threads::new(kernel, self.par, &mut self.gemm);
                 let mut v = views(&mut self.mem, &A::LAYOUT);
-                let mut g = Gemm {
-                    kernel,
-                    scratch: &mut self.gemm,
-                };
-                backward(params, states, n, &mut v, &mut self.grads, &mut g);
+                backward(params, states, n, &mut v, &mut self.grads, &mut th);
             }
             Precision::Bf16 => {
                 let kern = self.bf16_kernel();
