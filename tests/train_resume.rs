@@ -5,8 +5,7 @@
 //! - an interrupted and resumed run ends byte-identical to an uninterrupted one: once
 //!   after a clean stop, once after the training process is killed (SIGKILL) at a random
 //!   moment, possibly inside a checkpoint write;
-//! - the same seed and settings give the same result (and whether the thread count
-//!   changes it is reported);
+//! - the same seed and settings give the same result, on 1 thread or 2;
 //! - damaged, truncated and mismatched checkpoints are refused with a message naming the
 //!   problem, and a run directory that holds a run is never overwritten.
 //!
@@ -219,17 +218,45 @@ fn same_seed_same_result_and_thread_counts() {
     train(tiny(&b, 400, 2)).unwrap();
     train(tiny(&c, 400, 1)).unwrap();
     assert_same(&a, &b, "two runs with 2 threads");
-    let net = |d: &Path| fs::read(d.join("final/network.safetensors")).unwrap();
-    println!(
-        "1 thread vs 2 threads: final networks {}",
-        if net(&a) == net(&c) {
-            "identical"
-        } else {
-            "differ (different summation order)"
+    // The threads split each layer's products, never a sum: the same bits as one thread.
+    // Only the recorded thread count (and so the state's digest) differs.
+    let (fa, fc) = (final_files(&a), final_files(&c));
+    assert_eq!(fa.len(), fc.len());
+    for ((name, x), (_, y)) in fa.iter().zip(&fc) {
+        match name.as_str() {
+            "state.digest" => {}
+            "state.json" => {
+                let without_threads = |b: &[u8]| {
+                    let mut v: serde_json::Value = serde_json::from_slice(b).unwrap();
+                    assert!(drop_key(&mut v, "threads"), "state.json has no threads");
+                    v
+                };
+                assert_eq!(
+                    without_threads(x),
+                    without_threads(y),
+                    "1 vs 2 threads: {name}"
+                );
+            }
+            _ => assert!(x == y, "1 thread vs 2 threads: final/{name} differs"),
         }
-    );
+    }
     for d in [a, b, c] {
         let _ = fs::remove_dir_all(d);
+    }
+}
+
+/// Removes every `key` field in `v`; whether there was one.
+fn drop_key(v: &mut serde_json::Value, key: &str) -> bool {
+    match v {
+        serde_json::Value::Object(m) => {
+            let mut found = m.remove(key).is_some();
+            for x in m.values_mut() {
+                found |= drop_key(x, key);
+            }
+            found
+        }
+        serde_json::Value::Array(a) => a.iter_mut().fold(false, |f, x| drop_key(x, key) | f),
+        _ => false,
     }
 }
 

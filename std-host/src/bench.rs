@@ -3,18 +3,15 @@
 //! forward (acting), with the TD loss and optimizer of the architecture's preset.
 //! `fixtures/torch/bench.py` measures PyTorch the same way.
 //!
-//! `--threads N` runs `train`'s learner ([`crate::learner`]): in f32 the minibatch is
-//! split into N contiguous slices, each computed on a pool thread into its own workspace,
-//! and the gradients are summed in slice order (deterministic for a given N); in bf16
-//! the N threads share every layer's products instead (the same bits for any N). Both
-//! share the optimizer step.
+//! `--threads N` sets the threads up as `train` does ([`crate::learner`]): the N threads
+//! share every layer's products and the optimizer step (the same bits for any N).
 
 use crate::arch::{NetArch, with_arch};
 use crate::args::PrecisionArg;
-use crate::learner::{ThreadedLearner, set_up_threads};
+use crate::learner::set_up_threads;
 use clap::Args;
 use dqn_core::ale::Game;
-use dqn_core::learn::agent::QLearner;
+use dqn_core::learn::agent::{NetLearner, QLearner};
 use dqn_core::learn::net::{Arch, Batch, MAX_BATCH, STATE_LEN, TrainConfig, Trainer};
 use dqn_core::util::in_place::boxed;
 use std::time::Instant;
@@ -107,13 +104,10 @@ fn bench<A: Arch, const P: usize, const S: usize>(
     trainer.init(1, N_ACTIONS).map_err(|e| e.to_string())?;
     // Threads as `train` sets them up, and its learner.
     let precision = args.precision.precision();
-    let mut extra = set_up_threads(&mut trainer, precision, args.threads as usize)?;
+    set_up_threads(&mut trainer, precision, args.threads as usize)?;
     let kernel = trainer.workspace.kernel_name();
-    let mut update = |trainer: &mut Trainer<A, P, S>| -> Result<f32, String> {
-        let mut learner = ThreadedLearner {
-            trainer,
-            extra: &mut extra,
-        };
+    let update = |trainer: &mut Trainer<A, P, S>| -> Result<f32, String> {
+        let mut learner = NetLearner { trainer };
         let stats = learner.update(&batch).map_err(|e| e.to_string())?;
         Ok(stats.td_loss)
     };
@@ -133,7 +127,7 @@ fn bench<A: Arch, const P: usize, const S: usize>(
     let update_ms = median(times);
 
     let mut times = Vec::new();
-    let (online, _, _, ws) = trainer.parts();
+    let (online, ws) = (&trainer.online, &mut trainer.workspace);
     for i in 0..args.forwards as usize + 10 {
         let s = &states[(i % n) * STATE_LEN..(i % n + 1) * STATE_LEN];
         let t = Instant::now();

@@ -1,4 +1,4 @@
-//! The persistent worker threads the core's bf16 passes and optimizer split their work
+//! The persistent worker threads the core's network passes and optimizer split their work
 //! over ([`dqn_core::learn::net::Parallel`]), built on first use and kept for the life
 //! of the process, so no update starts a thread.
 //!

@@ -50,9 +50,8 @@ pub struct TrainArgs {
     /// epoch.
     #[arg(long)]
     pub checkpoint_every: Option<u64>,
-    /// Threads sharing each minibatch; in f32 the result depends on the count, in bf16
-    /// they share every layer and give the same bits for any count [default: the
-    /// machine's cores].
+    /// Threads sharing every layer of each update (f32 uses at most 4); any count gives
+    /// the same bits [default: the machine's cores].
     #[arg(long)]
     pub threads: Option<u64>,
     /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums

@@ -11,7 +11,7 @@ use dqn_core::ale::Game;
 use dqn_core::learn::agent::{self, AgentConfig, EpsilonSchedule, EvalConfig};
 use dqn_core::learn::net::{
     Arch, Loss, MAX_BATCH, Nature2015, Nips2013, Optimizer, TargetMode, TdConfig, TrainConfig,
-    Trainer, Workspace,
+    Trainer,
 };
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::preprocess::STATE_LEN;
@@ -441,30 +441,19 @@ impl RunConfig {
     }
 
     /// Bytes the run holds in memory: (the replay memory, everything else: the trainer
-    /// with its networks, optimizer moments and workspace, one workspace per extra
+    /// with its networks, optimizer moments and workspace, whose lanes serve every
     /// thread, the minibatch and the held-out states). `None` when a size overflows.
     pub fn memory_needed(&self) -> Option<(u64, u64)> {
-        let (trainer, workspace) = match self.arch {
-            NetArch::Nips2013 => (
-                size_of::<Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>>(),
-                size_of::<Workspace<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>>(),
-            ),
-            NetArch::Nature2015 => (
-                size_of::<Trainer<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>>(),
-                size_of::<Workspace<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>>(),
-            ),
-        };
-        // bf16 shares each layer over the threads with one extra workspace; f32 gives
-        // every thread its own.
-        let extra = if self.precision == PrecisionArg::Bf16 {
-            usize::from(self.threads > 1)
-        } else {
-            self.threads.checked_sub(1)?
+        let trainer = match self.arch {
+            NetArch::Nips2013 => {
+                size_of::<Trainer<Nips2013, { Nips2013::PARAMS }, { Nips2013::SCRATCH }>>()
+            }
+            NetArch::Nature2015 => {
+                size_of::<Trainer<Nature2015, { Nature2015::PARAMS }, { Nature2015::SCRATCH }>>()
+            }
         };
         let replay = self.replay_size.checked_mul(SLOT_LEN)?;
-        let rest = extra
-            .checked_mul(workspace)?
-            .checked_add(trainer)?
+        let rest = trainer
             .checked_add(size_of::<dqn_core::learn::agent::Minibatch>())?
             .checked_add(self.q_states.checked_mul(STATE_LEN)?)?;
         Some((u64::try_from(replay).ok()?, u64::try_from(rest).ok()?))
@@ -481,20 +470,15 @@ impl RunConfig {
             Source::Flags => format!("--replay-size {}", self.replay_size),
             Source::File(p) => format!("{}: replay_size {}", p.display(), self.replay_size),
         };
-        let (replay, rest) = self.memory_needed().ok_or_else(|| {
-            format!(
-                "{what} with {} threads: the memory size overflows",
-                self.threads
-            )
-        })?;
+        let (replay, rest) = self
+            .memory_needed()
+            .ok_or_else(|| format!("{what}: the memory size overflows"))?;
         if replay.saturating_add(rest) > available {
             return Err(format!(
                 "{what} needs {} for the replay memory and {} for the networks, the optimizer \
-                 and the workspaces of {} thread{}; this machine has {} available",
+                 and the workspace; this machine has {} available",
                 gb(replay),
                 gb(rest),
-                self.threads,
-                if self.threads == 1 { "" } else { "s" },
                 gb(available)
             ));
         }
@@ -556,7 +540,7 @@ mod tests {
             .unwrap_err();
         assert!(
             e.starts_with("--replay-size 4000000 needs 28.2 GB for the replay memory and ")
-                && e.ends_with("the workspaces of 2 threads; this machine has 23.4 GB available"),
+                && e.ends_with("the workspace; this machine has 23.4 GB available"),
             "{e}"
         );
         let p = Path::new("r/config.json");

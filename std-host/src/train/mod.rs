@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{
-    self, Agent, AgentState, Clock, EnvFactory, Minibatch, PhaseTimes, seeds,
+    self, Agent, AgentState, Clock, EnvFactory, Minibatch, NetLearner, PhaseTimes, seeds,
 };
 use dqn_core::learn::net::{Arch, Trainer};
 use dqn_core::learn::preprocess::STATE_LEN;
@@ -26,7 +26,7 @@ use serde_json::json;
 use crate::arch::with_arch;
 use crate::checkpoint::{self, Manifest, SaveRequest};
 use crate::files::write_atomically;
-use crate::learner::{ThreadedLearner, set_up_threads};
+use crate::learner::set_up_threads;
 use crate::rom;
 
 mod args;
@@ -428,7 +428,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     trainer
         .init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)
         .map_err(|e| e.to_string())?;
-    let mut extra = set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
+    set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
 
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
     let mut storage = vec![0u8; ReplayMemory::bytes_for(c.replay_size)];
@@ -598,9 +598,8 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(
     let mut stopping: Option<&'static str> = None;
 
     {
-        let mut learner = ThreadedLearner {
+        let mut learner = NetLearner {
             trainer: &mut trainer,
-            extra: &mut extra,
         };
         if start_steps == 0 {
             // The untrained network on the held-out states.

@@ -1,10 +1,8 @@
 //! The Q-function the agent acts with ([`QPolicy`], implemented by a [`Policy`]) and
-//! learns ([`QLearner`]: a trait, so a host can split each minibatch over threads, and
-//! its single-thread implementation on a [`Trainer`]).
+//! learns ([`QLearner`], implemented on a [`Trainer`], whose workspace may share each
+//! update over the host's threads: [`Workspace::set_parallel`]).
 
-use core::ops::Range;
-
-use crate::learn::net::{Arch, Batch, NetError, Params, Policy, TdConfig, Trainer, Workspace};
+use crate::learn::net::{Arch, Batch, NetError, Params, Policy, Trainer, Workspace};
 
 /// What one minibatch update reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -34,18 +32,16 @@ pub trait QLearner: QPolicy {
     fn sync_target(&mut self);
 }
 
-/// Sum of `Q(s, a)` over samples `range` after a [`Workspace::td_gradient`] on them (its
+/// Sum of `Q(s, a)` over the minibatch after a [`Workspace::td_gradient`] on it (its
 /// last forward pass is the online network on the states).
-pub fn slice_q_sum<A: Arch, const P: usize, const S: usize>(
+fn taken_q_sum<A: Arch, const P: usize, const S: usize>(
     ws: &Workspace<A, P, S>,
     batch: &Batch<'_>,
-    range: Range<usize>,
     n_actions: usize,
 ) -> f32 {
     let mut sum = 0.0;
-    for (b, i) in range.enumerate() {
-        let q = ws.last_q(b, n_actions);
-        if let Some(&v) = batch.actions.get(i).and_then(|&a| q.get(usize::from(a))) {
+    for (b, &a) in batch.actions.iter().enumerate() {
+        if let Some(&v) = ws.last_q(b, n_actions).get(usize::from(a)) {
             sum += v;
         }
     }
@@ -80,7 +76,8 @@ pub fn max_q_with<A: Arch, const P: usize, const S: usize>(
     Ok(())
 }
 
-/// The single-thread learner: a trainer (its configuration holds the optimizer).
+/// The learner: a trainer (its configuration holds the optimizer, its workspace the
+/// threads).
 pub struct NetLearner<'t, A: Arch, const P: usize, const S: usize> {
     pub trainer: &'t mut Trainer<A, P, S>,
 }
@@ -91,25 +88,25 @@ impl<A: Arch, const P: usize, const S: usize> QPolicy for NetLearner<'_, A, P, S
     }
 
     fn greedy(&mut self, state: &[u8]) -> Result<(usize, f32), NetError> {
-        let (online, _, _, ws) = self.trainer.parts();
-        greedy_with(ws, online, state)
+        let t = &mut *self.trainer;
+        greedy_with(&mut t.workspace, &t.online, state)
     }
 
     fn max_q(&mut self, states: &[u8], out: &mut [f32]) -> Result<(), NetError> {
-        let (online, _, _, ws) = self.trainer.parts();
-        max_q_with(ws, online, states, out)
+        let t = &mut *self.trainer;
+        max_q_with(&mut t.workspace, &t.online, states, out)
     }
 }
 
 impl<A: Arch, const P: usize, const S: usize> QLearner for NetLearner<'_, A, P, S> {
     fn update(&mut self, batch: &Batch<'_>) -> Result<UpdateStats, NetError> {
-        let n_actions = self.trainer.online.n_actions();
-        let n = batch.validate(n_actions)?;
-        let (online, target, td, ws) = self.trainer.parts();
-        let td: TdConfig = *td;
-        let td_loss = ws.td_gradient(online, target, batch, 0..n, &td)?;
-        let q = slice_q_sum(ws, batch, 0..n, n_actions);
-        self.trainer.apply(&[]);
+        let td_loss = self.trainer.update(batch)?;
+        let n = batch.actions.len();
+        let q = taken_q_sum(
+            &self.trainer.workspace,
+            batch,
+            self.trainer.online.n_actions(),
+        );
         Ok(UpdateStats {
             td_loss,
             mean_q: if n > 0 { q / n as f32 } else { 0.0 },

@@ -3,8 +3,10 @@
 //! The core starts no threads: the host hands in a [`Parallel`], a pool of persistent
 //! workers that runs one job on each of its threads and returns when all are done. The
 //! mixed-precision products split their output rows into one contiguous band per thread
-//! (multiples of 32 rows, so the AMX kernel keeps its 2 x 2 tile blocks), and the
-//! optimizer splits the parameters the same way. Every output element is computed by
+//! (multiples of 32 rows, so the AMX kernel keeps its 2 x 2 tile blocks); the f32 passes
+//! split each layer by samples, output rows or input channels over up to
+//! [`LANES`](super::arch::LANES) lanes ([`super::workspace`]); and the optimizer splits
+//! the parameters the same way. Every output element is computed by
 //! exactly one thread with the same kernel and the same summation order as on one
 //! thread, so a run gives the same bits whatever the thread count.
 

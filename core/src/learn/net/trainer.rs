@@ -74,57 +74,29 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
         self.target.copy_from(&self.online);
     }
 
-    /// One training update on `batch` on this thread: gradient, then optimizer step.
-    /// Returns the loss.
+    /// One training update on `batch` (on the workspace's threads, if it has any):
+    /// gradient, then optimizer step. Returns the loss.
     pub fn update(&mut self, batch: &Batch<'_>) -> Result<f32, NetError> {
         let n = batch.validate(self.online.n_actions())?;
         let td = self.config.td;
         let loss = self
             .workspace
             .td_gradient(&self.online, &self.target, batch, 0..n, &td)?;
-        self.apply(&[]);
+        self.apply();
         Ok(loss)
     }
 
-    /// Borrows what worker threads need: the networks (shared), the configuration and
-    /// this trainer's own workspace (the first slice's).
-    pub fn parts(
-        &mut self,
-    ) -> (
-        &Params<A, P>,
-        &Params<A, P>,
-        &TdConfig,
-        &mut Workspace<A, P, S>,
-    ) {
-        (
-            &self.online,
-            &self.target,
-            &self.config.td,
-            &mut self.workspace,
-        )
-    }
-
-    /// Adds `others`' gradients to the trainer's workspace gradient, in order, then takes
-    /// one optimizer step. With the workspace's threads ([`Workspace::set_parallel`]) both
-    /// run in bands of the parameters: each element gets the same additions in the same
-    /// order, so the bits do not depend on the number of bands.
-    pub fn apply(&mut self, others: &[&Workspace<A, P, S>]) {
+    /// One optimizer step with the workspace's gradient. With the workspace's threads
+    /// ([`Workspace::set_parallel`]) it runs in bands of the parameters: the rules are
+    /// elementwise, so the bits do not depend on the number of bands.
+    pub fn apply(&mut self) {
         let par = self.workspace.parallel();
         let g = &mut self.workspace.grads;
-        let add_others = |g: &mut [f32], at: usize| {
-            for o in others {
-                for (x, y) in g.iter_mut().zip(&o.grads[at..]) {
-                    *x += *y;
-                }
-            }
-        };
         self.steps = self.steps.saturating_add(1);
         let (opt, steps) = (self.config.optimizer, self.steps);
         let threads = par.map_or(1, |p| p.threads()).min(Shares::<f32>::MAX);
         match par {
             Some(par) if threads > 1 => {
-                // The rules are elementwise: bands of the four buffers step independently,
-                // to the same bits as one pass.
                 let band = |t| parallel::band(P, threads, t, 1024);
                 let w = Shares::new(self.online.flat_mut(), band, threads);
                 let g = Shares::new(g, band, threads);
@@ -132,16 +104,11 @@ impl<A: Arch, const P: usize, const S: usize> Trainer<A, P, S> {
                 let v = Shares::new(&mut self.v, band, threads);
                 par.run(&|t| {
                     if t < threads {
-                        let g = g.take(t);
-                        add_others(g, band(t).start);
-                        opt.step(w.take(t), g, m.take(t), v.take(t), steps);
+                        opt.step(w.take(t), g.take(t), m.take(t), v.take(t), steps);
                     }
                 });
             }
-            _ => {
-                add_others(g, 0);
-                opt.step(self.online.flat_mut(), g, &mut self.m, &mut self.v, steps)
-            }
+            _ => opt.step(self.online.flat_mut(), g, &mut self.m, &mut self.v, steps),
         }
     }
 }

@@ -520,7 +520,8 @@ impl Precision {
     }
 }
 
-/// Scratch memory and a gradient buffer for one thread.
+/// Scratch memory and a gradient buffer for one learner or policy (its passes may run
+/// on several threads: [`Workspace::set_parallel`]).
 #[derive(Clone)]
 pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     /// The gradient of the last [`Workspace::td_gradient`], in the parameter layout.
@@ -539,7 +540,7 @@ pub struct Workspace<A: Arch, const P: usize, const S: usize> {
     bf16_weights_of: [Option<usize>; mixed::WEIGHT_SETS],
     /// The weight set of the last forward (which backward uses).
     bf16_wset: usize,
-    /// The host's threads, which the bf16 passes split their products over.
+    /// The host's threads, which the passes split their products over.
     par: Option<&'static dyn Parallel>,
     _arch: PhantomData<A>,
 }
@@ -610,8 +611,8 @@ impl<A: Arch, const P: usize, const S: usize> Workspace<A, P, S> {
         self.precision
     }
 
-    /// Lets the bf16 passes split their work over the host's threads (results are the
-    /// same bits with any number of threads).
+    /// Lets the passes (either precision) split their work over the host's threads
+    /// (results are the same bits with any number of threads).
     pub fn set_parallel(&mut self, par: &'static dyn Parallel) {
         self.par = Some(par);
     }
