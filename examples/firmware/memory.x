@@ -5,7 +5,7 @@
      0x21000000 16 MiB  PSRAM
    Code and constants (the ROM, the network's weights, the golden data) go in SSRAM1,
    used as flash. Statics go in SSRAM2. The stack fills the PSRAM: the console, the
-   network's parameters and its workspace are locals of `main`, about 9 MiB. */
+   network's parameters and its workspace are locals of `main`, about 11 MiB. */
 MEMORY
 {
   FLASH : ORIGIN = 0x00000000, LENGTH = 4M

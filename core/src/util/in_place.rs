@@ -1,4 +1,4 @@
-//! Building the big structures (a trainer is 39-77 MiB, a policy several MiB) where they
+//! Building the big structures (a trainer is 36-73 MiB, a policy several MiB) where they
 //! are to live, a heap box or a `static`, instead of as a value on the stack that is then
 //! moved: an unoptimised build keeps such temporaries on the stack and overflows it.
 //!

@@ -50,7 +50,7 @@ pub struct TrainArgs {
     /// epoch.
     #[arg(long)]
     pub checkpoint_every: Option<u64>,
-    /// Threads sharing every layer of each update (f32 uses at most 4); any count gives
+    /// Threads sharing every layer of each update (f32 uses at most 2); any count gives
     /// the same bits [default: the machine's cores].
     #[arg(long)]
     pub threads: Option<u64>,

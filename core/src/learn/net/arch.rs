@@ -89,8 +89,10 @@ pub struct Layout {
 }
 
 /// Threads an f32 pass splits its work over at most: each has its own [`LaneLayout`]
-/// scratch (and GEMM packing buffers), so the count is fixed at compile time.
-pub const LANES: usize = 4;
+/// scratch and GEMM packing buffers (1.7-1.9 MB) in every workspace, the firmware's and
+/// the web page's included, so the count is fixed at compile time, at the two cores of
+/// the machines this project runs on.
+pub const LANES: usize = 2;
 
 /// A region of a flat buffer: offset and length (floats).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -29,8 +29,8 @@
 //!
 //! | | parameters | `size_of` trainer | `size_of` workspace | `size_of` f32-only workspace |
 //! |---|---|---|---|---|
-//! | [`Nips2013Trainer`] | 680,770 | 40,813,992 | 29,921,608 | 12,061,512 |
-//! | [`Nature2015Trainer`] | 1,693,362 | 80,797,032 | 53,703,176 | 20,110,600 |
+//! | [`Nips2013Trainer`] | 680,770 | 37,355,432 | 26,463,048 | 8,602,952 |
+//! | [`Nature2015Trainer`] | 1,693,362 | 77,055,336 | 49,961,480 | 16,368,904 |
 //!
 //! (online + target + two moments + the workspace's gradient, activations and their
 //! gradients for 32 samples, regrouped conv weights, and for each of the [`LANES`]

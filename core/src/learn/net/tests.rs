@@ -338,12 +338,12 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        assert_eq!(size_of::<Nips2013Trainer>(), 40_813_992);
-        assert_eq!(size_of::<Nips2013Workspace>(), 29_921_608);
-        assert_eq!(size_of::<Nips2013F32Workspace>(), 12_061_512);
-        assert_eq!(size_of::<Nature2015Trainer>(), 80_797_032);
-        assert_eq!(size_of::<Nature2015Workspace>(), 53_703_176);
-        assert_eq!(size_of::<Nature2015F32Workspace>(), 20_110_600);
+        assert_eq!(size_of::<Nips2013Trainer>(), 37_355_432);
+        assert_eq!(size_of::<Nips2013Workspace>(), 26_463_048);
+        assert_eq!(size_of::<Nips2013F32Workspace>(), 8_602_952);
+        assert_eq!(size_of::<Nature2015Trainer>(), 77_055_336);
+        assert_eq!(size_of::<Nature2015Workspace>(), 49_961_480);
+        assert_eq!(size_of::<Nature2015F32Workspace>(), 16_368_904);
     }
 }
 
@@ -466,7 +466,7 @@ fn f32_same_bits_on_any_number_of_threads<A: Arch, const P: usize, const S: usiz
     for n in [32, 5] {
         let one = two_updates::<A, P, S>(Precision::F32, 1, n);
         assert!(one.0.iter().all(|l| l.is_finite()) && one.0[0] != one.0[1]);
-        for threads in [2, 3, LANES + 1] {
+        for threads in [2, 3, 5] {
             let many = two_updates::<A, P, S>(Precision::F32, threads, n);
             let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             let what = |w| std::format!("{} {w}, {n} samples, {threads} threads", A::NAME);
