@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dqn_core::learn::agent::{
-    self, Agent, AgentState, Clock, EnvFactory, Minibatch, PhaseTimes, seeds,
+    self, Agent, AgentState, Clock, EnvFactory, Minibatch, NetLearner, PhaseTimes, seeds,
 };
 use dqn_core::learn::net::{Arch, Trainer};
 use dqn_core::learn::preprocess::STATE_LEN;
@@ -25,7 +25,7 @@ use crate::arch::with_arch;
 use crate::checkpoint::{self, Manifest};
 use crate::error::{Error, Result, ResultExt};
 use crate::files::write_atomically;
-use crate::learner::{ThreadedLearner, set_up_threads};
+use crate::learner::set_up_threads;
 use crate::rom;
 
 mod args;
@@ -383,7 +383,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(ctx: &Context) -> Result<
     let n_actions = game.spec().minimal_actions.len();
     let mut trainer = boxed::<Trainer<A, P, S>>(c.train_config());
     trainer.init(seeds::derive(c.seed, seeds::NETWORK, 0), n_actions)?;
-    let mut extra = set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
+    set_up_threads(&mut trainer, c.precision.precision(), c.threads)?;
     // The replay storage: zeroed pages from the allocator (mmap), committed as written.
     let mut storage = vec![0u8; ReplayMemory::bytes_for(c.replay_size)];
     let mut minibatch = boxed::<Minibatch>(());
@@ -407,9 +407,8 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(ctx: &Context) -> Result<
         None => Agent::new(factory, replay, &mut minibatch, agent_config, c.seed),
         Some(s) => Agent::resume(factory, replay, &mut minibatch, agent_config, c.seed, s),
     }?;
-    let mut learner = ThreadedLearner {
+    let mut learner = NetLearner {
         trainer: &mut trainer,
-        extra: &mut extra,
     };
     let start_steps = agent.counters().steps;
     let mut session = Session::start(
