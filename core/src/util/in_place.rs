@@ -121,7 +121,7 @@ macro_rules! zeroable {
 
 /// `unsafe impl InPlace` for a struct, giving every field a value (see the module doc):
 ///
-/// ```ignore
+/// ```text
 /// in_place! {
 ///     impl[A: Arch, const P: usize] Params<A, P>, (_: ()) {
 ///         zeroed { flat }                       // fields of a Zeroable type
