@@ -211,6 +211,47 @@ fn row_shares<'a>(data: &'a mut [f32], rows: usize, len: usize, lanes: usize) ->
     sample_shares(data, rows, len, lanes)
 }
 
+/// A fully connected layer's backward as one job over the lanes: the gradients of its
+/// weights and biases (`grads[ranges]`) in bands of output rows, the gradient at its
+/// input `inp` (into `dinp`, through the ReLU that made `inp`) in bands of samples.
+#[allow(clippy::too_many_arguments)]
+fn linear_backward_lanes(
+    layer: &Linear<'_>,
+    grads: &mut [f32],
+    ranges: [Range<usize>; 2],
+    dout: &[f32],
+    inp: &[f32],
+    dinp: &mut [f32],
+    lanes: &mut [f32],
+    l: &Layout,
+    th: &mut Threads<'_>,
+) {
+    let (o, i, n, all) = (layer.o, layer.i, layer.n, th.count);
+    let samples = |t| parallel::band(n, all, t, 1);
+    let rows = |t| parallel::band(o, all, t, 1);
+    let [dw, db] = split(grads, ranges);
+    let (dw, db) = (row_shares(dw, o, i, all), row_shares(db, o, 1, all));
+    let dinp = sample_shares(dinp, n, i, all);
+    th.run(lanes, &l.lane, all, &|t, _, g| {
+        let (s, di) = (samples(t), dinp.take(t));
+        let grads = LayerGrads {
+            dw: dw.take(t),
+            db: db.take(t),
+        };
+        linear_backward(
+            Some(&mut *di),
+            grads,
+            dout,
+            inp,
+            layer,
+            rows(t),
+            s.clone(),
+            g,
+        );
+        relu_backward(di, &inp[s.start * i..s.end * i]);
+    });
+}
+
 /// Forward on `n <= MAX_BATCH` states `[n, 4, 84, 84]` into `v.act`: every conv
 /// (post-ReLU), the fc layer (post-ReLU) and the Q-values. The samples are split over
 /// the lanes; each computes its samples' every layer as one thread would.
@@ -323,77 +364,34 @@ fn backward<A: Arch, const P: usize>(
     // Only the used output rows are written; the rest of the layer stays zero.
     grads[out.w + a * hid..out.b].fill(0.0);
     grads[out.b + a..out.b + out.b_len].fill(0.0);
-    {
-        let out_layer = Linear {
-            w: &w[out.w..out.w + a * hid],
-            b: &w[out.b..out.b + a],
-            i: hid,
-            o: a,
-            n,
-            ld_out: MAX_ACTIONS,
-        };
-        let rows = |t| parallel::band(a, all, t, 1);
-        let [dw, db] = split(grads, [out.w..out.w + a * hid, out.b..out.b + a]);
-        let (dw, db) = (row_shares(dw, a, hid, all), row_shares(db, a, 1, all));
-        let dhidden = sample_shares(bw.dhidden, n, hid, all);
-        let dq = &bw.dq[..n * MAX_ACTIONS];
-        th.run(lanes, &l.lane, all, &|t, _, g| {
-            let (s, dh) = (samples(t), dhidden.take(t));
-            let grads = LayerGrads {
-                dw: dw.take(t),
-                db: db.take(t),
-            };
-            linear_backward(
-                Some(&mut *dh),
-                grads,
-                dq,
-                hidden,
-                &out_layer,
-                rows(t),
-                s.clone(),
-                g,
-            );
-            relu_backward(dh, &hidden[s.start * hid..s.end * hid]);
-        });
-    }
+    let out_layer = Linear {
+        w: &w[out.w..out.w + a * hid],
+        b: &w[out.b..out.b + a],
+        i: hid,
+        o: a,
+        n,
+        ld_out: MAX_ACTIONS,
+    };
+    let out_grads = [out.w..out.w + a * hid, out.b..out.b + a];
+    let dq = &bw.dq[..n * MAX_ACTIONS];
+    linear_backward_lanes(
+        &out_layer, grads, out_grads, dq, hidden, bw.dhidden, lanes, l, th,
+    );
     let top = l.n_convs - 1;
-    {
-        let fc_layer = Linear {
-            w: &w[fc.w..fc.w + fc.w_len],
-            b: &w[fc.b..fc.b + fc.b_len],
-            i: l.flat,
-            o: hid,
-            n,
-            ld_out: hid,
-        };
-        let rows = |t| parallel::band(hid, all, t, 1);
-        let [dw, db] = split(grads, [fc.w..fc.w + fc.w_len, fc.b..fc.b + fc.b_len]);
-        let (dw, db) = (
-            row_shares(dw, hid, l.flat, all),
-            row_shares(db, hid, 1, all),
-        );
-        let dflat = sample_shares(bw.dflat, n, l.flat, all);
-        let (dhidden, flat) = (&bw.dhidden[..n * hid], &act.conv[top][..n * l.flat]);
-        th.run(lanes, &l.lane, all, &|t, _, g| {
-            let (s, df) = (samples(t), dflat.take(t));
-            let grads = LayerGrads {
-                dw: dw.take(t),
-                db: db.take(t),
-            };
-            linear_backward(
-                Some(&mut *df),
-                grads,
-                dhidden,
-                flat,
-                &fc_layer,
-                rows(t),
-                s.clone(),
-                g,
-            );
-            // The last conv's ReLU.
-            relu_backward(df, &flat[s.start * l.flat..s.end * l.flat]);
-        });
-    }
+    let fc_layer = Linear {
+        w: &w[fc.w..fc.w + fc.w_len],
+        b: &w[fc.b..fc.b + fc.b_len],
+        i: l.flat,
+        o: hid,
+        n,
+        ld_out: hid,
+    };
+    let fc_grads = [fc.w..fc.w + fc.w_len, fc.b..fc.b + fc.b_len];
+    let (dhidden, flat) = (&bw.dhidden[..n * hid], &act.conv[top][..n * l.flat]);
+    // The input gradient goes through the last conv's ReLU.
+    linear_backward_lanes(
+        &fc_layer, grads, fc_grads, dhidden, flat, bw.dflat, lanes, l, th,
+    );
     for i in (0..l.n_convs).rev() {
         let (cv, s) = (&l.convs[i], &l.slots[i]);
         let (ol, il, p, kk) = (cv.out_len(), cv.in_len(), cv.positions(), cv.k * cv.k);
