@@ -333,9 +333,7 @@ impl<'a> Session<'a> {
             rng_key: [0; 16],
         });
         if resumable && self.last_boundary_saved != n.steps {
-            let dir = self.ctx.run_dir.join(checkpoint::DIR);
-            let name = format!("step-{:010}", n.steps);
-            self.last_checkpoint = Some(self.save(&dir, &name, agent, trainer, true, state)?);
+            self.checkpoint(agent, trainer)?;
         }
         // A signal that came during the last game of the run stops nothing.
         let stopping = self.stopping.filter(|_| n.steps < c.steps);
