@@ -16,11 +16,26 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::RwLock;
 use std::time::{Duration, Instant};
 
 use std_host::arch::NetArch;
 use std_host::eval::{EvalArgs, evaluate};
-use std_host::train::{Preset, TrainArgs, train};
+use std_host::train::{Preset, TrainArgs};
+
+/// Held for reading by every run of this process, for writing while a child process
+/// is spawned. A child inherits the open files of its parent until it starts its own
+/// program, the lock of a run directory among them (a `flock` lock belongs to the open
+/// file, not to the process), so a child spawned while a run of another test held its
+/// lock could hold it on after that run ended and make the next run on that directory
+/// fail as "in use".
+static SPAWN: RwLock<()> = RwLock::new(());
+
+/// `std_host::train::train`, never while a child process is being spawned.
+fn train(args: TrainArgs) -> std_host::error::Result<std_host::train::RunSummary> {
+    let _guard = SPAWN.read().unwrap_or_else(|e| e.into_inner());
+    std_host::train::train(args)
+}
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("dqn-train-resume-{}-{name}", std::process::id()));
@@ -165,11 +180,13 @@ fn a_killed_run_resumes_bit_exactly() {
     train(tiny(&whole, 600, 1)).unwrap();
 
     let killed = scratch("killed");
+    let spawning = SPAWN.write().unwrap_or_else(|e| e.into_inner());
     let mut child = Command::new(std::env::current_exe().unwrap())
         .args(["--exact", "a_killed_run_resumes_bit_exactly", "--nocapture"])
         .env("DQN_TRAIN_CHILD", &killed)
         .spawn()
         .unwrap();
+    drop(spawning);
     // Kill it once a second checkpoint exists (so the kill may land inside a write).
     let deadline = Instant::now() + Duration::from_secs(600);
     loop {
