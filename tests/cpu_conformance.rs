@@ -1,6 +1,8 @@
 //! CPU conformance: the 6502 single-step tests (`SINGLESTEP_6502_DIR`, default
 //! `../shared/conformance/6502`) and Klaus Dormann's functional test
-//! (`KLAUS_6502_DIR`, default `../shared/conformance/klaus`).
+//! (`KLAUS_6502_DIR`, default `../shared/conformance/klaus`). Every single-step case runs
+//! both ways the CPU fetches instructions: byte by byte through the bus, and as plain
+//! code (`Bus::code_is_plain`); Klaus's test runs as plain code.
 //!
 //! The single-step cases were recorded on an NMOS 6502. Our CPU follows ALE's core,
 //! which deliberately differs in a few places; [`mask_for`] names those cases and the
@@ -98,6 +100,9 @@ fn parse(bytes: &[u8]) -> Result<Vec<Case>, String> {
 /// Memory that remembers which addresses were written.
 struct TestBus {
     mem: Vec<u8>,
+    /// What [`Bus::code_is_plain`] answers: whether the CPU fetches instructions as
+    /// plain code or byte by byte through `read`.
+    plain_code: bool,
     written: Vec<u16>,
     cycles: u64,
 }
@@ -112,6 +117,9 @@ impl Bus for TestBus {
     }
     fn tick(&mut self, cycles: u32) {
         self.cycles += u64::from(cycles);
+    }
+    fn code_is_plain(&self, _: u16) -> bool {
+        self.plain_code
     }
 }
 
@@ -409,6 +417,7 @@ fn single_step(dir: &Path) -> bool {
     let mut bus = TestBus {
         mem: vec![0; 0x10000],
         written: Vec::new(),
+        plain_code: false,
         cycles: 0,
     };
     let mut totals = (0usize, 0usize, 0usize);
@@ -436,7 +445,26 @@ fn single_step(dir: &Path) -> bool {
         files += 1;
         let (mut pass, mut masked, mut failed) = (0, 0, 0);
         for case in &cases {
-            match run_case(op, case, &mut bus) {
+            // Each case both ways the CPU fetches: byte by byte, and as plain code.
+            let mut verdict = Verdict::Pass;
+            for plain in [false, true] {
+                bus.plain_code = plain;
+                verdict = match run_case(op, case, &mut bus) {
+                    Verdict::Fail(msg) => Verdict::Fail(format!(
+                        "{msg} (fetched {})",
+                        if plain {
+                            "as plain code"
+                        } else {
+                            "byte by byte"
+                        }
+                    )),
+                    v => v,
+                };
+                if matches!(verdict, Verdict::Fail(_)) {
+                    break;
+                }
+            }
+            match verdict {
                 Verdict::Pass => pass += 1,
                 Verdict::Masked => {
                     masked += 1;

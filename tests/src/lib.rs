@@ -83,6 +83,10 @@ impl dqn_core::emu::cpu::Bus for FlatBus {
     fn read(&mut self, addr: u16) -> u8 {
         self.mem[addr as usize]
     }
+    /// Memory without side effects: every instruction is plain code.
+    fn code_is_plain(&self, _: u16) -> bool {
+        true
+    }
     fn write(&mut self, addr: u16, value: u8) {
         self.mem[addr as usize] = value;
     }

@@ -149,6 +149,18 @@ impl cpu::Bus for System<'_> {
         value
     }
 
+    /// Below $0200 there is no cartridge: RIOT RAM or the TIA.
+    #[inline(always)]
+    fn read_low(&mut self, addr: u16) -> u8 {
+        let value = if Riot::selects_ram(addr) {
+            self.riot.read_ram(addr)
+        } else {
+            self.read_device(addr)
+        };
+        self.data_bus = value;
+        value
+    }
+
     #[inline(always)]
     fn write(&mut self, addr: u16, value: u8) {
         self.write_with(addr, value, true);
@@ -156,6 +168,18 @@ impl cpu::Bus for System<'_> {
 
     fn write_after_write(&mut self, addr: u16, value: u8) {
         self.write_with(addr, value, false);
+    }
+
+    #[inline(always)]
+    fn code_is_plain(&self, pc: u16) -> bool {
+        self.cart.code_in_window(pc)
+    }
+
+    #[inline(always)]
+    fn fetch_code(&mut self, addr: u16) -> u8 {
+        let value = self.cart.read_in_window(addr);
+        self.data_bus = value;
+        value
     }
 
     #[inline(always)]

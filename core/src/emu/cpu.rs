@@ -34,12 +34,29 @@
 pub trait Bus {
     /// Reads a byte; devices may react (strobes, bank switches).
     fn read(&mut self, addr: u16) -> u8;
+    /// Reads a byte below $0200 (page zero or the stack page), as [`Bus::read`] does;
+    /// a bus may answer sooner for knowing that.
+    fn read_low(&mut self, addr: u16) -> u8 {
+        self.read(addr)
+    }
     /// Writes a byte; the CPU's previous bus access was a read.
     fn write(&mut self, addr: u16, value: u8);
     /// Writes a byte right after another write: the second and third pushes of JSR, BRK
     /// and an interrupt, the only back-to-back writes (the TIA's WSYNC tells them apart).
     fn write_after_write(&mut self, addr: u16, value: u8) {
         self.write(addr, value);
+    }
+    /// Whether the three bytes at `pc` are plain ROM: reading them has no effect but to
+    /// return them and leave them on the data bus. The CPU then fetches that instruction
+    /// with [`Bus::fetch_code`]. The default says no: every byte through [`Bus::read`].
+    fn code_is_plain(&self, pc: u16) -> bool {
+        let _ = pc;
+        false
+    }
+    /// A byte of an instruction that [`Bus::code_is_plain`] found plain, as [`Bus::read`]
+    /// would return it.
+    fn fetch_code(&mut self, addr: u16) -> u8 {
+        self.read(addr)
     }
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
@@ -259,9 +276,7 @@ impl Cpu {
         if self.pending != 0 {
             self.interrupt(bus);
         }
-        let opcode = self.fetch(bus);
-        bus.tick(u32::from(CYCLES[opcode as usize]));
-        self.execute(bus, opcode);
+        self.instruction(bus);
     }
 
     /// Executes up to `max` instructions, stopping early after an instruction at whose
@@ -288,15 +303,32 @@ impl Cpu {
         // at the bus's request only after writes, not after every instruction.
         while cpu.budget > 0 {
             cpu.budget -= 1;
-            let opcode = cpu.fetch(bus);
-            bus.tick(u32::from(CYCLES[opcode as usize]));
-            cpu.execute(bus, opcode);
+            cpu.instruction(bus);
         }
         let done = max - cpu.budget - cpu.left_at_stop;
         cpu.budget = 0;
         cpu.left_at_stop = 0;
         *self = cpu;
         done
+    }
+
+    /// Fetches and executes one instruction. The opcode matrix is inlined twice: for
+    /// plain code (almost every instruction of a game) each byte is one look-up, for the
+    /// rest (next to a hotspot, in RAM, on E0 and FE boards) each goes through the bus.
+    #[inline(always)]
+    fn instruction<B: Bus>(&mut self, bus: &mut B) {
+        if bus.code_is_plain(self.pc) {
+            self.fetch_and_execute::<true, B>(bus);
+        } else {
+            self.fetch_and_execute::<false, B>(bus);
+        }
+    }
+
+    #[inline(always)]
+    fn fetch_and_execute<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B) {
+        let opcode = self.fetch::<PLAIN, B>(bus);
+        bus.tick(u32::from(CYCLES[opcode as usize]));
+        self.execute::<PLAIN, B>(bus, opcode);
     }
 
     fn interrupt<B: Bus>(&mut self, bus: &mut B) {
@@ -327,18 +359,23 @@ impl Cpu {
 
     // ---- bus helpers -------------------------------------------------------------
 
+    /// The next byte of the instruction: through [`Bus::fetch_code`] when the bus said
+    /// the instruction is plain ROM (`PLAIN`), else [`Bus::read`].
     #[inline(always)]
-    fn fetch<B: Bus>(&mut self, bus: &mut B) -> u8 {
-        let v = bus.read(self.pc);
+    fn fetch<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B) -> u8 {
+        let v = if PLAIN {
+            bus.fetch_code(self.pc)
+        } else {
+            bus.read(self.pc)
+        };
         self.pc = self.pc.wrapping_add(1);
         v
     }
 
     #[inline(always)]
-    fn fetch_word<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        let lo = bus.read(self.pc);
-        let hi = bus.read(self.pc.wrapping_add(1));
-        self.pc = self.pc.wrapping_add(2);
+    fn fetch_word<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let lo = self.fetch::<PLAIN, B>(bus);
+        let hi = self.fetch::<PLAIN, B>(bus);
         u16::from_le_bytes([lo, hi])
     }
 
@@ -382,25 +419,30 @@ impl Cpu {
     /// The stack read after a dummy read at the current SP: what PLA, PLP, RTS and RTI do.
     #[inline(always)]
     fn stack_dummy_read<B: Bus>(&mut self, bus: &mut B) {
-        bus.read(0x0100 | u16::from(self.sp));
+        bus.read_low(0x0100 | u16::from(self.sp));
         self.sp = self.sp.wrapping_add(1);
     }
 
     // ---- addressing modes (return the effective address) --------------------------
 
     #[inline(always)]
-    fn zp<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        u16::from(self.fetch(bus))
+    fn zp<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B) -> u16 {
+        u16::from(self.fetch::<PLAIN, B>(bus))
     }
 
     #[inline(always)]
-    fn zp_indexed<B: Bus>(&mut self, bus: &mut B, index: u8) -> u16 {
-        u16::from(self.fetch(bus).wrapping_add(index))
+    fn zp_indexed<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B, index: u8) -> u16 {
+        u16::from(self.fetch::<PLAIN, B>(bus).wrapping_add(index))
     }
 
     #[inline(always)]
-    fn abs_indexed<B: Bus>(&mut self, bus: &mut B, index: u8, read: bool) -> u16 {
-        let base = self.fetch_word(bus);
+    fn abs_indexed<const PLAIN: bool, B: Bus>(
+        &mut self,
+        bus: &mut B,
+        index: u8,
+        read: bool,
+    ) -> u16 {
+        let base = self.fetch_word::<PLAIN, B>(bus);
         let addr = base.wrapping_add(u16::from(index));
         if read && (base ^ addr) & 0xff00 != 0 {
             bus.tick(1);
@@ -411,20 +453,20 @@ impl Cpu {
     /// The pointer in page zero; its high byte comes from `pointer + 1`, unwrapped.
     #[inline(always)]
     fn pointer<B: Bus>(bus: &mut B, pointer: u8) -> u16 {
-        let lo = bus.read(u16::from(pointer));
-        let hi = bus.read(u16::from(pointer) + 1);
+        let lo = bus.read_low(u16::from(pointer));
+        let hi = bus.read_low(u16::from(pointer) + 1);
         u16::from_le_bytes([lo, hi])
     }
 
     #[inline(always)]
-    fn ind_x<B: Bus>(&mut self, bus: &mut B) -> u16 {
-        let p = self.fetch(bus).wrapping_add(self.x);
+    fn ind_x<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B) -> u16 {
+        let p = self.fetch::<PLAIN, B>(bus).wrapping_add(self.x);
         Self::pointer(bus, p)
     }
 
     #[inline(always)]
-    fn ind_y<B: Bus>(&mut self, bus: &mut B, read: bool) -> u16 {
-        let p = self.fetch(bus);
+    fn ind_y<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B, read: bool) -> u16 {
+        let p = self.fetch::<PLAIN, B>(bus);
         let base = Self::pointer(bus, p);
         let addr = base.wrapping_add(u16::from(self.y));
         if read && (base ^ addr) & 0xff00 != 0 {
@@ -591,8 +633,8 @@ impl Cpu {
     }
 
     #[inline(always)]
-    fn branch<B: Bus>(&mut self, bus: &mut B, opcode: u8, taken: bool) {
-        let offset = self.fetch(bus) as i8;
+    fn branch<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B, opcode: u8, taken: bool) {
+        let offset = self.fetch::<PLAIN, B>(bus) as i8;
         if taken {
             let target = self.pc.wrapping_add(offset as u16);
             bus.tick(if (self.pc ^ target) & 0xff00 != 0 {
@@ -619,9 +661,20 @@ impl Cpu {
         bus.skip_polling(pc, opcode, budget / 2)
     }
 
+    /// A read-modify-write of `addr` (in page zero if `page_zero`).
     #[inline(always)]
-    fn rmw<B: Bus>(&mut self, bus: &mut B, addr: u16, op: impl FnOnce(&mut Self, u8) -> u8) {
-        let v = bus.read(addr);
+    fn rmw<B: Bus>(
+        &mut self,
+        bus: &mut B,
+        addr: u16,
+        page_zero: bool,
+        op: impl FnOnce(&mut Self, u8) -> u8,
+    ) {
+        let v = if page_zero {
+            bus.read_low(addr)
+        } else {
+            bus.read(addr)
+        };
         let r = op(self, v);
         self.write(bus, addr, r);
     }
@@ -629,12 +682,24 @@ impl Cpu {
     // ---- the opcode matrix ----------------------------------------------------------
 
     #[inline(always)]
-    fn execute<B: Bus>(&mut self, bus: &mut B, opcode: u8) {
+    fn execute<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B, opcode: u8) {
         // Effective address of the read-type operand for the column/row patterns below.
         macro_rules! read {
             (imm) => {
-                self.fetch(bus)
+                self.fetch::<PLAIN, B>(bus)
             };
+            (zp) => {{
+                let addr = addr!(zp);
+                bus.read_low(addr)
+            }};
+            (zpx) => {{
+                let addr = addr!(zpx);
+                bus.read_low(addr)
+            }};
+            (zpy) => {{
+                let addr = addr!(zpy);
+                bus.read_low(addr)
+            }};
             ($mode:ident) => {{
                 let addr = addr!($mode);
                 bus.read(addr)
@@ -642,37 +707,49 @@ impl Cpu {
         }
         macro_rules! addr {
             (zp) => {
-                self.zp(bus)
+                self.zp::<PLAIN, B>(bus)
             };
             (zpx) => {
-                self.zp_indexed(bus, self.x)
+                self.zp_indexed::<PLAIN, B>(bus, self.x)
             };
             (zpy) => {
-                self.zp_indexed(bus, self.y)
+                self.zp_indexed::<PLAIN, B>(bus, self.y)
             };
             (abs) => {
-                self.fetch_word(bus)
+                self.fetch_word::<PLAIN, B>(bus)
             };
             (absx_r) => {
-                self.abs_indexed(bus, self.x, true)
+                self.abs_indexed::<PLAIN, B>(bus, self.x, true)
             };
             (absy_r) => {
-                self.abs_indexed(bus, self.y, true)
+                self.abs_indexed::<PLAIN, B>(bus, self.y, true)
             };
             (absx) => {
-                self.abs_indexed(bus, self.x, false)
+                self.abs_indexed::<PLAIN, B>(bus, self.x, false)
             };
             (absy) => {
-                self.abs_indexed(bus, self.y, false)
+                self.abs_indexed::<PLAIN, B>(bus, self.y, false)
             };
             (indx) => {
-                self.ind_x(bus)
+                self.ind_x::<PLAIN, B>(bus)
             };
             (indy_r) => {
-                self.ind_y(bus, true)
+                self.ind_y::<PLAIN, B>(bus, true)
             };
             (indy) => {
-                self.ind_y(bus, false)
+                self.ind_y::<PLAIN, B>(bus, false)
+            };
+        }
+        // Whether an addressing mode's operand is in page zero.
+        macro_rules! page_zero {
+            (zp) => {
+                true
+            };
+            (zpx) => {
+                true
+            };
+            ($mode:ident) => {
+                false
             };
         }
         macro_rules! load {
@@ -699,7 +776,7 @@ impl Cpu {
         macro_rules! modify {
             ($f:expr, $mode:tt) => {{
                 let addr = addr!($mode);
-                self.rmw(bus, addr, $f);
+                self.rmw(bus, addr, page_zero!($mode), $f);
             }};
         }
         macro_rules! modify_acc {
@@ -769,12 +846,12 @@ impl Cpu {
             0x08 => self.push(bus, self.status()),
             0x68 => {
                 self.stack_dummy_read(bus);
-                self.a = bus.read(0x0100 | u16::from(self.sp));
+                self.a = bus.read_low(0x0100 | u16::from(self.sp));
                 self.set_nz(self.a);
             }
             0x28 => {
                 self.stack_dummy_read(bus);
-                let p = bus.read(0x0100 | u16::from(self.sp));
+                let p = bus.read_low(0x0100 | u16::from(self.sp));
                 self.set_status(p);
             }
 
@@ -982,43 +1059,43 @@ impl Cpu {
             0x7e => modify!(Self::ror, absx),
 
             // --- control flow ---
-            0x4c => self.pc = self.fetch_word(bus),
+            0x4c => self.pc = self.fetch_word::<PLAIN, B>(bus),
             0x6c => {
-                let ptr = self.fetch_word(bus);
+                let ptr = self.fetch_word::<PLAIN, B>(bus);
                 let hi_addr = (ptr & 0xff00) | (ptr.wrapping_add(1) & 0x00ff);
                 let lo = bus.read(ptr);
                 let hi = bus.read(hi_addr);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
             0x20 => {
-                let lo = self.fetch(bus);
-                bus.read(0x0100 | u16::from(self.sp));
+                let lo = self.fetch::<PLAIN, B>(bus);
+                bus.read_low(0x0100 | u16::from(self.sp));
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_again(bus, self.pc as u8);
-                let hi = bus.read(self.pc);
+                let hi = self.fetch::<PLAIN, B>(bus);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
             0x60 => {
                 self.stack_dummy_read(bus);
-                let lo = bus.read(0x0100 | u16::from(self.sp));
+                let lo = bus.read_low(0x0100 | u16::from(self.sp));
                 self.sp = self.sp.wrapping_add(1);
-                let hi = bus.read(0x0100 | u16::from(self.sp));
+                let hi = bus.read_low(0x0100 | u16::from(self.sp));
                 self.pc = u16::from_le_bytes([lo, hi]);
                 bus.read(self.pc);
                 self.pc = self.pc.wrapping_add(1);
             }
             0x40 => {
                 self.stack_dummy_read(bus);
-                let p = bus.read(0x0100 | u16::from(self.sp));
+                let p = bus.read_low(0x0100 | u16::from(self.sp));
                 self.set_status(p);
                 self.sp = self.sp.wrapping_add(1);
-                let lo = bus.read(0x0100 | u16::from(self.sp));
+                let lo = bus.read_low(0x0100 | u16::from(self.sp));
                 self.sp = self.sp.wrapping_add(1);
-                let hi = bus.read(0x0100 | u16::from(self.sp));
+                let hi = bus.read_low(0x0100 | u16::from(self.sp));
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
             0x00 => {
-                self.fetch(bus);
+                self.fetch::<PLAIN, B>(bus);
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_again(bus, self.pc as u8);
                 self.push_again(bus, self.status());
@@ -1027,14 +1104,14 @@ impl Cpu {
                 let hi = bus.read(0xffff);
                 self.pc = u16::from_le_bytes([lo, hi]);
             }
-            0x10 => self.branch(bus, 0x10, !self.n()),
-            0x30 => self.branch(bus, 0x30, self.n()),
-            0x50 => self.branch(bus, 0x50, !self.flag(FLAG_V)),
-            0x70 => self.branch(bus, 0x70, self.flag(FLAG_V)),
-            0x90 => self.branch(bus, 0x90, !self.c),
-            0xb0 => self.branch(bus, 0xb0, self.c),
-            0xd0 => self.branch(bus, 0xd0, !self.z()),
-            0xf0 => self.branch(bus, 0xf0, self.z()),
+            0x10 => self.branch::<PLAIN, B>(bus, 0x10, !self.n()),
+            0x30 => self.branch::<PLAIN, B>(bus, 0x30, self.n()),
+            0x50 => self.branch::<PLAIN, B>(bus, 0x50, !self.flag(FLAG_V)),
+            0x70 => self.branch::<PLAIN, B>(bus, 0x70, self.flag(FLAG_V)),
+            0x90 => self.branch::<PLAIN, B>(bus, 0x90, !self.c),
+            0xb0 => self.branch::<PLAIN, B>(bus, 0xb0, self.c),
+            0xd0 => self.branch::<PLAIN, B>(bus, 0xd0, !self.z()),
+            0xf0 => self.branch::<PLAIN, B>(bus, 0xf0, self.z()),
 
             // --- flags ---
             0x18 => self.c = false,
@@ -1197,8 +1274,8 @@ impl Cpu {
                 self.store_and_high(bus, addr, self.y);
             }
 
-            // --- JAM: $02 $12 $22 $32 $42 $52 $62 $72 $92 $B2 $D2 $F2 ---
-            _ => {
+            // --- JAM ---
+            0x02 | 0x12 | 0x22 | 0x32 | 0x42 | 0x52 | 0x62 | 0x72 | 0x92 | 0xb2 | 0xd2 | 0xf2 => {
                 // Ends `run` too: nothing executes until reset.
                 self.jammed = true;
                 self.budget = 0;

@@ -188,6 +188,8 @@ pub struct Cart<'rom> {
     /// has A12 set, so one comparison also tells that the cartridge is selected).
     fast_from: u16,
     fast_len: u16,
+    /// `fast_len - 2`: where all three bytes of an instruction are in the window.
+    code_len: u16,
 }
 
 impl<'rom> Cart<'rom> {
@@ -219,6 +221,7 @@ impl<'rom> Cart<'rom> {
             window_base: usize::MAX,
             fast_from: 0,
             fast_len: 0,
+            code_len: 0,
         };
         cart.follow_board();
         Ok(cart)
@@ -241,6 +244,7 @@ impl<'rom> Cart<'rom> {
         };
         self.fast_from = 0x1000 | from;
         self.fast_len = until - from;
+        self.code_len = self.fast_len.saturating_sub(2);
         let base = self.board.bank() << 12;
         if until > 0 && base != self.window_base {
             // A 2K image shows twice; banked images show their current 4 KiB bank.
@@ -251,6 +255,7 @@ impl<'rom> Cart<'rom> {
             };
             let Some(bank) = self.rom.get(base..base + size) else {
                 self.fast_len = 0;
+                self.code_len = 0;
                 return;
             };
             for chunk in self.window.chunks_exact_mut(size) {
@@ -303,6 +308,18 @@ impl<'rom> Cart<'rom> {
         } else {
             None
         }
+    }
+
+    /// Whether `addr..addr + 3` are all in the window of plain ROM.
+    #[inline(always)]
+    pub fn code_in_window(&self, addr: u16) -> bool {
+        (addr & 0x1fff).wrapping_sub(self.fast_from) < self.code_len
+    }
+
+    /// The window's byte at `addr`, which the caller knows to be in it.
+    #[inline(always)]
+    pub fn read_in_window(&self, addr: u16) -> u8 {
+        self.window[usize::from(addr & 0x0fff)]
     }
 
     /// A read (A12 = 1) that the board answers: hotspots, Superchip RAM, the DPC chip.
