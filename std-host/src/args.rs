@@ -51,6 +51,24 @@ pub enum PrecisionArg {
 }
 
 impl PrecisionArg {
+    /// `--precision`'s default: bf16 where the CPU multiplies bf16 in hardware (AMX,
+    /// when the OS allows it, or AVX-512-BF16), since there it is the faster and has
+    /// been shown to learn as well; f32 elsewhere, where the portable bf16 kernel is
+    /// slower than f32's.
+    pub fn best() -> PrecisionArg {
+        use dqn_core::learn::net::bf16::Bf16Kernel;
+        if Bf16Kernel::detect_permitted() == Bf16Kernel::portable() {
+            PrecisionArg::F32
+        } else {
+            PrecisionArg::Bf16
+        }
+    }
+
+    /// The precision `arg` names, else [`PrecisionArg::best`].
+    pub fn or_best(arg: Option<PrecisionArg>) -> Precision {
+        arg.unwrap_or_else(PrecisionArg::best).precision()
+    }
+
     pub const fn precision(self) -> Precision {
         match self {
             PrecisionArg::F32 => Precision::F32,

@@ -31,9 +31,11 @@ pub struct NetBenchArgs {
     /// Timed single-state forwards; the median is reported.
     #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
     forwards: u32,
-    /// Arithmetic of the matrix products.
-    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-    precision: PrecisionArg,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
+    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
+    /// f32].
+    #[arg(long, value_enum)]
+    precision: Option<PrecisionArg>,
     /// Print one JSON line `{"arch", "threads", "precision", "kernel", "update_ms",
     /// "forward_us"}`.
     #[arg(long)]
@@ -48,7 +50,7 @@ pub fn run(args: NetBenchArgs) -> Result<()> {
         let line = serde_json::json!({
             "arch": arch,
             "threads": args.threads,
-            "precision": args.precision.precision().name(),
+            "precision": PrecisionArg::or_best(args.precision).name(),
             "kernel": kernel,
             "update_ms": (update_ms * 1e4).round() / 1e4,
             "forward_us": (forward_us * 1e2).round() / 1e2,
@@ -59,7 +61,7 @@ pub fn run(args: NetBenchArgs) -> Result<()> {
             "{arch}, {} thread(s), {}, kernel {kernel}: update (batch 32) {update_ms:.3} ms, \
              single-state forward {forward_us:.1} us (medians of {} and {})",
             args.threads,
-            args.precision.precision().name(),
+            PrecisionArg::or_best(args.precision).name(),
             args.updates,
             args.forwards
         );
@@ -104,7 +106,7 @@ fn bench<A: Arch, const P: usize, const S: usize>(
     let mut trainer = boxed::<Trainer<A, P, S>>(config);
     trainer.init(1, N_ACTIONS)?;
     // Threads as `train` sets them up, and its learner.
-    let precision = args.precision.precision();
+    let precision = PrecisionArg::or_best(args.precision);
     set_up_threads(&mut trainer, precision, args.threads as usize)?;
     let kernel = trainer.workspace.kernel_name();
     let update = |trainer: &mut Trainer<A, P, S>| -> Result<f32> {

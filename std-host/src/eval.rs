@@ -57,9 +57,11 @@ pub struct EvalArgs {
     /// Sticky-action probability [default: the checkpoint's, else 0].
     #[arg(long, value_parser = parse_unit_f32)]
     pub sticky_actions: Option<f32>,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
-    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-    pub precision: PrecisionArg,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
+    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
+    /// f32].
+    #[arg(long, value_enum)]
+    pub precision: Option<PrecisionArg>,
     /// Mode and difficulty [default: the checkpoint's, else the game's].
     #[command(flatten)]
     pub variant: crate::args::GameVariant,
@@ -265,7 +267,7 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
         noop_max,
         sticky,
         max_episode_frames: base.max_episode_frames,
-        precision: args.precision.precision(),
+        precision: PrecisionArg::or_best(args.precision),
         variant: crate::args::GameVariant {
             mode: args.variant.mode.or(base.mode),
             difficulty: args.variant.difficulty.or(base.difficulty),

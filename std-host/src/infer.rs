@@ -32,9 +32,11 @@ pub struct InferArgs {
     /// Network architecture [default: read from the weights' shapes].
     #[arg(long, value_enum)]
     pub arch: Option<NetArch>,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
-    #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
-    pub precision: crate::args::PrecisionArg,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
+    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
+    /// f32].
+    #[arg(long, value_enum)]
+    pub precision: Option<crate::args::PrecisionArg>,
 }
 
 /// The architecture of safetensors weights, from `conv1.weight`'s output channels.
@@ -72,7 +74,7 @@ pub fn run(args: InferArgs) -> Result<()> {
         Some(a) => a,
         None => detect_arch(&weights, &net_path)?,
     };
-    let precision = args.precision.precision();
+    let precision = crate::args::PrecisionArg::or_best(args.precision);
     let (q, a) = with_arch!(
         arch,
         q_values(&weights, &net_path, &states, &args.states, precision)
@@ -154,7 +156,7 @@ mod tests {
             states: fixture("infer_states.u8"),
             out: out.clone(),
             arch: None,
-            precision: crate::args::PrecisionArg::F32,
+            precision: Some(crate::args::PrecisionArg::F32),
         })
         .unwrap();
         let got = std::fs::read(&out).unwrap();
@@ -199,7 +201,7 @@ mod tests {
             states: fixture("infer_states.u8"),
             out,
             arch: None,
-            precision: crate::args::PrecisionArg::F32,
+            precision: Some(crate::args::PrecisionArg::F32),
         })
         .unwrap_err()
         .report();

@@ -59,9 +59,11 @@ pub struct PlayArgs {
     /// Plot the predicted value (max Q) over the episode in a strip under the screen.
     #[arg(long)]
     pub values: bool,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums).
-    #[arg(long, value_enum, default_value_t = crate::args::PrecisionArg::F32)]
-    pub precision: crate::args::PrecisionArg,
+    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
+    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
+    /// f32].
+    #[arg(long, value_enum)]
+    pub precision: Option<crate::args::PrecisionArg>,
     /// Mode and difficulty [default: the checkpoint's, else the game's].
     #[command(flatten)]
     pub variant: crate::args::GameVariant,

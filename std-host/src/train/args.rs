@@ -55,7 +55,8 @@ pub struct TrainArgs {
     #[arg(long)]
     pub threads: Option<u64>,
     /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums
-    /// and f32 weights, gradients and optimizer state [default: f32].
+    /// and f32 weights, gradients and optimizer state [default: bf16 where the CPU
+    /// multiplies bf16 in hardware (AMX, AVX-512-BF16), else f32].
     #[arg(long, value_enum)]
     pub precision: Option<PrecisionArg>,
     /// Network architecture.

@@ -272,7 +272,7 @@ impl RunConfig {
             eval_epsilon: h.eval_epsilon,
             q_states: h.q_states,
             threads: std::thread::available_parallelism().map_or(1, |n| n.get().min(64)),
-            precision: PrecisionArg::F32,
+            precision: PrecisionArg::best(),
             // A checkpoint per epoch.
             checkpoint_every: h.epoch_steps,
             checkpoint_replay: false,
