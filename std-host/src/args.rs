@@ -53,14 +53,14 @@ pub enum PrecisionArg {
 impl PrecisionArg {
     /// `--precision`'s default: bf16 where the CPU multiplies bf16 in hardware (AMX,
     /// when the OS allows it, or AVX-512-BF16), since there it is the faster and has
-    /// been shown to learn as well; f32 elsewhere, where the portable bf16 kernel is
-    /// slower than f32's.
+    /// been shown to learn as well; f32 elsewhere, where the bf16 kernels widen
+    /// every operand to f32 and gain nothing.
     pub fn best() -> PrecisionArg {
         use dqn_core::learn::net::bf16::Bf16Kernel;
-        if Bf16Kernel::detect_permitted() == Bf16Kernel::portable() {
-            PrecisionArg::F32
-        } else {
+        if Bf16Kernel::detect_permitted().in_hardware() {
             PrecisionArg::Bf16
+        } else {
+            PrecisionArg::F32
         }
     }
 

@@ -147,6 +147,18 @@ impl Bf16Kernel {
         v
     }
 
+    /// Whether the CPU multiplies bf16 itself (AMX, AVX-512-BF16), where bf16 is
+    /// faster than f32; the AVX2 and portable kernels widen each operand to f32 first.
+    pub const fn in_hardware(self) -> bool {
+        match self.0 {
+            Imp::Portable => false,
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 => false,
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx512Bf16 | Imp::Amx => true,
+        }
+    }
+
     /// `portable`, `avx2`, `avx512bf16` or `amx`.
     pub const fn name(self) -> &'static str {
         match self.0 {
