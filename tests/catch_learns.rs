@@ -49,7 +49,7 @@ fn play(run: &Path, epsilon: f64, precision: PrecisionArg) -> (f64, i64, u64) {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
-        precision,
+        precision: Some(precision),
         variant: Default::default(),
         json: false,
     })

@@ -86,7 +86,7 @@ fn eval_args(ckpt: &Path) -> EvalArgs {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
-        precision: std_host::args::PrecisionArg::F32,
+        precision: Some(std_host::args::PrecisionArg::F32),
         variant: Default::default(),
         json: false,
     }
@@ -449,7 +449,7 @@ fn another_games_roms_are_refused() {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
-        precision: std_host::args::PrecisionArg::F32,
+        precision: Some(std_host::args::PrecisionArg::F32),
         variant: Default::default(),
         json: false,
     };

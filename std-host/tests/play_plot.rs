@@ -53,7 +53,7 @@ fn play_args(checkpoint: &Path, out: &Path) -> PlayArgs {
         seed: 0,
         max_steps: 12,
         values: true,
-        precision: std_host::args::PrecisionArg::F32,
+        precision: Some(std_host::args::PrecisionArg::F32),
         variant: Default::default(),
         scale: 1,
         arch: None,
@@ -138,7 +138,7 @@ fn play_shows_the_game_eval_plays_first() {
         frame_skip: None,
         noop_max: None,
         sticky_actions: None,
-        precision: std_host::args::PrecisionArg::F32,
+        precision: Some(std_host::args::PrecisionArg::F32),
         variant: Default::default(),
         json: false,
     })
