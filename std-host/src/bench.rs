@@ -13,7 +13,7 @@ use crate::learner::set_up_threads;
 use clap::Args;
 use dqn_core::ale::Game;
 use dqn_core::learn::agent::{NetLearner, QLearner};
-use dqn_core::learn::net::{Arch, Batch, MAX_BATCH, STATE_LEN, TrainConfig, Trainer};
+use dqn_core::learn::net::{Arch, Batch, MAX_BATCH, Precision, STATE_LEN, TrainConfig, Trainer};
 use dqn_core::util::in_place::boxed;
 use std::time::Instant;
 
@@ -44,13 +44,14 @@ pub struct NetBenchArgs {
 
 pub fn run(args: NetBenchArgs) -> Result<()> {
     let train = args.arch.preset().core().for_game(Game::Pong).train;
-    let (update_ms, forward_us, kernel) = with_arch!(args.arch, bench(&args, train))?;
+    let precision = PrecisionArg::or_best(args.precision);
+    let (update_ms, forward_us, kernel) = with_arch!(args.arch, bench(&args, precision, train))?;
     let arch = args.arch.name();
     if args.json {
         let line = serde_json::json!({
             "arch": arch,
             "threads": args.threads,
-            "precision": PrecisionArg::or_best(args.precision).name(),
+            "precision": precision.name(),
             "kernel": kernel,
             "update_ms": (update_ms * 1e4).round() / 1e4,
             "forward_us": (forward_us * 1e2).round() / 1e2,
@@ -61,7 +62,7 @@ pub fn run(args: NetBenchArgs) -> Result<()> {
             "{arch}, {} thread(s), {}, kernel {kernel}: update (batch 32) {update_ms:.3} ms, \
              single-state forward {forward_us:.1} us (medians of {} and {})",
             args.threads,
-            PrecisionArg::or_best(args.precision).name(),
+            precision.name(),
             args.updates,
             args.forwards
         );
@@ -76,6 +77,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn bench<A: Arch, const P: usize, const S: usize>(
     args: &NetBenchArgs,
+    precision: Precision,
     config: TrainConfig,
 ) -> Result<(f64, f64, &'static str)> {
     const N_ACTIONS: usize = 6;
@@ -106,7 +108,6 @@ fn bench<A: Arch, const P: usize, const S: usize>(
     let mut trainer = boxed::<Trainer<A, P, S>>(config);
     trainer.init(1, N_ACTIONS)?;
     // Threads as `train` sets them up, and its learner.
-    let precision = PrecisionArg::or_best(args.precision);
     set_up_threads(&mut trainer, precision, args.threads as usize)?;
     let kernel = trainer.workspace.kernel_name();
     let update = |trainer: &mut Trainer<A, P, S>| -> Result<f32> {

@@ -136,6 +136,8 @@ impl System<'_> {
 
 impl cpu::Bus for System<'_> {
     /// Plain ROM and RIOT RAM, most of the CPU's reads, inline; the rest out of line.
+    /// (Written out rather than falling back on `read_low`: that measured 2% more host
+    /// instructions a frame on Pong, from how the CPU loop was then compiled.)
     #[inline(always)]
     fn read(&mut self, addr: u16) -> u8 {
         let value = if let Some(byte) = self.cart.read_window(addr) {

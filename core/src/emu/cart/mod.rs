@@ -302,9 +302,8 @@ impl<'rom> Cart<'rom> {
     /// cartridge (A12 = 0) or where the board has to answer ([`Cart::read_board`]).
     #[inline(always)]
     pub fn read_window(&self, addr: u16) -> Option<u8> {
-        let a = addr & 0x1fff;
-        if a.wrapping_sub(self.fast_from) < self.fast_len {
-            Some(self.window[usize::from(a & 0x0fff)])
+        if (addr & 0x1fff).wrapping_sub(self.fast_from) < self.fast_len {
+            Some(self.read_in_window(addr))
         } else {
             None
         }
