@@ -691,7 +691,27 @@ impl Tia {
         }
         let clock = cycles.wrapping_mul(3) as i32;
         let addr = (addr & 0x3f) as usize;
+        if addr == WSYNC && clock - self.clock_when_frame_started < self.frame_limit_clocks {
+            // Once a line, and it only makes the CPU wait: nothing to draw first.
+            return WriteEffect {
+                extra_cycles: self.wsync_wait(cycles, last_access_was_read),
+                end_frame: false,
+            };
+        }
         self.write_register(addr, value, clock, cycles, last_access_was_read, tv)
+    }
+
+    /// The CPU cycles a WSYNC written at system clock `cycles` halts the CPU for: to the
+    /// end of the line, unless it is already there. The 6507 halts only on a read cycle,
+    /// so a write that follows a write does not wait.
+    #[inline(always)]
+    fn wsync_wait(&self, cycles: u32, last_access_was_read: bool) -> u32 {
+        let into_line = cycles.wrapping_sub((self.clock_when_frame_started / 3) as u32) % 76;
+        if last_access_was_read && into_line != 0 {
+            76 - into_line
+        } else {
+            0
+        }
     }
 
     /// Whether a write of `value` at `addr` at system clock `cycles` does nothing at all:
@@ -753,17 +773,7 @@ impl Tia {
                 self.paddles.vblank(self.vblank, value, cycles);
                 self.vblank = value;
             }
-            // WSYNC: the 6507 halts only on a read cycle, so a write that follows a write
-            // does not wait.
-            WSYNC if last_access_was_read => {
-                let into_line =
-                    cycles.wrapping_sub((self.clock_when_frame_started / 3) as u32) % 76;
-                let to_end = 76 - into_line;
-                if to_end < 76 {
-                    effect.extra_cycles = to_end;
-                }
-            }
-            WSYNC => {}
+            WSYNC => effect.extra_cycles = self.wsync_wait(cycles, last_access_was_read),
             RSYNC => {} // RSYNC: not emulated by ALE
             NUSIZ0 => {
                 self.p0.nusiz(value);
