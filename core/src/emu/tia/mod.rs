@@ -140,7 +140,6 @@ pub struct Tia {
     clocks_to_end_of_line: i32,
     lines_last_frame: i32,
     current_line: u32,
-    max_lines: i32,
     /// Colour clocks from the frame start from which a write ends the frame.
     frame_limit_clocks: i32,
     /// For registers whose write depends on nothing but the value (see [`REPEATABLE`]),
@@ -188,7 +187,6 @@ impl Tia {
             clocks_to_end_of_line: H_CLOCKS,
             lines_last_frame: 0,
             current_line: 0,
-            max_lines: MAX_LINES_NTSC,
             frame_limit_clocks: (MAX_LINES_NTSC + 1) * H_CLOCKS,
             last_written: [NOT_WRITTEN; 64],
             vsync_finish_clock: i32::MAX,
@@ -231,12 +229,12 @@ impl Tia {
         self.last_hmove_clock = 0;
         self.hmove_blank_enabled = false;
         self.paddles = Paddles::new();
-        self.max_lines = if self.display.pal {
+        let max_lines = if self.display.pal {
             MAX_LINES_PAL
         } else {
             MAX_LINES_NTSC
         };
-        self.frame_limit_clocks = (self.max_lines + 1) * H_CLOCKS;
+        self.frame_limit_clocks = (max_lines + 1) * H_CLOCKS;
         self.last_written = [NOT_WRITTEN; 64];
         self.frame_reset(cycles, tv);
     }
@@ -740,15 +738,15 @@ impl Tia {
         }
         let mut effect = WriteEffect::default();
         let since_frame_start = clock - self.clock_when_frame_started;
-        let line = since_frame_start / H_CLOCKS;
-        let hpos = since_frame_start - line * H_CLOCKS;
-        let past_last_line = line > self.max_lines;
+        let past_last_line = since_frame_start >= self.frame_limit_clocks;
+        // The colour clock within the line, which only a few registers need.
+        let hpos = || since_frame_start % H_CLOCKS;
         // ALE brings the picture up to date before every write. Writes that change
         // nothing the picture or the collisions depend on can leave that to the next
         // access: the same pixels get drawn from the same state either way.
         if past_last_line || self.changes_picture(addr, value) {
             let delay = match WRITE_DELAY[addr] {
-                -1 => PF_DELAY[((hpos / 3) & 3) as usize],
+                -1 => PF_DELAY[((hpos() / 3) & 3) as usize],
                 d => i32::from(d),
             };
             self.update_frame(clock + delay, tv);
@@ -785,7 +783,7 @@ impl Tia {
             }
             COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] = self.color_value(value),
             CTRLPF => {
-                self.playfield.ctrlpf(value, hpos);
+                self.playfield.ctrlpf(value, hpos());
                 self.ball.ctrlpf(value);
             }
             REFP0 => self.p0.refp(value),
@@ -802,11 +800,11 @@ impl Tia {
                 self.playfield.pf2(value);
                 self.set_enabled(PF_BIT, self.playfield.on());
             }
-            RESP0 => self.resp0(hpos, clock, tv),
-            RESP1 => self.resp1(hpos, clock, tv),
-            RESM0 => self.resm0(hpos, clock),
-            RESM1 => self.resm1(hpos, clock),
-            RESBL => self.resbl(hpos, clock),
+            RESP0 => self.resp0(hpos(), clock, tv),
+            RESP1 => self.resp1(hpos(), clock, tv),
+            RESM0 => self.resm0(hpos(), clock),
+            RESM1 => self.resm1(hpos(), clock),
+            RESBL => self.resbl(hpos(), clock),
             AUDC0..=AUDV1 => {} // audio: accepted, not emulated
             GRP0 => {
                 self.p0.grp(value);
