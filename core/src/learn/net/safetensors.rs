@@ -199,7 +199,23 @@ impl<'a> TensorView<'a> {
     /// The first element that is NaN or infinite as f32 (an F64 beyond f32's range
     /// counts), if any.
     pub fn first_non_finite(&self) -> Option<usize> {
-        (0..self.numel()).find(|&i| self.get_f64(i).is_some_and(|x| !(x as f32).is_finite()))
+        // A float is infinite or NaN when its exponent bits are all set. Read from the
+        // bits, so that a single-precision FPU (Cortex-M4F) does no f64 arithmetic.
+        // (F32's and BF16's exponents are both bits 7-14 of the high 16 bits.)
+        let high_half = |size: usize, mask: u16| {
+            self.data
+                .chunks_exact(size)
+                .position(|c| u16::from_le_bytes([c[size - 2], c[size - 1]]) & mask == mask)
+        };
+        match self.dtype {
+            Dtype::F32 => high_half(4, 0x7f80),
+            Dtype::BF16 => high_half(2, 0x7f80),
+            Dtype::F16 => high_half(2, 0x7c00),
+            Dtype::F64 => (0..self.numel())
+                .find(|&i| self.get_f64(i).is_some_and(|x| !(x as f32).is_finite())),
+            // Every integer is finite as f32.
+            _ => None,
+        }
     }
 
     /// Converts F32, F16, BF16 (exactly) or F64 (rounded) elements into `dst`, which

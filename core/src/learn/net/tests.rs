@@ -689,3 +689,57 @@ fn weights_with_a_nan_or_an_infinity_are_refused_naming_the_tensor() {
         }
     });
 }
+
+#[test]
+fn non_finite_elements_are_found_from_their_bits_as_from_their_values() {
+    let mut x = 0x5eed_u64;
+    for (dtype, size) in [
+        ("F32", 4usize),
+        ("BF16", 2),
+        ("F16", 2),
+        ("F64", 8),
+        ("I32", 4),
+    ] {
+        let mut found = 0;
+        for trial in 0..300 {
+            let n = 1 + trial % 40;
+            let mut data: Vec<u8> = (0..n * size)
+                .map(|_| (xorshift(&mut x) >> 56) as u8)
+                .collect();
+            // Some elements with every exponent bit set (an infinity or a NaN), some with
+            // all but one (large but finite).
+            if trial % 3 == 0 {
+                let at = (xorshift(&mut x) as usize % n) * size;
+                let top = &mut data[at + size - 2..at + size];
+                let exponent: u16 = match dtype {
+                    "F16" => 0x7c00,
+                    "F64" => 0x7ff0,
+                    _ => 0x7f80,
+                };
+                let mut v = u16::from_le_bytes([top[0], top[1]]) | exponent;
+                if trial % 2 == 0 {
+                    v &= !(exponent & exponent.wrapping_neg());
+                }
+                top.copy_from_slice(&v.to_le_bytes());
+            }
+            let header = std::format!(
+                "{{\"t\":{{\"dtype\":\"{dtype}\",\"shape\":[{n}],\"data_offsets\":[0,{}]}}}}",
+                data.len()
+            );
+            let mut file = (header.len() as u64).to_le_bytes().to_vec();
+            file.extend_from_slice(header.as_bytes());
+            file.extend_from_slice(&data);
+            let st = safetensors::SafeTensors::parse(&file).unwrap();
+            let t = st.tensor("t").unwrap();
+            let by_value = (0..n).find(|&i| t.get_f64(i).is_some_and(|v| !(v as f32).is_finite()));
+            assert_eq!(t.first_non_finite(), by_value, "{dtype} trial {trial}");
+            found += usize::from(by_value.is_some());
+        }
+        // Both outcomes were seen for every float type; no integer is ever non-finite.
+        if dtype == "I32" {
+            assert_eq!(found, 0);
+        } else {
+            assert!((1..300).contains(&found), "{dtype}: {found} of 300");
+        }
+    }
+}
