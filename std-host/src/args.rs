@@ -28,6 +28,11 @@ impl GameVariant {
     }
 }
 
+/// `--precision`'s help, the same on every command that takes it.
+pub const PRECISION_HELP: &str = "Arithmetic of the network's matrix products: f32, or bf16 \
+    operands with f32 sums (weights, gradients and optimizer state stay f32) [default: bf16 \
+    where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else f32]";
+
 /// Arithmetic of the network's matrix products (`--precision`).
 #[derive(
     Clone,

@@ -31,10 +31,7 @@ pub struct NetBenchArgs {
     /// Timed single-state forwards; the median is reported.
     #[arg(long, default_value_t = 300, value_parser = clap::value_parser!(u32).range(1..))]
     forwards: u32,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
-    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
-    /// f32].
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = crate::args::PRECISION_HELP)]
     precision: Option<PrecisionArg>,
     /// Print one JSON line `{"arch", "threads", "precision", "kernel", "update_ms",
     /// "forward_us"}`.

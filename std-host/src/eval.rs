@@ -57,10 +57,7 @@ pub struct EvalArgs {
     /// Sticky-action probability [default: the checkpoint's, else 0].
     #[arg(long, value_parser = parse_unit_f32)]
     pub sticky_actions: Option<f32>,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
-    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
-    /// f32].
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = crate::args::PRECISION_HELP)]
     pub precision: Option<PrecisionArg>,
     /// Mode and difficulty [default: the checkpoint's, else the game's].
     #[command(flatten)]

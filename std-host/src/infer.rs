@@ -32,10 +32,7 @@ pub struct InferArgs {
     /// Network architecture [default: read from the weights' shapes].
     #[arg(long, value_enum)]
     pub arch: Option<NetArch>,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
-    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
-    /// f32].
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = crate::args::PRECISION_HELP)]
     pub precision: Option<crate::args::PrecisionArg>,
 }
 

@@ -59,10 +59,7 @@ pub struct PlayArgs {
     /// Plot the predicted value (max Q) over the episode in a strip under the screen.
     #[arg(long)]
     pub values: bool,
-    /// Arithmetic of the network's matrix products (bf16: bf16 operands, f32 sums)
-    /// [default: bf16 where the CPU multiplies bf16 in hardware (AMX, AVX-512-BF16), else
-    /// f32].
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = crate::args::PRECISION_HELP)]
     pub precision: Option<crate::args::PrecisionArg>,
     /// Mode and difficulty [default: the checkpoint's, else the game's].
     #[command(flatten)]

@@ -54,10 +54,7 @@ pub struct TrainArgs {
     /// the same bits [default: the machine's cores].
     #[arg(long)]
     pub threads: Option<u64>,
-    /// Arithmetic of the network's matrix products: f32, or bf16 operands with f32 sums
-    /// and f32 weights, gradients and optimizer state [default: bf16 where the CPU
-    /// multiplies bf16 in hardware (AMX, AVX-512-BF16), else f32].
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = crate::args::PRECISION_HELP)]
     pub precision: Option<PrecisionArg>,
     /// Network architecture.
     #[arg(long, value_enum)]

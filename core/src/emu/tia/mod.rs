@@ -689,7 +689,7 @@ impl Tia {
         }
         let clock = cycles.wrapping_mul(3) as i32;
         let addr = (addr & 0x3f) as usize;
-        if addr == WSYNC && clock - self.clock_when_frame_started < self.frame_limit_clocks {
+        if addr == WSYNC && self.before_frame_limit(clock) {
             // Once a line, and it only makes the CPU wait: nothing to draw first.
             return WriteEffect {
                 extra_cycles: self.wsync_wait(cycles, last_access_was_read),
@@ -719,7 +719,14 @@ impl Tia {
     pub fn write_changes_nothing(&self, addr: u16, value: u8, cycles: u32) -> bool {
         let clock = cycles.wrapping_mul(3) as i32;
         self.last_written[usize::from(addr & 0x3f)] == u16::from(value)
-            && clock - self.clock_when_frame_started < self.frame_limit_clocks
+            && self.before_frame_limit(clock)
+    }
+
+    /// Whether a write at colour clock `clock` comes before the line past which a write
+    /// ends the frame.
+    #[inline(always)]
+    fn before_frame_limit(&self, clock: i32) -> bool {
+        clock - self.clock_when_frame_started < self.frame_limit_clocks
     }
 
     #[inline(never)]
@@ -738,7 +745,7 @@ impl Tia {
         }
         let mut effect = WriteEffect::default();
         let since_frame_start = clock - self.clock_when_frame_started;
-        let past_last_line = since_frame_start >= self.frame_limit_clocks;
+        let past_last_line = !self.before_frame_limit(clock);
         // The colour clock within the line, which only a few registers need.
         let hpos = || since_frame_start % H_CLOCKS;
         // ALE brings the picture up to date before every write. Writes that change
