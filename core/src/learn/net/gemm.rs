@@ -22,7 +22,7 @@ pub const KC: usize = 256;
 /// Rows of `A` packed at once; a multiple of every kernel's `MR`.
 pub const MC: usize = 96;
 /// Columns of `B` packed at once; a multiple of every kernel's `NR`.
-pub const NC: usize = 1024;
+pub const NC: usize = 960;
 /// Largest micro-tile of any kernel (`MR * NR`).
 const TILE: usize = 512;
 
@@ -168,6 +168,11 @@ impl Kernel {
     ) {
         match self.0 {
             Imp::Portable => drive::<Portable>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
+            // Whichever AVX2 shape computes fewer padding rows and columns.
+            #[cfg(target_arch = "x86_64")]
+            Imp::Avx2 if padded(m, n, 4, 24) < padded(m, n, 6, 16) => {
+                drive::<simd::Avx2Wide>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s)
+            }
             #[cfg(target_arch = "x86_64")]
             Imp::Avx2 => drive::<simd::Avx2>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
             #[cfg(target_arch = "x86_64")]
@@ -191,6 +196,12 @@ impl Kernel {
             }
         }
     }
+}
+
+/// The elements an `mr x nr` micro-kernel computes for an `m x n` product.
+#[cfg(target_arch = "x86_64")]
+const fn padded(m: usize, n: usize, mr: usize, nr: usize) -> usize {
+    m.div_ceil(mr) * mr * n.div_ceil(nr) * nr
 }
 
 /// Dot product in 8 interleaved lanes (vectorisable without reassociation licence).
@@ -505,6 +516,54 @@ mod tests {
             }
         }
         c
+    }
+
+    /// The two AVX2 shapes sum every element in the same order, so the choice between
+    /// them (by shape) never changes a bit.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn both_avx2_shapes_give_the_same_bits() {
+        assert!(
+            simd::detect() >= simd::Level::Avx2,
+            "this test needs a CPU with AVX2 and FMA"
+        );
+        let mut s = Box::new(GemmScratch::new());
+        let mut x = 987u32;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        };
+        for &(m, n, k) in &[(32, 420, 64), (64, 90, 128), (33, 70, 300), (7, 1000, 600)] {
+            let a: Vec<f32> = (0..m * k).map(|_| rnd()).collect();
+            let b: Vec<f32> = (0..k * n).map(|_| rnd()).collect();
+            let c0: Vec<f32> = (0..m * n).map(|_| rnd()).collect();
+            for (ta, tb) in [(false, false), (true, false), (false, true), (true, true)] {
+                let av = if ta {
+                    View::trans(&a, m)
+                } else {
+                    View::rows(&a, k)
+                };
+                let bv = if tb {
+                    View::trans(&b, k)
+                } else {
+                    View::rows(&b, n)
+                };
+                for (rs_c, cs_c) in [(n, 1), (1, m)] {
+                    let mut six = c0.clone();
+                    let mut four = c0.clone();
+                    drive::<simd::Avx2>(m, n, k, av, bv, &mut six, rs_c, cs_c, true, &mut s);
+                    drive::<simd::Avx2Wide>(m, n, k, av, bv, &mut four, rs_c, cs_c, true, &mut s);
+                    assert!(
+                        six.iter()
+                            .zip(&four)
+                            .all(|(x, y)| x.to_bits() == y.to_bits()),
+                        "{m} x {n} x {k}, transposes {ta} {tb}, C strides {rs_c} {cs_c}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -279,28 +279,80 @@ mod x86 {
         unsafe { _xgetbv(0) }
     }
 
-    /// AVX2+FMA micro-kernel, 6 x 16 (12 accumulators of 8 lanes).
+    /// AVX2+FMA micro-kernels of 12 accumulators of 8 lanes: 6 x 16, and 4 x 24 for
+    /// the products whose rows (32 or 64 output channels) 6 would not divide. Every
+    /// element is the same sum in the same order in both, so they give the same bits.
     pub struct Avx2;
+    /// The 4 x 24 shape of [`Avx2`].
+    pub struct Avx2Wide;
 
-    impl Micro for Avx2 {
-        const MR: usize = 6;
-        const NR: usize = 16;
-        #[inline(always)]
-        fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; 512]) {
-            assert!(kc > 0 && a.len() >= kc * 6 && b.len() >= (kc - 1) * ldb + 16);
-            // SAFETY: lengths checked above; only constructed after `detect` saw AVX2+FMA.
-            unsafe { ukr_avx2(kc, a.as_ptr(), 1, 6, b.as_ptr(), ldb, tile.as_mut_ptr()) }
-        }
-        #[inline(always)]
-        fn run_rows(kc: usize, a: &[f32], lda: usize, b: &[f32], ldb: usize, t: &mut [f32; 512]) {
-            assert!(kc > 0 && a.len() >= 5 * lda + kc && b.len() >= (kc - 1) * ldb + 16);
-            // SAFETY: as `run`, with A's rows `lda` apart (checked above).
-            unsafe { ukr_avx2(kc, a.as_ptr(), lda, 1, b.as_ptr(), ldb, t.as_mut_ptr()) }
-        }
+    macro_rules! avx2_micro {
+        ($name:ident, $mr:literal, $nv:literal) => {
+            impl Micro for $name {
+                const MR: usize = $mr;
+                const NR: usize = 8 * $nv;
+                #[inline(always)]
+                fn run(kc: usize, a: &[f32], b: &[f32], ldb: usize, tile: &mut [f32; 512]) {
+                    Self::run_to_c(kc, a, None, b, ldb, tile, Self::NR, false);
+                }
+                #[inline(always)]
+                fn run_rows(
+                    kc: usize,
+                    a: &[f32],
+                    lda: usize,
+                    b: &[f32],
+                    ldb: usize,
+                    tile: &mut [f32; 512],
+                ) {
+                    Self::run_to_c(kc, a, Some(lda), b, ldb, tile, Self::NR, false);
+                }
+                #[inline(always)]
+                fn run_to_c(
+                    kc: usize,
+                    a: &[f32],
+                    lda: Option<usize>,
+                    b: &[f32],
+                    ldb: usize,
+                    c: &mut [f32],
+                    ldc: usize,
+                    acc: bool,
+                ) -> bool {
+                    let (a_rs, a_cs) = match lda {
+                        None => (1, Self::MR),
+                        Some(lda) => (lda, 1),
+                    };
+                    assert!(kc > 0 && a.len() > (Self::MR - 1) * a_rs + (kc - 1) * a_cs);
+                    assert!(b.len() >= (kc - 1) * ldb + Self::NR);
+                    assert!(c.len() >= (Self::MR - 1) * ldc + Self::NR);
+                    // SAFETY: lengths checked above; only constructed after `detect` saw
+                    // AVX2+FMA.
+                    unsafe {
+                        ukr_avx2::<$mr, $nv>(
+                            kc,
+                            a.as_ptr(),
+                            a_rs,
+                            a_cs,
+                            b.as_ptr(),
+                            ldb,
+                            c.as_mut_ptr(),
+                            ldc,
+                            acc,
+                        );
+                    }
+                    true
+                }
+            }
+        };
     }
+    avx2_micro!(Avx2, 6, 2);
+    avx2_micro!(Avx2Wide, 4, 3);
 
+    /// `T[i, 0..8 NV] (+)= Σ_p A[i, p] · B[p, 0..8 NV]` for rows `i` of 0..MR: `A[i, p]`
+    /// at `a[i * a_rs + p * a_cs]`, `B[p, ..]` at `b[p * ldb..]`, `T`'s rows `ldt` apart,
+    /// added to when `acc` (the sum first, then `T + sum`, as `gemm::store` adds).
+    #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn ukr_avx2(
+    unsafe fn ukr_avx2<const MR: usize, const NV: usize>(
         kc: usize,
         a: *const f32,
         a_rs: usize,
@@ -308,21 +360,33 @@ mod x86 {
         b: *const f32,
         ldb: usize,
         t: *mut f32,
+        ldt: usize,
+        acc: bool,
     ) {
         unsafe {
-            let mut c = [[_mm256_setzero_ps(); 2]; 6];
+            let mut c = [[_mm256_setzero_ps(); NV]; MR];
             for p in 0..kc {
-                let b0 = _mm256_loadu_ps(b.add(p * ldb));
-                let b1 = _mm256_loadu_ps(b.add(p * ldb + 8));
+                let mut bv = [_mm256_setzero_ps(); NV];
+                for (h, v) in bv.iter_mut().enumerate() {
+                    *v = _mm256_loadu_ps(b.add(p * ldb + 8 * h));
+                }
                 for (i, ci) in c.iter_mut().enumerate() {
                     let ai = _mm256_broadcast_ss(&*a.add(p * a_cs + i * a_rs));
-                    ci[0] = _mm256_fmadd_ps(ai, b0, ci[0]);
-                    ci[1] = _mm256_fmadd_ps(ai, b1, ci[1]);
+                    for (h, cv) in ci.iter_mut().enumerate() {
+                        *cv = _mm256_fmadd_ps(ai, bv[h], *cv);
+                    }
                 }
             }
             for (i, ci) in c.iter().enumerate() {
-                _mm256_storeu_ps(t.add(i * 16), ci[0]);
-                _mm256_storeu_ps(t.add(i * 16 + 8), ci[1]);
+                for (h, &v) in ci.iter().enumerate() {
+                    let p = t.add(i * ldt + 8 * h);
+                    let v = if acc {
+                        _mm256_add_ps(_mm256_loadu_ps(p), v)
+                    } else {
+                        v
+                    };
+                    _mm256_storeu_ps(p, v);
+                }
             }
         }
     }
