@@ -421,6 +421,16 @@ fn store<K: Micro>(
                 row.copy_from_slice(t);
             }
         }
+    } else if rs_c == 1 {
+        // A transposed C (the fully connected layers' forward): its columns are the
+        // contiguous runs.
+        for j in 0..nr {
+            let col = &mut c[base + j * cs_c..base + j * cs_c + mr];
+            for (i, x) in col.iter_mut().enumerate() {
+                let t = tile[i * K::NR + j];
+                *x = if acc { *x + t } else { t };
+            }
+        }
     } else {
         for i in 0..mr {
             for j in 0..nr {
@@ -443,10 +453,16 @@ fn pack_a<K: Micro>(dst: &mut [f32], a: View<'_>, ic: usize, pc: usize, mc: usiz
         let origin = (ic + ir) * a.rs + pc * a.cs;
         if a.rs == 1 {
             // Columns of the panel are contiguous in the source (a transposed operand).
+            // (A full panel copies a length known at compile time: a few moves, not a
+            // call to `memcpy` for every column.)
             for (p, out) in panel.chunks_exact_mut(K::MR).enumerate() {
-                let src = &a.data[origin + p * a.cs..origin + p * a.cs + mr];
-                out[..mr].copy_from_slice(src);
-                out[mr..].fill(0.0);
+                let src = origin + p * a.cs;
+                if mr == K::MR {
+                    out.copy_from_slice(&a.data[src..src + K::MR]);
+                } else {
+                    out[..mr].copy_from_slice(&a.data[src..src + mr]);
+                    out[mr..].fill(0.0);
+                }
             }
         } else {
             for i in 0..K::MR {
@@ -476,9 +492,13 @@ fn pack_b<K: Micro>(dst: &mut [f32], b: View<'_>, pc: usize, jc: usize, kc: usiz
         let origin = pc * b.rs + (jc + jr) * b.cs;
         if b.cs == 1 {
             for (p, out) in panel.chunks_exact_mut(K::NR).enumerate() {
-                let src = &b.data[origin + p * b.rs..origin + p * b.rs + nr];
-                out[..nr].copy_from_slice(src);
-                out[nr..].fill(0.0);
+                let src = origin + p * b.rs;
+                if nr == K::NR {
+                    out.copy_from_slice(&b.data[src..src + K::NR]);
+                } else {
+                    out[..nr].copy_from_slice(&b.data[src..src + nr]);
+                    out[nr..].fill(0.0);
+                }
             }
         } else {
             for j in 0..K::NR {
