@@ -40,7 +40,7 @@ impl fmt::Display for Failure {
 
 /// Prints and compares the six states' Q-values; the largest difference from PyTorch's.
 pub fn check(clock: &Ticks) -> Result<f32, Failure> {
-    // On the PSRAM stack (2.6 + 8.2 MiB), zeroed in place.
+    // On the PSRAM stack (2.6 + 8.1 MiB), zeroed in place.
     let mut params = Nips2013Params::zeroed();
     let mut ws = Nips2013F32Workspace::zeroed();
     let t = clock.now();

@@ -338,12 +338,12 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        assert_eq!(size_of::<Nips2013Trainer>(), 37_355_432);
-        assert_eq!(size_of::<Nips2013Workspace>(), 26_463_048);
-        assert_eq!(size_of::<Nips2013F32Workspace>(), 8_602_952);
-        assert_eq!(size_of::<Nature2015Trainer>(), 77_055_336);
-        assert_eq!(size_of::<Nature2015Workspace>(), 49_961_480);
-        assert_eq!(size_of::<Nature2015F32Workspace>(), 16_368_904);
+        assert_eq!(size_of::<Nips2013Trainer>(), 37_224_360);
+        assert_eq!(size_of::<Nips2013Workspace>(), 26_331_976);
+        assert_eq!(size_of::<Nips2013F32Workspace>(), 8_471_880);
+        assert_eq!(size_of::<Nature2015Trainer>(), 76_924_264);
+        assert_eq!(size_of::<Nature2015Workspace>(), 49_830_408);
+        assert_eq!(size_of::<Nature2015F32Workspace>(), 16_237_832);
     }
 }
 
