@@ -442,6 +442,18 @@ fn store<K: Micro>(
     }
 }
 
+/// A panel's row of `full` floats (`out`) from the first `w` of `src`, zero-padded. A
+/// full row copies a length known at compile time: a few moves, not a `memcpy` call.
+#[inline(always)]
+fn copy_padded(out: &mut [f32], src: &[f32], w: usize, full: usize) {
+    if w == full {
+        out[..full].copy_from_slice(&src[..full]);
+    } else {
+        out[..w].copy_from_slice(&src[..w]);
+        out[w..].fill(0.0);
+    }
+}
+
 /// Packs `A[ic.., pc..]` (`mc x kc`) into panels of `MR` rows, `[kc][MR]` each, padding
 /// the last panel with zeros.
 #[inline(never)]
@@ -453,16 +465,8 @@ fn pack_a<K: Micro>(dst: &mut [f32], a: View<'_>, ic: usize, pc: usize, mc: usiz
         let origin = (ic + ir) * a.rs + pc * a.cs;
         if a.rs == 1 {
             // Columns of the panel are contiguous in the source (a transposed operand).
-            // (A full panel copies a length known at compile time: a few moves, not a
-            // call to `memcpy` for every column.)
             for (p, out) in panel.chunks_exact_mut(K::MR).enumerate() {
-                let src = origin + p * a.cs;
-                if mr == K::MR {
-                    out.copy_from_slice(&a.data[src..src + K::MR]);
-                } else {
-                    out[..mr].copy_from_slice(&a.data[src..src + mr]);
-                    out[mr..].fill(0.0);
-                }
+                copy_padded(out, &a.data[origin + p * a.cs..], mr, K::MR);
             }
         } else {
             for i in 0..K::MR {
@@ -492,13 +496,7 @@ fn pack_b<K: Micro>(dst: &mut [f32], b: View<'_>, pc: usize, jc: usize, kc: usiz
         let origin = pc * b.rs + (jc + jr) * b.cs;
         if b.cs == 1 {
             for (p, out) in panel.chunks_exact_mut(K::NR).enumerate() {
-                let src = origin + p * b.rs;
-                if nr == K::NR {
-                    out.copy_from_slice(&b.data[src..src + K::NR]);
-                } else {
-                    out[..nr].copy_from_slice(&b.data[src..src + nr]);
-                    out[nr..].fill(0.0);
-                }
+                copy_padded(out, &b.data[origin + p * b.rs..], nr, K::NR);
             }
         } else {
             for j in 0..K::NR {
@@ -538,6 +536,26 @@ mod tests {
         c
     }
 
+    /// Uniform floats in [-0.5, 0.5) from a xorshift seeded with `x`.
+    fn uniform(mut x: u32) -> impl FnMut() -> f32 {
+        move || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x >> 8) as f32 / (1u32 << 24) as f32 - 0.5
+        }
+    }
+
+    /// `data` `[rows, cols]` row-major as a view, or (`trans`) `[cols, rows]` row-major
+    /// read as its transpose.
+    fn matrix(data: &[f32], rows: usize, cols: usize, trans: bool) -> View<'_> {
+        if trans {
+            View::trans(data, rows)
+        } else {
+            View::rows(data, cols)
+        }
+    }
+
     /// The two AVX2 shapes sum every element in the same order, so the choice between
     /// them (by shape) never changes a bit.
     #[cfg(target_arch = "x86_64")]
@@ -548,28 +566,13 @@ mod tests {
             "this test needs a CPU with AVX2 and FMA"
         );
         let mut s = Box::new(GemmScratch::new());
-        let mut x = 987u32;
-        let mut rnd = move || {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            (x >> 8) as f32 / (1u32 << 24) as f32 - 0.5
-        };
+        let mut rnd = uniform(987);
         for &(m, n, k) in &[(32, 420, 64), (64, 90, 128), (33, 70, 300), (7, 1000, 600)] {
             let a: Vec<f32> = (0..m * k).map(|_| rnd()).collect();
             let b: Vec<f32> = (0..k * n).map(|_| rnd()).collect();
             let c0: Vec<f32> = (0..m * n).map(|_| rnd()).collect();
             for (ta, tb) in [(false, false), (true, false), (false, true), (true, true)] {
-                let av = if ta {
-                    View::trans(&a, m)
-                } else {
-                    View::rows(&a, k)
-                };
-                let bv = if tb {
-                    View::trans(&b, k)
-                } else {
-                    View::rows(&b, n)
-                };
+                let (av, bv) = (matrix(&a, m, k, ta), matrix(&b, k, n, tb));
                 for (rs_c, cs_c) in [(n, 1), (1, m)] {
                     let mut six = c0.clone();
                     let mut four = c0.clone();
@@ -589,13 +592,7 @@ mod tests {
     #[test]
     fn gemm_matches_naive_all_kernels_and_transposes() {
         let mut s = Box::new(GemmScratch::new());
-        let mut x = 12345u32;
-        let mut rnd = move || {
-            x ^= x << 13;
-            x ^= x >> 17;
-            x ^= x << 5;
-            (x >> 8) as f32 / (1u32 << 24) as f32 - 0.5
-        };
+        let mut rnd = uniform(12345);
         for &(m, n, k) in &[
             (1, 1, 1),
             (7, 13, 5),
@@ -608,16 +605,7 @@ mod tests {
             for kern in Kernel::available() {
                 for ta in [false, true] {
                     for tb in [false, true] {
-                        let av = if ta {
-                            View::trans(&a, m)
-                        } else {
-                            View::rows(&a, k)
-                        };
-                        let bv = if tb {
-                            View::trans(&b, k)
-                        } else {
-                            View::rows(&b, n)
-                        };
+                        let (av, bv) = (matrix(&a, m, k, ta), matrix(&b, k, n, tb));
                         let want = naive(m, n, k, av, bv);
                         let mut c = std::vec![1.0f32; m * n];
                         kern.gemm(m, n, k, av, bv, &mut c, n, 1, true, &mut s);

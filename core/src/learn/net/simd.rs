@@ -287,7 +287,7 @@ mod x86 {
     pub struct Avx2Wide;
 
     macro_rules! avx2_micro {
-        ($name:ident, $mr:literal, $nv:literal, $ukr:path) => {
+        ($name:ident, $mr:literal, $nv:literal) => {
             impl Micro for $name {
                 const MR: usize = $mr;
                 const NR: usize = 8 * $nv;
@@ -327,7 +327,7 @@ mod x86 {
                     // SAFETY: lengths checked above; only constructed after `detect` saw
                     // AVX2+FMA.
                     unsafe {
-                        $ukr(
+                        ukr_avx2::<$mr, $nv>(
                             kc,
                             a.as_ptr(),
                             a_rs,
@@ -344,113 +344,8 @@ mod x86 {
             }
         };
     }
-    avx2_micro!(Avx2, 6, 2, ukr_avx2::<6, 2>);
-    avx2_micro!(Avx2Wide, 4, 3, ukr_avx2_4x24);
-
-    /// [`ukr_avx2`] for `MR = 4, NV = 3`, in inline assembly: its 12 accumulators,
-    /// 3 B vectors and a broadcast take all 16 registers, and the compiled intrinsics
-    /// spilled one accumulator every step. Each step does the same FMAs in the same
-    /// order as the intrinsics.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    unsafe fn ukr_avx2_4x24(
-        kc: usize,
-        a: *const f32,
-        a_rs: usize,
-        a_cs: usize,
-        b: *const f32,
-        ldb: usize,
-        t: *mut f32,
-        ldt: usize,
-        acc: bool,
-    ) {
-        // SAFETY: the caller checked that rows 0..4 of A (`a_rs` apart) at columns 0..kc
-        // (`a_cs` apart), rows 0..kc of 24 floats of B (`ldb` apart) and rows 0..4 of 24
-        // floats of T (`ldt` apart) are in bounds, and that the CPU has AVX2 and FMA. All
-        // vector registers are declared clobbered, the upper halves are cleared at the
-        // end (`vzeroupper`), and no stack is touched.
-        unsafe {
-            core::arch::asm!(
-                "vxorps ymm0, ymm0, ymm0",
-                "vxorps ymm1, ymm1, ymm1",
-                "vxorps ymm2, ymm2, ymm2",
-                "vxorps ymm3, ymm3, ymm3",
-                "vxorps ymm4, ymm4, ymm4",
-                "vxorps ymm5, ymm5, ymm5",
-                "vxorps ymm6, ymm6, ymm6",
-                "vxorps ymm7, ymm7, ymm7",
-                "vxorps ymm8, ymm8, ymm8",
-                "vxorps ymm9, ymm9, ymm9",
-                "vxorps ymm10, ymm10, ymm10",
-                "vxorps ymm11, ymm11, ymm11",
-                "2:",
-                "vmovups ymm12, ymmword ptr [rdx]",
-                "vmovups ymm13, ymmword ptr [rdx + 32]",
-                "vmovups ymm14, ymmword ptr [rdx + 64]",
-                "vbroadcastss ymm15, dword ptr [rsi]",
-                "vfmadd231ps ymm0, ymm15, ymm12",
-                "vfmadd231ps ymm1, ymm15, ymm13",
-                "vfmadd231ps ymm2, ymm15, ymm14",
-                "vbroadcastss ymm15, dword ptr [rsi + {rs}]",
-                "vfmadd231ps ymm3, ymm15, ymm12",
-                "vfmadd231ps ymm4, ymm15, ymm13",
-                "vfmadd231ps ymm5, ymm15, ymm14",
-                "vbroadcastss ymm15, dword ptr [rsi + {rs} * 2]",
-                "vfmadd231ps ymm6, ymm15, ymm12",
-                "vfmadd231ps ymm7, ymm15, ymm13",
-                "vfmadd231ps ymm8, ymm15, ymm14",
-                "vbroadcastss ymm15, dword ptr [rsi + {rs3}]",
-                "vfmadd231ps ymm9, ymm15, ymm12",
-                "vfmadd231ps ymm10, ymm15, ymm13",
-                "vfmadd231ps ymm11, ymm15, ymm14",
-                "add rsi, {cs}",
-                "add rdx, {ldb}",
-                "dec rcx",
-                "jnz 2b",
-                "test {acc:l}, {acc:l}",
-                "jz 3f",
-                "vaddps ymm0, ymm0, ymmword ptr [{t}]",
-                "vaddps ymm1, ymm1, ymmword ptr [{t} + 32]",
-                "vaddps ymm2, ymm2, ymmword ptr [{t} + 64]",
-                "vaddps ymm3, ymm3, ymmword ptr [{t} + {lt}]",
-                "vaddps ymm4, ymm4, ymmword ptr [{t} + {lt} + 32]",
-                "vaddps ymm5, ymm5, ymmword ptr [{t} + {lt} + 64]",
-                "vaddps ymm6, ymm6, ymmword ptr [{t} + {lt} * 2]",
-                "vaddps ymm7, ymm7, ymmword ptr [{t} + {lt} * 2 + 32]",
-                "vaddps ymm8, ymm8, ymmword ptr [{t} + {lt} * 2 + 64]",
-                "vaddps ymm9, ymm9, ymmword ptr [{t} + {lt3}]",
-                "vaddps ymm10, ymm10, ymmword ptr [{t} + {lt3} + 32]",
-                "vaddps ymm11, ymm11, ymmword ptr [{t} + {lt3} + 64]",
-                "3:",
-                "vmovups ymmword ptr [{t}], ymm0",
-                "vmovups ymmword ptr [{t} + 32], ymm1",
-                "vmovups ymmword ptr [{t} + 64], ymm2",
-                "vmovups ymmword ptr [{t} + {lt}], ymm3",
-                "vmovups ymmword ptr [{t} + {lt} + 32], ymm4",
-                "vmovups ymmword ptr [{t} + {lt} + 64], ymm5",
-                "vmovups ymmword ptr [{t} + {lt} * 2], ymm6",
-                "vmovups ymmword ptr [{t} + {lt} * 2 + 32], ymm7",
-                "vmovups ymmword ptr [{t} + {lt} * 2 + 64], ymm8",
-                "vmovups ymmword ptr [{t} + {lt3}], ymm9",
-                "vmovups ymmword ptr [{t} + {lt3} + 32], ymm10",
-                "vmovups ymmword ptr [{t} + {lt3} + 64], ymm11",
-                "vzeroupper",
-                inout("rsi") a => _,
-                inout("rdx") b => _,
-                inout("rcx") kc => _,
-                rs = in(reg) a_rs * 4,
-                rs3 = in(reg) a_rs * 12,
-                cs = in(reg) a_cs * 4,
-                ldb = in(reg) ldb * 4,
-                t = in(reg) t,
-                lt = in(reg) ldt * 4,
-                lt3 = in(reg) ldt * 12,
-                acc = in(reg) u32::from(acc),
-                clobber_abi("C"),
-                options(nostack),
-            );
-        }
-    }
+    avx2_micro!(Avx2, 6, 2);
+    avx2_micro!(Avx2Wide, 4, 3);
 
     /// `T[i, 0..8 NV] (+)= Σ_p A[i, p] · B[p, 0..8 NV]` for rows `i` of 0..MR: `A[i, p]`
     /// at `a[i * a_rs + p * a_cs]`, `B[p, ..]` at `b[p * ldb..]`, `T`'s rows `ldt` apart,
@@ -468,6 +363,98 @@ mod x86 {
         ldt: usize,
         acc: bool,
     ) {
+        if MR == 4 && NV == 3 {
+            // In inline assembly: 12 accumulators, 3 B vectors and a broadcast take all
+            // 16 registers, and the compiled intrinsics below spilled an accumulator
+            // every step. The same FMAs in the same order.
+            // SAFETY: the caller checked that rows 0..4 of A (`a_rs` apart) at columns
+            // 0..kc (`a_cs` apart), rows 0..kc of 24 floats of B (`ldb` apart) and rows
+            // 0..4 of 24 floats of T (`ldt` apart) are in bounds, and that the CPU has
+            // AVX2 and FMA. All vector registers are declared clobbered, the upper
+            // halves are cleared at the end (`vzeroupper`), and no stack is touched.
+            unsafe {
+                core::arch::asm!(
+                    "vxorps ymm0, ymm0, ymm0",
+                    "vxorps ymm1, ymm1, ymm1",
+                    "vxorps ymm2, ymm2, ymm2",
+                    "vxorps ymm3, ymm3, ymm3",
+                    "vxorps ymm4, ymm4, ymm4",
+                    "vxorps ymm5, ymm5, ymm5",
+                    "vxorps ymm6, ymm6, ymm6",
+                    "vxorps ymm7, ymm7, ymm7",
+                    "vxorps ymm8, ymm8, ymm8",
+                    "vxorps ymm9, ymm9, ymm9",
+                    "vxorps ymm10, ymm10, ymm10",
+                    "vxorps ymm11, ymm11, ymm11",
+                    "2:",
+                    "vmovups ymm12, ymmword ptr [rdx]",
+                    "vmovups ymm13, ymmword ptr [rdx + 32]",
+                    "vmovups ymm14, ymmword ptr [rdx + 64]",
+                    "vbroadcastss ymm15, dword ptr [rsi]",
+                    "vfmadd231ps ymm0, ymm15, ymm12",
+                    "vfmadd231ps ymm1, ymm15, ymm13",
+                    "vfmadd231ps ymm2, ymm15, ymm14",
+                    "vbroadcastss ymm15, dword ptr [rsi + {rs}]",
+                    "vfmadd231ps ymm3, ymm15, ymm12",
+                    "vfmadd231ps ymm4, ymm15, ymm13",
+                    "vfmadd231ps ymm5, ymm15, ymm14",
+                    "vbroadcastss ymm15, dword ptr [rsi + {rs} * 2]",
+                    "vfmadd231ps ymm6, ymm15, ymm12",
+                    "vfmadd231ps ymm7, ymm15, ymm13",
+                    "vfmadd231ps ymm8, ymm15, ymm14",
+                    "vbroadcastss ymm15, dword ptr [rsi + {rs3}]",
+                    "vfmadd231ps ymm9, ymm15, ymm12",
+                    "vfmadd231ps ymm10, ymm15, ymm13",
+                    "vfmadd231ps ymm11, ymm15, ymm14",
+                    "add rsi, {cs}",
+                    "add rdx, {ldb}",
+                    "dec rcx",
+                    "jnz 2b",
+                    "test {acc:l}, {acc:l}",
+                    "jz 3f",
+                    "vaddps ymm0, ymm0, ymmword ptr [{t}]",
+                    "vaddps ymm1, ymm1, ymmword ptr [{t} + 32]",
+                    "vaddps ymm2, ymm2, ymmword ptr [{t} + 64]",
+                    "vaddps ymm3, ymm3, ymmword ptr [{t} + {lt}]",
+                    "vaddps ymm4, ymm4, ymmword ptr [{t} + {lt} + 32]",
+                    "vaddps ymm5, ymm5, ymmword ptr [{t} + {lt} + 64]",
+                    "vaddps ymm6, ymm6, ymmword ptr [{t} + {lt} * 2]",
+                    "vaddps ymm7, ymm7, ymmword ptr [{t} + {lt} * 2 + 32]",
+                    "vaddps ymm8, ymm8, ymmword ptr [{t} + {lt} * 2 + 64]",
+                    "vaddps ymm9, ymm9, ymmword ptr [{t} + {lt3}]",
+                    "vaddps ymm10, ymm10, ymmword ptr [{t} + {lt3} + 32]",
+                    "vaddps ymm11, ymm11, ymmword ptr [{t} + {lt3} + 64]",
+                    "3:",
+                    "vmovups ymmword ptr [{t}], ymm0",
+                    "vmovups ymmword ptr [{t} + 32], ymm1",
+                    "vmovups ymmword ptr [{t} + 64], ymm2",
+                    "vmovups ymmword ptr [{t} + {lt}], ymm3",
+                    "vmovups ymmword ptr [{t} + {lt} + 32], ymm4",
+                    "vmovups ymmword ptr [{t} + {lt} + 64], ymm5",
+                    "vmovups ymmword ptr [{t} + {lt} * 2], ymm6",
+                    "vmovups ymmword ptr [{t} + {lt} * 2 + 32], ymm7",
+                    "vmovups ymmword ptr [{t} + {lt} * 2 + 64], ymm8",
+                    "vmovups ymmword ptr [{t} + {lt3}], ymm9",
+                    "vmovups ymmword ptr [{t} + {lt3} + 32], ymm10",
+                    "vmovups ymmword ptr [{t} + {lt3} + 64], ymm11",
+                    "vzeroupper",
+                    inout("rsi") a => _,
+                    inout("rdx") b => _,
+                    inout("rcx") kc => _,
+                    rs = in(reg) a_rs * 4,
+                    rs3 = in(reg) a_rs * 12,
+                    cs = in(reg) a_cs * 4,
+                    ldb = in(reg) ldb * 4,
+                    t = in(reg) t,
+                    lt = in(reg) ldt * 4,
+                    lt3 = in(reg) ldt * 12,
+                    acc = in(reg) u32::from(acc),
+                    clobber_abi("C"),
+                    options(nostack),
+                );
+            }
+            return;
+        }
         unsafe {
             let mut c = [[_mm256_setzero_ps(); NV]; MR];
             for p in 0..kc {
