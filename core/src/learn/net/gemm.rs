@@ -170,7 +170,7 @@ impl Kernel {
             Imp::Portable => drive::<Portable>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s),
             // Whichever AVX2 shape computes fewer padding rows and columns.
             #[cfg(target_arch = "x86_64")]
-            Imp::Avx2 if padded(m, n, 4, 24) < padded(m, n, 6, 16) => {
+            Imp::Avx2 if padded::<simd::Avx2Wide>(m, n) < padded::<simd::Avx2>(m, n) => {
                 drive::<simd::Avx2Wide>(m, n, k, a, b, c, rs_c, cs_c, accumulate, s)
             }
             #[cfg(target_arch = "x86_64")]
@@ -198,10 +198,10 @@ impl Kernel {
     }
 }
 
-/// The elements an `mr x nr` micro-kernel computes for an `m x n` product.
+/// The elements micro-kernel `K` computes for an `m x n` product, padding included.
 #[cfg(target_arch = "x86_64")]
-const fn padded(m: usize, n: usize, mr: usize, nr: usize) -> usize {
-    m.div_ceil(mr) * mr * n.div_ceil(nr) * nr
+fn padded<K: Micro>(m: usize, n: usize) -> usize {
+    m.div_ceil(K::MR) * K::MR * n.div_ceil(K::NR) * K::NR
 }
 
 /// Dot product in 8 interleaved lanes (vectorisable without reassociation licence).
