@@ -546,65 +546,45 @@ impl Tia {
     /// Calls `pixel(i, objects)` for every pixel `i` of the span of `len` pixels from
     /// visible column `hpos` that a movable object's mask covers, with the objects
     /// ([`PF_BIT`], ...) showing there; returns the collision latches they set.
+    ///
+    /// Columns go in groups of [`GROUP`], and a group with a covered pixel is evaluated
+    /// whole: a fixed-length loop without branches, which the compiler turns into a few
+    /// vector instructions. That costs less than testing each object at each covered
+    /// pixel, even for a group with a single one.
     #[inline(always)]
     fn covered_pixels(&self, hpos: usize, len: usize, mut pixel: impl FnMut(usize, u8)) -> u16 {
-        let objects = self.enabled;
-        let pf = self.playfield.bits;
-        let pf_mask = self.playfield.mask;
-        let (grp0, grp1) = (self.p0.shown, self.p1.shown);
-        let (p0, p1, m0, m1, bl) = (
-            self.p0.mask,
-            self.p1.mask,
-            self.m0.mask,
-            self.m1.mask,
-            self.ball.mask,
-        );
-        let mut collision = 0u16;
-        let mut at = |x: usize| -> u8 {
-            let mut on = 0u8;
-            if pf & pf_mask[x] != 0 {
-                on |= PF_BIT;
-            }
-            if objects & BL_BIT != 0 && bl.at(x) != 0 {
-                on |= BL_BIT;
-            }
-            if grp1 & p1.at(x) != 0 {
-                on |= P1_BIT;
-            }
-            if objects & M1_BIT != 0 && m1.at(x) != 0 {
-                on |= M1_BIT;
-            }
-            if grp0 & p0.at(x) != 0 {
-                on |= P0_BIT;
-            }
-            if objects & M0_BIT != 0 && m0.at(x) != 0 {
-                on |= M0_BIT;
-            }
-            collision |= LATCHES[on as usize];
-            on
-        };
+        let shown = ShownObjects::of(self);
         // The union of what the enabled movers may cover in this span.
         let movers = [
-            (P0_BIT, p0),
-            (P1_BIT, p1),
-            (M0_BIT, m0),
-            (M1_BIT, m1),
-            (BL_BIT, bl),
+            (P0_BIT, shown.p0),
+            (P1_BIT, shown.p1),
+            (M0_BIT, shown.m0),
+            (M1_BIT, shown.m1),
+            (BL_BIT, shown.bl),
         ];
         let mut cover = [0u64; 3];
         for (bit, mask) in movers {
-            if objects & bit != 0 {
+            if self.enabled & bit != 0 {
                 let w = mask.cover(hpos, len);
                 for (c, w) in cover.iter_mut().zip(w) {
                     *c |= w;
                 }
             }
         }
+        const GROUP_BITS: u64 = (1 << GROUP) - 1;
+        let mut collision = 0u16;
+        let mut show = |i: usize, on: u8| {
+            collision |= LATCHES[usize::from(on)];
+            pixel(i, on);
+        };
         for (k, mut word) in cover.into_iter().enumerate() {
             while word != 0 {
-                let i = 64 * k + word.trailing_zeros() as usize;
-                pixel(i, at(hpos + i));
-                word &= word - 1;
+                let first = word.trailing_zeros() as usize & !(GROUP - 1);
+                let start = 64 * k + first;
+                let covered = (word >> first) & GROUP_BITS;
+                word &= !(GROUP_BITS << first);
+                let on = shown.at(hpos + start);
+                for_each_bit(covered, |j| show(start + j, on[j]));
             }
         }
         collision
@@ -998,6 +978,77 @@ impl Tia {
             ENABL => self.ball.enabl_changes(value),
             _ => true,
         }
+    }
+}
+
+/// What the drawing of a span reads to tell which objects show at a column: the
+/// playfield's picture and mask, the players' graphics, every mover's mask, and which of
+/// the missiles and ball are enabled.
+struct ShownObjects {
+    pf: [u8; 3],
+    pf_mask: &'static PlayfieldMask,
+    grp0: u8,
+    grp1: u8,
+    p0: Mask,
+    p1: Mask,
+    m0: Mask,
+    m1: Mask,
+    bl: Mask,
+    /// `M0_BIT`, `M1_BIT`, `BL_BIT` if that object is enabled, else 0.
+    m0_bit: u8,
+    m1_bit: u8,
+    bl_bit: u8,
+}
+
+impl ShownObjects {
+    #[inline(always)]
+    fn of(tia: &Tia) -> Self {
+        ShownObjects {
+            pf: tia.playfield.picture_bytes(),
+            pf_mask: tia.playfield.mask,
+            grp0: tia.p0.shown,
+            grp1: tia.p1.shown,
+            p0: tia.p0.mask,
+            p1: tia.p1.mask,
+            m0: tia.m0.mask,
+            m1: tia.m1.mask,
+            bl: tia.ball.mask,
+            m0_bit: tia.enabled & M0_BIT,
+            m1_bit: tia.enabled & M1_BIT,
+            bl_bit: tia.enabled & BL_BIT,
+        }
+    }
+
+    /// The objects ([`PF_BIT`], ...) showing at each of the visible columns
+    /// `x..x + GROUP` (`x` < 160; the masks are padded for a group past the line's end).
+    #[inline(always)]
+    fn at(&self, x: usize) -> [u8; GROUP] {
+        let [pf0, pf1, pf2] = self.pf;
+        let pf =
+            |byte: usize| -> &[u8; GROUP] { self.pf_mask[byte][x..x + GROUP].try_into().unwrap() };
+        let (s0, s1, s2) = (pf(0), pf(1), pf(2));
+        let (p0, p1) = (self.p0.group(x), self.p1.group(x));
+        let (m0, m1, bl) = (self.m0.group(x), self.m1.group(x), self.bl.group(x));
+        let bit = |on: bool, bit: u8| if on { bit } else { 0 };
+        let mut on = [0u8; GROUP];
+        for (j, o) in on.iter_mut().enumerate() {
+            *o = bit((pf0 & s0[j]) | (pf1 & s1[j]) | (pf2 & s2[j]) != 0, PF_BIT)
+                | bit(bl[j] != 0, self.bl_bit)
+                | bit(self.grp1 & p1[j] != 0, P1_BIT)
+                | bit(m1[j] != 0, self.m1_bit)
+                | bit(self.grp0 & p0[j] != 0, P0_BIT)
+                | bit(m0[j] != 0, self.m0_bit);
+        }
+        on
+    }
+}
+
+/// Calls `f(j)` for each set bit `j` of `bits`, lowest first.
+#[inline(always)]
+fn for_each_bit(mut bits: u64, mut f: impl FnMut(usize)) {
+    while bits != 0 {
+        f(bits.trailing_zeros() as usize);
+        bits &= bits - 1;
     }
 }
 

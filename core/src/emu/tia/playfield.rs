@@ -13,7 +13,7 @@
 //! (colour clock 68 + 79); otherwise from the next line.
 
 use super::HBLANK;
-use super::tables::PLAYFIELD;
+use super::tables::{PLAYFIELD, PlayfieldMask};
 
 /// The playfield registers and what the drawing reads of them.
 #[derive(Clone, Debug)]
@@ -24,8 +24,8 @@ pub struct Playfield {
     ctrlpf: u8,
     /// CTRLPF's score and priority bits, in the layout `tables::PRIORITY` is indexed by.
     pub(super) priority: u8,
-    /// The picture bit each column shows (reflected or not).
-    pub(super) mask: &'static [u32; 160],
+    /// The picture bit each column shows (reflected or not), by picture byte.
+    pub(super) mask: &'static PlayfieldMask,
 }
 
 impl Default for Playfield {
@@ -53,7 +53,17 @@ impl Playfield {
 
     /// Whether the playfield covers visible column `x` (0..160).
     pub fn covers(&self, x: usize) -> bool {
-        self.bits & self.mask[x] != 0
+        let [b0, b1, b2] = self.picture_bytes();
+        let [m0, m1, m2] = self.mask;
+        (b0 & m0[x]) | (b1 & m1[x]) | (b2 & m2[x]) != 0
+    }
+
+    /// The picture's three bytes (bits 0..8, 8..16, 16..20), which [`Playfield::mask`]
+    /// selects from.
+    #[inline(always)]
+    pub fn picture_bytes(&self) -> [u8; 3] {
+        let [b0, b1, b2, _] = self.bits.to_le_bytes();
+        [b0, b1, b2]
     }
 
     #[inline]
@@ -108,17 +118,22 @@ impl Playfield {
     /// playfield shows in that half of the line and `bk` elsewhere.
     #[inline]
     pub fn paint(&self, px: &mut [u8], hpos: usize, colors: [u8; 2], bk: u8) {
-        let (pf, mask) = (self.bits, &self.mask[hpos..]);
+        let [b0, b1, b2] = self.picture_bytes();
+        let [m0, m1, m2] = self.mask;
         let split = 80usize.saturating_sub(hpos).min(px.len());
         let (left, right) = px.split_at_mut(split);
-        let (mask_left, mask_right) = mask.split_at(split);
-        for (half, (px, mask)) in [(left, mask_left), (right, mask_right)]
+        for (half, (px, from)) in [(left, hpos), (right, hpos + split)]
             .into_iter()
             .enumerate()
         {
             let fg = colors[half];
-            for (p, m) in px.iter_mut().zip(mask) {
-                *p = if pf & m != 0 { fg } else { bk };
+            let masks = m0[from..].iter().zip(&m1[from..]).zip(&m2[from..]);
+            for (p, ((m0, m1), m2)) in px.iter_mut().zip(masks) {
+                *p = if (b0 & m0) | (b1 & m1) | (b2 & m2) != 0 {
+                    fg
+                } else {
+                    bk
+                };
             }
         }
     }

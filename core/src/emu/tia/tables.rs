@@ -2,13 +2,33 @@
 //!
 //! Object masks are 320 entries wide: an object at position `pos` is drawn at screen
 //! column `hpos` from `mask[(160 - (pos & !3)) + hpos]` of the table for `pos & 3`,
-//! so one table per two-bit alignment covers every position and the wrap at 160.
+//! so one table per two-bit alignment covers every position and the wrap at 160. Every
+//! mask ends in [`GROUP`] zero entries, so that the drawing can read a group of columns
+//! from any visible column on.
 
 use super::regs::*;
 
-/// Playfield bit (in the 20-bit `PF` image: PF2 in 19..12, PF1 in 11..4, PF0 in 3..0) that
-/// each visible column shows, for the non-reflected `[0]` and reflected `[1]` right half.
-pub static PLAYFIELD: [[u32; 160]; 2] = playfield_table();
+/// Columns the drawing evaluates at a time (see `Tia::covered_pixels`); the masks carry
+/// that many zero entries past their end, so a group starting at any column can be read
+/// whole.
+pub const GROUP: usize = 16;
+
+/// Entries of a playfield mask: 160 columns and a group's padding.
+pub const PF_MASK_LEN: usize = 160 + GROUP;
+
+/// Entries of an object mask row: 320 columns and a group's padding.
+pub const MASK_ROW_LEN: usize = 320 + GROUP;
+
+/// The playfield bit each visible column shows, for the non-reflected `[0]` and reflected
+/// `[1]` right half. The bit is one of the 20-bit `PF` image (PF2 in 19..12, PF1 in 11..4,
+/// PF0 in 3..0), split by the image's three bytes: `[reflect][byte][x]` is the bit of
+/// image byte `byte` that column `x` shows, 0 in the other two bytes (and in the padding
+/// past column 160). A column's test is three byte operations, which vectorise where a
+/// test of the 20-bit word does not.
+pub static PLAYFIELD: [PlayfieldMask; 2] = playfield_table();
+
+/// One of [`PLAYFIELD`]'s masks.
+pub type PlayfieldMask = [[u8; PF_MASK_LEN]; 3];
 
 /// `[align][size][x]`: 1 where the ball covers.
 pub static BALL_MASK: [[MaskRow; 4]; 4] = ball_table();
@@ -26,18 +46,24 @@ pub type CoverBits = [u64; 5];
 /// One object mask: what each entry shows, and the same as a cover bitmap.
 #[derive(Debug)]
 pub struct MaskRow {
-    pub px: [u8; 320],
+    pub px: [u8; MASK_ROW_LEN],
     pub cover: CoverBits,
 }
 
 impl MaskRow {
     pub const EMPTY: MaskRow = MaskRow {
-        px: [0; 320],
+        px: [0; MASK_ROW_LEN],
         cover: [0; 5],
     };
 
-    const fn new(px: [u8; 320]) -> MaskRow {
-        let cover = cover_bits(&px);
+    const fn new(row: [u8; 320]) -> MaskRow {
+        let cover = cover_bits(&row);
+        let mut px = [0; MASK_ROW_LEN];
+        let mut x = 0;
+        while x < 320 {
+            px[x] = row[x];
+            x += 1;
+        }
         MaskRow { px, cover }
     }
 }
@@ -84,6 +110,13 @@ impl Mask {
     #[inline(always)]
     pub fn at(&self, hpos: usize) -> u8 {
         self.row.px[self.base + hpos]
+    }
+
+    /// The entries for visible columns `hpos..hpos + GROUP` (`hpos` < 160).
+    #[inline(always)]
+    pub fn group(&self, hpos: usize) -> &[u8; GROUP] {
+        let at = self.base + hpos;
+        self.row.px[at..at + GROUP].try_into().unwrap()
     }
 
     /// The columns `hpos..hpos + len` that may draw, as a bitmap from bit 0.
@@ -244,7 +277,8 @@ const fn pf_left(x: usize) -> u32 {
     }
 }
 
-const fn playfield_table() -> [[u32; 160]; 2] {
+/// [`PLAYFIELD`] as 20-bit words.
+const fn playfield_words() -> [[u32; 160]; 2] {
     let mut t = [[0u32; 160]; 2];
     let mut x = 0;
     while x < 160 {
@@ -260,6 +294,26 @@ const fn playfield_table() -> [[u32; 160]; 2] {
             0x8 >> ((x - 144) / 4)
         };
         x += 1;
+    }
+    t
+}
+
+const fn playfield_table() -> [PlayfieldMask; 2] {
+    let words = playfield_words();
+    let mut t = [[[0u8; PF_MASK_LEN]; 3]; 2];
+    let mut reflect = 0;
+    while reflect < 2 {
+        let mut x = 0;
+        while x < 160 {
+            let w = words[reflect][x];
+            let mut byte = 0;
+            while byte < 3 {
+                t[reflect][byte][x] = (w >> (8 * byte)) as u8;
+                byte += 1;
+            }
+            x += 1;
+        }
+        reflect += 1;
     }
     t
 }
@@ -476,18 +530,28 @@ pub static REVERSED: [u8; 256] = {
 mod tests {
     use super::*;
 
+    /// The image bit column `x` shows, from the three bytes of [`PLAYFIELD`].
+    fn playfield_bit(reflect: usize, x: usize) -> u32 {
+        let [b0, b1, b2] = PLAYFIELD[reflect].map(|byte| u32::from(byte[x]));
+        b0 | b1 << 8 | b2 << 16
+    }
+
     #[test]
     fn playfield_covers_every_bit_four_times_per_half() {
         for reflect in 0..2 {
             let mut count = [0u32; 20];
             for x in 0..80 {
-                count[PLAYFIELD[reflect][x].trailing_zeros() as usize] += 1;
+                let bit = playfield_bit(reflect, x);
+                assert_eq!(bit.count_ones(), 1);
+                count[bit.trailing_zeros() as usize] += 1;
             }
             assert!(count.iter().all(|&c| c == 4));
+            // No column of the padding shows anything.
+            assert!((160..PF_MASK_LEN).all(|x| playfield_bit(reflect, x) == 0));
         }
         // Reflected right half mirrors the left half.
         for x in 80..160 {
-            assert_eq!(PLAYFIELD[1][x], PLAYFIELD[1][159 - x]);
+            assert_eq!(playfield_bit(1, x), playfield_bit(1, 159 - x));
         }
     }
 
