@@ -1094,3 +1094,104 @@ const NOT_WRITTEN: u16 = 0x100;
 
 /// The slot in `Tia::color` of COLUP0, COLUP1, COLUPF, COLUBK.
 const COLOR_SLOT: [usize; 4] = [2, 3, 1, 0];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_core::{RngCore, SeedableRng};
+    use rand_xorshift::XorShiftRng;
+
+    /// The objects showing at column `x`, each object tested on its own.
+    fn column(tia: &Tia, x: usize) -> u8 {
+        let enabled = |bit: u8| tia.enabled & bit != 0;
+        let mut on = 0;
+        if tia.playfield.covers(x) {
+            on |= PF_BIT;
+        }
+        if enabled(BL_BIT) && tia.ball.mask.at(x) != 0 {
+            on |= BL_BIT;
+        }
+        if tia.p0.shown & tia.p0.mask.at(x) != 0 {
+            on |= P0_BIT;
+        }
+        if tia.p1.shown & tia.p1.mask.at(x) != 0 {
+            on |= P1_BIT;
+        }
+        if enabled(M0_BIT) && tia.m0.mask.at(x) != 0 {
+            on |= M0_BIT;
+        }
+        if enabled(M1_BIT) && tia.m1.mask.at(x) != 0 {
+            on |= M1_BIT;
+        }
+        on
+    }
+
+    /// Whether an enabled mover's mask covers column `x`.
+    fn covered(tia: &Tia, x: usize) -> bool {
+        let movers = [
+            (P0_BIT, tia.p0.mask),
+            (P1_BIT, tia.p1.mask),
+            (M0_BIT, tia.m0.mask),
+            (M1_BIT, tia.m1.mask),
+            (BL_BIT, tia.ball.mask),
+        ];
+        movers
+            .iter()
+            .any(|(bit, mask)| tia.enabled & bit != 0 && mask.at(x) != 0)
+    }
+
+    #[test]
+    fn groups_of_columns_show_what_each_column_shows() {
+        let mut rng = XorShiftRng::seed_from_u64(15);
+        let mut byte = || rng.next_u32() as u8;
+        let mut tia = Tia::new(Display::default());
+        for _ in 0..3000 {
+            tia.playfield.pf0(byte());
+            tia.playfield.pf1(byte());
+            tia.playfield.pf2(byte());
+            let ctrlpf = byte();
+            tia.playfield.ctrlpf(ctrlpf, 0);
+            tia.ball.ctrlpf(ctrlpf);
+            tia.ball.move_to(i16::from(byte()) % 160);
+            tia.ball.enabl(byte());
+            for p in [&mut tia.p0, &mut tia.p1] {
+                p.nusiz(byte());
+                let reset = p.reset_at(i32::from(byte()) % H_CLOCKS);
+                p.resp(reset);
+                p.grp(byte());
+            }
+            for m in [&mut tia.m0, &mut tia.m1] {
+                m.nusiz(byte());
+                m.move_to(i16::from(byte()) % 160);
+                m.enam(byte());
+            }
+            tia.enabled = 0;
+            let on = [
+                (PF_BIT, tia.playfield.on()),
+                (P0_BIT, tia.p0.on()),
+                (P1_BIT, tia.p1.on()),
+                (M0_BIT, tia.m0.on()),
+                (M1_BIT, tia.m1.on()),
+                (BL_BIT, tia.ball.on()),
+            ];
+            for (bit, on) in on {
+                tia.set_enabled(bit, on);
+            }
+            let hpos = usize::from(byte()) % WIDTH;
+            let len = 1 + usize::from(byte()) % (WIDTH - hpos);
+            let mut seen = [None; WIDTH];
+            let latches = tia.covered_pixels(hpos, len, |i, on| seen[i] = Some(on));
+            let mut expected_latches = 0;
+            for (i, seen) in seen.iter().enumerate() {
+                let x = hpos + i;
+                let expected = (i < len && covered(&tia, x)).then(|| column(&tia, x));
+                assert_eq!(
+                    *seen, expected,
+                    "column {x} of a span from {hpos}, {len} long"
+                );
+                expected_latches |= expected.map_or(0, |on| LATCHES[usize::from(on)]);
+            }
+            assert_eq!(latches, expected_latches);
+        }
+    }
+}
