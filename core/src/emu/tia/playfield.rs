@@ -58,8 +58,8 @@ impl Playfield {
         (b0 & m0[x]) | (b1 & m1[x]) | (b2 & m2[x]) != 0
     }
 
-    /// The picture's three bytes (bits 0..8, 8..16, 16..20), which [`Playfield::mask`]
-    /// selects from.
+    /// The picture's three bytes (bits 0..8, 8..16, 16..20), which the playfield's mask
+    /// (one of [`PLAYFIELD`]) selects from.
     #[inline(always)]
     pub fn picture_bytes(&self) -> [u8; 3] {
         let [b0, b1, b2, _] = self.bits.to_le_bytes();
