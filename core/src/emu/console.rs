@@ -18,7 +18,7 @@
 
 use crate::emu::cart::{Cart, RomError};
 use crate::emu::controllers::{Ports, Switches};
-use crate::emu::cpu::{self, Cpu};
+use crate::emu::cpu::{self, Cpu, Polled};
 use crate::emu::event::Events;
 use crate::emu::riot::{RAM_SIZE, Riot, SYSTEM_RANDOM_SEED};
 use crate::emu::tia::{Display, FrameBuffers, Tia};
@@ -194,36 +194,43 @@ impl cpu::Bus for System<'_> {
         self.stop
     }
 
-    /// Fast-forwards `LDA INTIM; Bxx loop`, the wait for the RIOT timer almost every game
+    /// Fast-forwards `LDA INTIM; Bxx loop` (or LDX, LDY), the wait for the RIOT timer almost every game
     /// spends its vertical blank and overscan in. An iteration is skipped only when its
     /// effect is certain: the loop sits in plain cartridge ROM (no hotspot or Superchip
     /// RAM among its five bytes, see [`Cart::is_plain_rom`]), the read would find the timer still counting (a read
     /// with no side effect) and the branch would be taken. Skipped iterations touch
     /// nothing but the clock: the data bus keeps the branch offset the last real
     /// iteration left on it, as the skipped ones would.
-    fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> (u32, u8) {
+    fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> Polled {
         let here = (loop_pc, self.cart.bank());
         if here == self.not_polling {
-            return (0, 0);
+            return Polled::default();
         }
         let plain = |a: u16| a & 0x1000 != 0 && self.cart.is_plain_rom(a);
         let addr = u16::from_le_bytes([
             self.cart.peek(loop_pc.wrapping_add(1)),
             self.cart.peek(loop_pc.wrapping_add(2)),
         ]);
-        // LDA INTIM: RIOT (A12 = 0, A7 = 1), I/O (A9 = 1), register 4 or 6.
+        // LDA/LDX/LDY INTIM: RIOT (A12 = 0, A7 = 1), I/O (A9 = 1), register 4 or 6.
+        let load = self.cart.peek(loop_pc);
         let polls_timer = (0..5).all(|k| plain(loop_pc.wrapping_add(k)))
-            && self.cart.peek(loop_pc) == 0xad
+            && matches!(load, 0xac..=0xae) // LDY, LDA, LDX abs
             && addr & 0x1080 == 0x0080
             && addr & 0x0200 != 0
             && addr & 0x05 == 0x04;
         if !polls_timer {
             self.not_polling = here;
-            return (0, 0);
+            return Polled::default();
         }
         let crosses_page = (loop_pc.wrapping_add(5) ^ loop_pc) & 0xff00 != 0;
-        // LDA abs (4 cycles) and the taken branch (2, +1, +1 across a page).
+        // The load (4 cycles) and the taken branch (2, +1, +1 across a page).
         let per_iteration = 7 + u32::from(crosses_page);
+        // After LDX or LDY the CPU sets nothing: one iteration is left to load for real.
+        let max_iterations = if load == 0xad {
+            max_iterations
+        } else {
+            max_iterations.saturating_sub(1)
+        };
         let (mut iterations, mut last) = (0, 0);
         while iterations < max_iterations {
             let Some(value) = self.riot.peek_intim(self.cycles.wrapping_add(4)) else {
@@ -243,7 +250,11 @@ impl cpu::Bus for System<'_> {
             iterations += 1;
             last = value;
         }
-        (iterations, last)
+        Polled {
+            iterations,
+            load,
+            value: last,
+        }
     }
 }
 

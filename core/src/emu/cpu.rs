@@ -68,14 +68,28 @@ pub trait Bus {
     }
     /// Called by [`Cpu::run`] when a taken branch (`branch_opcode`, one of BPL BMI BNE
     /// BEQ) has jumped 5 bytes back to `loop_pc`: the shape of a polling loop, a 3-byte
-    /// load and the branch. A bus that can prove what the next iterations would do may
-    /// skip up to `max_iterations` of them (each the load and the taken branch), advancing
-    /// its clock as they would; it returns how many it skipped and the last byte loaded.
-    /// The load must be `LDA abs` for the CPU to apply that byte. The default skips none.
-    fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> (u32, u8) {
+    /// load (`LDA`, `LDX` or `LDY abs`) and the branch. A bus that can prove what the next
+    /// iterations would do may skip up to `max_iterations` of them (each the load and the
+    /// taken branch), advancing its clock as they would, and says how many it skipped,
+    /// which load and the last byte loaded. The CPU sets A (and N and Z) from that byte
+    /// after an `LDA`; after an `LDX` or `LDY` it sets nothing, so the bus must leave at
+    /// least one iteration to run for real (skip at most `max_iterations - 1`), whose load
+    /// sets the register. The default skips none.
+    fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> Polled {
         let _ = (loop_pc, branch_opcode, max_iterations);
-        (0, 0)
+        Polled::default()
     }
+}
+
+/// Iterations of a polling loop a bus skipped (see [`Bus::skip_polling`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Polled {
+    /// Iterations skipped, each the load and the taken branch.
+    pub iterations: u32,
+    /// The load's opcode: `LDA abs` ($AD), `LDX abs` ($AE) or `LDY abs` ($AC).
+    pub load: u8,
+    /// The byte the last of them loaded.
+    pub value: u8,
 }
 
 /// Base cycles of each opcode, before page-crossing and branch penalties.
@@ -644,7 +658,8 @@ impl Cpu {
             });
             self.pc = target;
             if offset == -5 && self.budget >= 2 {
-                let (iterations, last) = Self::skip_polling(bus, self.pc, opcode, self.budget);
+                let (iterations, last) =
+                    Self::skip_polling(bus, self.pc, opcode, self.budget, self.a);
                 if iterations > 0 {
                     self.a = last;
                     self.set_nz(last);
@@ -654,11 +669,17 @@ impl Cpu {
         }
     }
 
-    /// Lets the bus fast-forward a `LDA abs; Bxx` polling loop (see [`Bus::skip_polling`]).
-    /// Returns the iterations skipped and the value the last one loaded.
+    /// Lets the bus fast-forward a polling loop (see [`Bus::skip_polling`]) within the
+    /// `budget` of instructions. Returns the iterations skipped and the value A then
+    /// holds, from which N and Z are set: the last byte loaded for `LDA`; A as it was
+    /// (`a`) for `LDX` and `LDY`, whose next real load then sets X or Y, N and Z.
     #[cold]
-    fn skip_polling<B: Bus>(bus: &mut B, pc: u16, opcode: u8, budget: u32) -> (u32, u8) {
-        bus.skip_polling(pc, opcode, budget / 2)
+    fn skip_polling<B: Bus>(bus: &mut B, pc: u16, opcode: u8, budget: u32, a: u8) -> (u32, u8) {
+        let polled = bus.skip_polling(pc, opcode, budget / 2);
+        (
+            polled.iterations,
+            if polled.load == 0xad { polled.value } else { a },
+        )
     }
 
     /// A read-modify-write of `addr` (in page zero if `page_zero`).
