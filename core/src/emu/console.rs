@@ -194,13 +194,14 @@ impl cpu::Bus for System<'_> {
         self.stop
     }
 
-    /// Fast-forwards `LDA INTIM; Bxx loop` (or LDX, LDY), the wait for the RIOT timer almost every game
-    /// spends its vertical blank and overscan in. An iteration is skipped only when its
-    /// effect is certain: the loop sits in plain cartridge ROM (no hotspot or Superchip
-    /// RAM among its five bytes, see [`Cart::is_plain_rom`]), the read would find the timer still counting (a read
-    /// with no side effect) and the branch would be taken. Skipped iterations touch
-    /// nothing but the clock: the data bus keeps the branch offset the last real
-    /// iteration left on it, as the skipped ones would.
+    /// Fast-forwards `LDA INTIM; Bxx loop` (or `LDX`, `LDY`), the wait for the RIOT timer
+    /// almost every game spends its vertical blank and overscan in. An iteration is
+    /// skipped only when its effect is certain: the loop sits in plain cartridge ROM (no
+    /// hotspot or Superchip RAM among its five bytes, see [`Cart::is_plain_rom`]), the
+    /// read would find the timer still counting (a read with no side effect) and the
+    /// branch would be taken. Skipped iterations touch nothing but the clock: the data bus
+    /// keeps the branch offset the last real iteration left on it, as the skipped ones
+    /// would.
     fn skip_polling(&mut self, loop_pc: u16, branch_opcode: u8, max_iterations: u32) -> Polled {
         let here = (loop_pc, self.cart.bank());
         if here == self.not_polling {
