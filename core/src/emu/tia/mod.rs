@@ -1023,7 +1023,6 @@ impl ShownObjects {
     /// `x..x + GROUP` (`x` < 160; the masks are padded for a group past the line's end).
     #[inline(always)]
     fn at(&self, x: usize) -> [u8; GROUP] {
-        let [pf0, pf1, pf2] = self.pf;
         let pf =
             |byte: usize| -> &[u8; GROUP] { self.pf_mask[byte][x..x + GROUP].try_into().unwrap() };
         let (s0, s1, s2) = (pf(0), pf(1), pf(2));
@@ -1032,7 +1031,7 @@ impl ShownObjects {
         let bit = |on: bool, bit: u8| if on { bit } else { 0 };
         let mut on = [0u8; GROUP];
         for (j, o) in on.iter_mut().enumerate() {
-            *o = bit((pf0 & s0[j]) | (pf1 & s1[j]) | (pf2 & s2[j]) != 0, PF_BIT)
+            *o = bit(playfield::shows(self.pf, [s0[j], s1[j], s2[j]]), PF_BIT)
                 | bit(bl[j] != 0, self.bl_bit)
                 | bit(self.grp1 & p1[j] != 0, P1_BIT)
                 | bit(m1[j] != 0, self.m1_bit)

@@ -53,9 +53,8 @@ impl Playfield {
 
     /// Whether the playfield covers visible column `x` (0..160).
     pub fn covers(&self, x: usize) -> bool {
-        let [b0, b1, b2] = self.picture_bytes();
         let [m0, m1, m2] = self.mask;
-        (b0 & m0[x]) | (b1 & m1[x]) | (b2 & m2[x]) != 0
+        shows(self.picture_bytes(), [m0[x], m1[x], m2[x]])
     }
 
     /// The picture's three bytes (bits 0..8, 8..16, 16..20), which the playfield's mask
@@ -118,7 +117,7 @@ impl Playfield {
     /// playfield shows in that half of the line and `bk` elsewhere.
     #[inline]
     pub fn paint(&self, px: &mut [u8], hpos: usize, colors: [u8; 2], bk: u8) {
-        let [b0, b1, b2] = self.picture_bytes();
+        let picture = self.picture_bytes();
         let [m0, m1, m2] = self.mask;
         let split = 80usize.saturating_sub(hpos).min(px.len());
         let (left, right) = px.split_at_mut(split);
@@ -129,7 +128,7 @@ impl Playfield {
             let fg = colors[half];
             let masks = m0[from..].iter().zip(&m1[from..]).zip(&m2[from..]);
             for (p, ((m0, m1), m2)) in px.iter_mut().zip(masks) {
-                *p = if (b0 & m0) | (b1 & m1) | (b2 & m2) != 0 {
+                *p = if shows(picture, [*m0, *m1, *m2]) {
                     fg
                 } else {
                     bk
@@ -137,6 +136,13 @@ impl Playfield {
             }
         }
     }
+}
+
+/// Whether a column shows the playfield: one of `masks` (the column's entries of a
+/// [`PlayfieldMask`]) selects a set bit of `picture` ([`Playfield::picture_bytes`]).
+#[inline(always)]
+pub fn shows(picture: [u8; 3], masks: [u8; 3]) -> bool {
+    (picture[0] & masks[0]) | (picture[1] & masks[1]) | (picture[2] & masks[2]) != 0
 }
 
 #[cfg(test)]
