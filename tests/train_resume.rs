@@ -126,6 +126,33 @@ fn eval_lines(run: &Path) -> Vec<String> {
         .collect()
 }
 
+/// The score `best/state.json` records.
+fn best_score(run: &Path) -> Option<f64> {
+    let text = fs::read_to_string(run.join("best/state.json")).ok()?;
+    let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    m["eval_mean_score"].as_f64()
+}
+
+/// The highest mean score of the run's evaluations in which a game ended, and the step.
+fn max_eval_score(run: &Path) -> Option<f64> {
+    let scores: Vec<(u64, f64)> = eval_lines(run)
+        .iter()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|v| v["eval/partial_episode"] == false)
+        .map(|v| {
+            (
+                v["global_step"].as_u64().unwrap(),
+                v["eval/mean_score"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    println!(
+        "{}: evaluations (step, mean score) {scores:?}",
+        run.display()
+    );
+    scores.into_iter().map(|s| s.1).reduce(f64::max)
+}
+
 #[test]
 fn resumed_runs_end_identical_to_uninterrupted_ones() {
     let whole = scratch("whole");
@@ -156,6 +183,12 @@ fn resumed_runs_end_identical_to_uninterrupted_ones() {
     // The evaluations after the resume point match too.
     let (we, se) = (eval_lines(&whole), eval_lines(&split));
     assert_eq!(we.last(), se.last());
+    // Both keep the network of the best evaluation, the resumed run knowing the score
+    // its first part's best/ got.
+    assert_eq!(best_score(&whole), max_eval_score(&whole));
+    assert_eq!(best_score(&split), max_eval_score(&split));
+    let best_net = |run: &Path| fs::read(run.join("best/network.safetensors")).unwrap();
+    assert!(best_net(&whole) == best_net(&split), "best/ differs");
 
     // A run that changes its settings on resume is refused.
     let bad = TrainArgs {

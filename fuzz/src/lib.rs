@@ -283,6 +283,7 @@ fn bench() -> Bench {
         },
         resumable: true,
         config: serde_json::to_value(run_config()).expect("the run configuration as JSON"),
+        eval_mean_score: None,
     };
     let dir = checkpoint::save(
         &run.join("checkpoints"),

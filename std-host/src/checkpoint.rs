@@ -86,6 +86,9 @@ pub struct Manifest {
     pub files: Vec<FileEntry>,
     /// The run's configuration.
     pub config: serde_json::Value,
+    /// In a run's `best/`: the mean score of the epoch evaluation this network got.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub eval_mean_score: Option<f64>,
 }
 
 impl Manifest {
@@ -227,6 +230,8 @@ pub struct SaveRequest<'a> {
     pub state: AgentState,
     pub resumable: bool,
     pub config: serde_json::Value,
+    /// The epoch evaluation's mean score, for a run's `best/`.
+    pub eval_mean_score: Option<f64>,
 }
 
 /// Writes a checkpoint named `name` into `checkpoints` (created if needed), with the
@@ -317,6 +322,7 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
             replay: replay_info,
             files,
             config: req.config.clone(),
+            eval_mean_score: req.eval_mean_score,
         };
         let json = serde_json::to_vec_pretty(&manifest).map_err(Error::encode("state.json"))?;
         // state.json, then its own digest: an edited counter is caught like a damaged file.

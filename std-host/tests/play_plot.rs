@@ -38,6 +38,7 @@ fn tiny_checkpoint(dir: &Path) -> PathBuf {
             state: AgentState::default(),
             resumable: false,
             config: serde_json::json!({}),
+            eval_mean_score: None,
         };
         checkpoint::save(dir, "final", &t, None, &req, 1).unwrap()
     }

@@ -436,6 +436,7 @@ fn train_arch<A: Arch, const P: usize, const S: usize>(ctx: &Context) -> Result<
         }
         if n.steps % c.epoch_steps == 0 {
             session.evaluate(&n, &factory, &mut learner, &q_states)?;
+            session.keep_best(&n, learner.trainer)?;
         }
         if n.steps >= session.next_checkpoint {
             session.checkpoint(&agent, learner.trainer)?;

@@ -11,6 +11,7 @@ use dqn_core::learn::agent::{
     seeds,
 };
 use dqn_core::learn::net::{Arch, Trainer};
+use dqn_core::learn::replay::ReplayMemory;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::json;
 
@@ -21,6 +22,8 @@ use crate::error::{Error, Result};
 
 /// Resumable checkpoints kept besides the newest.
 const KEEP_CHECKPOINTS: usize = 2;
+/// The run directory's copy of the network with the best epoch evaluation so far.
+pub const BEST: &str = "best";
 
 /// The loop's state besides the agent and the learner.
 pub(super) struct Session<'a> {
@@ -46,6 +49,8 @@ pub(super) struct Session<'a> {
     last_boundary_saved: u64,
     last_checkpoint: Option<PathBuf>,
     last_eval: Option<EvalLine>,
+    /// The mean score `best/` got, if there is one.
+    best_score: Option<f64>,
     stopping: Option<&'static str>,
 }
 
@@ -100,6 +105,7 @@ impl<'a> Session<'a> {
             let q = agent::average_max_q(policy, q_states)?;
             metrics.write(0, 0, json!({(name::AVG_MAX_Q): q, (name::EPOCH): 0}))?;
         }
+        let best_score = best_score(&ctx.run_dir);
         let now = Instant::now();
         Ok(Session {
             ctx,
@@ -122,6 +128,7 @@ impl<'a> Session<'a> {
             last_boundary_saved: start_steps,
             last_checkpoint: ctx.resume_from.clone(),
             last_eval: None,
+            best_score,
             stopping: None,
         })
     }
@@ -244,6 +251,42 @@ impl<'a> Session<'a> {
                    (name::RSS_BYTES): rss, (name::PEAK_RSS_BYTES): hwm,
                    (name::TRAIN_SECONDS): train_seconds}),
         )?;
+        Ok(())
+    }
+
+    /// After an evaluation in which a game ended: the network goes to `best/` (network,
+    /// target and optimizer, not resumable) when it scored above every evaluation of the
+    /// run before, the paper's choice of which network to report.
+    pub fn keep_best<A: Arch, const P: usize, const S: usize>(
+        &mut self,
+        n: &Counters,
+        trainer: &Trainer<A, P, S>,
+    ) -> Result<()> {
+        let Some(e) = self
+            .last_eval
+            .as_ref()
+            .filter(|e| e.step == n.steps && !e.partial)
+        else {
+            return Ok(());
+        };
+        if self.best_score.is_some_and(|b| e.mean <= b) {
+            return Ok(());
+        }
+        let mean = e.mean;
+        let state = AgentState {
+            counters: *n,
+            rng_key: [0; 16],
+        };
+        self.save_as(
+            &self.ctx.run_dir,
+            BEST,
+            None,
+            trainer,
+            false,
+            state,
+            Some(mean),
+        )?;
+        self.best_score = Some(mean);
         Ok(())
     }
 
@@ -380,12 +423,28 @@ impl<'a> Session<'a> {
         resumable: bool,
         state: AgentState,
     ) -> Result<PathBuf> {
+        let replay = self.config().checkpoint_replay.then(|| agent.replay());
+        self.save_as(dir, name, replay, trainer, resumable, state, None)
+    }
+
+    /// [`checkpoint::save`] with this run's request.
+    #[allow(clippy::too_many_arguments)]
+    fn save_as<A: Arch, const P: usize, const S: usize>(
+        &self,
+        dir: &Path,
+        name: &str,
+        replay: Option<&ReplayMemory<'_>>,
+        trainer: &Trainer<A, P, S>,
+        resumable: bool,
+        state: AgentState,
+        eval_mean_score: Option<f64>,
+    ) -> Result<PathBuf> {
         let c = self.config();
         checkpoint::save(
             dir,
             name,
             trainer,
-            c.checkpoint_replay.then(|| agent.replay()),
+            replay,
             &SaveRequest {
                 arch: self.arch,
                 game: &self.game,
@@ -393,6 +452,7 @@ impl<'a> Session<'a> {
                 state,
                 resumable,
                 config: self.config_json.clone(),
+                eval_mean_score,
             },
             KEEP_CHECKPOINTS,
         )
@@ -421,5 +481,28 @@ impl<'a> Session<'a> {
             },
             self.config().lr
         ))
+    }
+}
+
+/// The score of the run's `best/` network, if it has a readable one (a damaged `best/` is
+/// replaced by the next evaluation's network, with a note).
+fn best_score(run_dir: &Path) -> Option<f64> {
+    let dir = run_dir.join(BEST);
+    if !dir.exists() {
+        return None;
+    }
+    match checkpoint::read_manifest(&dir, checkpoint::Needed::Network) {
+        Ok(m) if m.eval_mean_score.is_some() => m.eval_mean_score,
+        Ok(_) => {
+            eprintln!(
+                "note: {} records no evaluation score; the next evaluation replaces it",
+                dir.display()
+            );
+            None
+        }
+        Err(e) => {
+            eprintln!("note: {}; the next evaluation replaces it", e.report());
+            None
+        }
     }
 }
