@@ -185,6 +185,11 @@ impl cpu::Bus for System<'_> {
     }
 
     #[inline(always)]
+    fn peek_code(&self, addr: u16) -> u8 {
+        self.cart.read_in_window(addr)
+    }
+
+    #[inline(always)]
     fn tick(&mut self, cycles: u32) {
         self.cycles = self.cycles.wrapping_add(cycles);
     }

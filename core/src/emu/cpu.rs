@@ -58,6 +58,13 @@ pub trait Bus {
     fn fetch_code(&mut self, addr: u16) -> u8 {
         self.read(addr)
     }
+    /// A byte of an instruction that [`Bus::code_is_plain`] found plain, without reading
+    /// it: the data bus stays as it is. The CPU looks ahead with it (see
+    /// [`Cpu::run`]'s delay loops). The default answers 0, which ends every look ahead.
+    fn peek_code(&self, addr: u16) -> u8 {
+        let _ = addr;
+        0
+    }
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
     /// True when a device has asked the CPU to stop after the current instruction
@@ -682,6 +689,34 @@ impl Cpu {
         )
     }
 
+    /// At a `DEX` or `DEY` of plain code (its opcode fetched, `counter` the register)
+    /// followed by `BPL` or `BNE` back to it: the delay loop games time their writes
+    /// with. Every iteration but the last, the decrement and the taken branch, touches
+    /// nothing but the register and the clock, so they are skipped within the budget:
+    /// the clock advances as they would and the register comes back as the last of them
+    /// leaves it, for the current decrement to go on from. The data bus is then set by
+    /// the current decrement's fetch, as after a real iteration.
+    #[inline(always)]
+    fn skip_delay_loop<B: Bus>(&mut self, bus: &mut B, counter: u8) -> u8 {
+        if bus.peek_code(self.pc.wrapping_add(1)) != 0xfd {
+            return counter;
+        }
+        // Iterations whose branch is taken: down to 0 for BPL (none from a negative
+        // count), down to 1 for BNE (from 0, all 255 of them).
+        let taken = match bus.peek_code(self.pc) {
+            0x10 if counter <= 0x80 => counter,
+            0xd0 => counter.wrapping_sub(1),
+            _ => 0,
+        };
+        let skipped = u32::from(taken).min(self.budget / 2);
+        let dex_pc = self.pc.wrapping_sub(1);
+        let crosses_page = (dex_pc.wrapping_add(3) ^ dex_pc) & 0xff00 != 0;
+        // DEX (2 cycles) and the taken branch (3, 4 across a page).
+        bus.tick(skipped * (5 + u32::from(crosses_page)));
+        self.budget -= 2 * skipped;
+        counter.wrapping_sub(skipped as u8)
+    }
+
     /// A read-modify-write of `addr` (in page zero if `page_zero`).
     #[inline(always)]
     fn rmw<B: Bus>(
@@ -1041,10 +1076,16 @@ impl Cpu {
                 self.set_nz(self.y);
             }
             0xca => {
+                if PLAIN {
+                    self.x = self.skip_delay_loop(bus, self.x);
+                }
                 self.x = self.x.wrapping_sub(1);
                 self.set_nz(self.x);
             }
             0x88 => {
+                if PLAIN {
+                    self.y = self.skip_delay_loop(bus, self.y);
+                }
                 self.y = self.y.wrapping_sub(1);
                 self.set_nz(self.y);
             }
@@ -1589,6 +1630,56 @@ mod tests {
             })
             .collect();
         assert_eq!(steps, ["rrrwWr", "rw", "rrrw", "rrwWWrr"]);
+    }
+
+    /// Memory whose every byte is plain code, so that the CPU may look ahead.
+    struct PlainRam(Box<Ram>);
+
+    impl Bus for PlainRam {
+        fn read(&mut self, addr: u16) -> u8 {
+            self.0.read(addr)
+        }
+        fn write(&mut self, addr: u16, value: u8) {
+            self.0.write(addr, value);
+        }
+        fn tick(&mut self, cycles: u32) {
+            self.0.tick(cycles);
+        }
+        fn code_is_plain(&self, _: u16) -> bool {
+            true
+        }
+        fn peek_code(&self, addr: u16) -> u8 {
+            self.0.mem[addr as usize]
+        }
+    }
+
+    #[test]
+    fn skipped_delay_loops_end_as_executed_ones() {
+        // DEX or DEY, then BPL or BNE back to it, then INX; at $F040 and across a page.
+        for at in [0xf040u16, 0xf0fe] {
+            for (dec, branch) in [(0xca, 0x10), (0xca, 0xd0), (0x88, 0x10), (0x88, 0xd0)] {
+                for count in [0u8, 1, 2, 5, 0x7f, 0x80, 0x81, 0xfe, 0xff] {
+                    for max in (1..12).chain([40, 300, 600, 1000]) {
+                        let program = [dec, branch, 0xfd, 0xe8];
+                        let mut skipping = PlainRam(ram_with(&program, at));
+                        let mut stepping = ram_with(&program, at);
+                        let (mut a, mut b) = (Cpu::new(), Cpu::new());
+                        a.reset(&mut skipping);
+                        b.reset(&mut *stepping);
+                        (a.x, a.y, b.x, b.y) = (count, count, count, count);
+                        let done = a.run(&mut skipping, max);
+                        // `step` has no budget to skip within: every iteration runs.
+                        for _ in 0..done {
+                            b.step(&mut *stepping);
+                        }
+                        let what = format!("{dec:02x} {branch:02x} at {at:04x}, {count} {max}");
+                        assert_eq!(done, max, "{what}");
+                        assert_eq!(a, b, "{what}");
+                        assert_eq!(skipping.0.cycles, stepping.cycles, "{what}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
