@@ -173,10 +173,12 @@ pub struct Cpu {
     c: bool,
     jammed: bool,
     pending: u8,
-    /// Instructions [`Cpu::run`] may still execute after the current one.
+    /// Instructions [`Cpu::run`] may still execute, the current one included (counted
+    /// down at its end, so that the count and the loop's test are one instruction).
     budget: u32,
-    /// What `budget` was when a write asked the CPU to stop (which zeroes `budget`), so
-    /// that [`Cpu::run`] still reports the instructions it executed.
+    /// The instructions left after the current one when a write asked the CPU to stop
+    /// (which leaves `budget` at 1, the current one), so that [`Cpu::run`] still reports
+    /// the instructions it executed.
     left_at_stop: u32,
 }
 
@@ -298,6 +300,8 @@ impl Cpu {
             self.interrupt(bus);
         }
         self.instruction(bus);
+        // (A JAM leaves the 1 that `run` counts down.)
+        self.budget = 0;
     }
 
     /// Executes up to `max` instructions, stopping early after an instruction at whose
@@ -308,8 +312,8 @@ impl Cpu {
         if self.pending != 0 && !self.jammed {
             self.interrupt(bus);
         }
-        // `budget` counts the instructions left after the current one; a skipped polling
-        // loop takes its instructions from it.
+        // `budget` counts the instructions left, the current one included; a skipped
+        // polling or delay loop takes its instructions from it.
         // The loop runs on a local copy, whose address never escapes, so the registers
         // stay in machine registers across the calls into the bus.
         let mut cpu = *self;
@@ -320,11 +324,11 @@ impl Cpu {
             cpu.left_at_stop = cpu.budget - 1;
             cpu.budget = 1;
         }
-        // A write that asks to stop zeroes `budget` (see `Cpu::write`), so the loop looks
-        // at the bus's request only after writes, not after every instruction.
+        // A write that asks to stop leaves `budget` at 1 (see `Cpu::write`), so the loop
+        // looks at the bus's request only after writes, not after every instruction.
         while cpu.budget > 0 {
-            cpu.budget -= 1;
             cpu.instruction(bus);
+            cpu.budget -= 1;
         }
         let done = max - cpu.budget - cpu.left_at_stop;
         cpu.budget = 0;
@@ -417,10 +421,10 @@ impl Cpu {
 
     #[inline(always)]
     fn stop_if_requested<B: Bus>(&mut self, bus: &B) {
-        // (Once zeroed, `budget` stays so for the rest of the instruction.)
-        if bus.stop_requested() && self.budget != 0 {
-            self.left_at_stop = self.budget;
-            self.budget = 0;
+        // (Once at 1, `budget` stays so for the rest of the instruction.)
+        if bus.stop_requested() && self.budget > 1 {
+            self.left_at_stop = self.budget - 1;
+            self.budget = 1;
         }
     }
 
@@ -664,9 +668,9 @@ impl Cpu {
                 1
             });
             self.pc = target;
-            if offset == -5 && self.budget >= 2 {
+            if offset == -5 && self.budget >= 3 {
                 let (iterations, last) =
-                    Self::skip_polling(bus, self.pc, opcode, self.budget, self.a);
+                    Self::skip_polling(bus, self.pc, opcode, self.budget - 1, self.a);
                 if iterations > 0 {
                     self.a = last;
                     self.set_nz(last);
@@ -677,7 +681,7 @@ impl Cpu {
     }
 
     /// Lets the bus fast-forward a polling loop (see [`Bus::skip_polling`]) within the
-    /// `budget` of instructions. Returns the iterations skipped and the value A then
+    /// `budget` of instructions after the current one. Returns the iterations skipped and the value A then
     /// holds, from which N and Z are set: the last byte loaded for `LDA`; A as it was
     /// (`a`) for `LDX` and `LDY`, whose next real load then sets X or Y, N and Z.
     #[cold]
@@ -708,7 +712,7 @@ impl Cpu {
             0xd0 => counter.wrapping_sub(1),
             _ => 0,
         };
-        let skipped = u32::from(taken).min(self.budget / 2);
+        let skipped = u32::from(taken).min(self.budget.saturating_sub(1) / 2);
         let dex_pc = self.pc.wrapping_sub(1);
         let crosses_page = (dex_pc.wrapping_add(3) ^ dex_pc) & 0xff00 != 0;
         // DEX (2 cycles) and the taken branch (3, 4 across a page).
@@ -1340,7 +1344,8 @@ impl Cpu {
             0x02 | 0x12 | 0x22 | 0x32 | 0x42 | 0x52 | 0x62 | 0x72 | 0x92 | 0xb2 | 0xd2 | 0xf2 => {
                 // Ends `run` too: nothing executes until reset.
                 self.jammed = true;
-                self.budget = 0;
+                // (The current instruction, which `run` counts down.)
+                self.budget = 1;
                 // `run` reports its whole budget used, even after a stop request.
                 self.left_at_stop = 0;
             }
@@ -1678,6 +1683,70 @@ mod tests {
                         assert_eq!(skipping.0.cycles, stepping.cycles, "{what}");
                     }
                 }
+            }
+        }
+    }
+
+    /// Memory where a write to `stop_at` asks the CPU to stop (and the request stays).
+    struct Stopper {
+        ram: Box<Ram>,
+        stop_at: Option<u16>,
+        stop: bool,
+    }
+
+    impl Bus for Stopper {
+        fn read(&mut self, addr: u16) -> u8 {
+            self.ram.read(addr)
+        }
+        fn write(&mut self, addr: u16, value: u8) {
+            self.stop |= Some(addr) == self.stop_at;
+            self.ram.write(addr, value);
+        }
+        fn tick(&mut self, cycles: u32) {
+            self.ram.tick(cycles);
+        }
+        fn stop_requested(&self) -> bool {
+            self.stop
+        }
+    }
+
+    #[test]
+    fn run_is_repeated_step_until_a_stop_or_a_jam() {
+        // LDA #1; STA $80; JSR $F010; NOP; JAM, and at $F010: INX; STA $0200; RTS.
+        let mut program = vec![0xa9, 0x01, 0x85, 0x80, 0x20, 0x10, 0xf0, 0xea, 0x02];
+        program.resize(0x10, 0xea);
+        program.extend([0xe8, 0x8d, 0x00, 0x02, 0x60]);
+        // No stop; STA zp; JSR's first and second push; STA abs; and asked before the run.
+        let stops = [None, Some(0x80), Some(0x01ff), Some(0x01fe), Some(0x0200)];
+        for (stop_at, before) in stops.iter().map(|&s| (s, false)).chain([(None, true)]) {
+            for max in 0..14 {
+                let bus = || Stopper {
+                    ram: ram_with(&program, 0xf000),
+                    stop_at,
+                    stop: before,
+                };
+                let (mut running, mut stepping) = (bus(), bus());
+                let (mut a, mut b) = (Cpu::new(), Cpu::new());
+                a.reset(&mut running);
+                b.reset(&mut stepping);
+                let done = a.run(&mut running, max);
+                // One instruction at a time: up to `max`, one if the stop was asked
+                // before, else up to the one whose write asks, or the JAM.
+                let limit = if before { max.min(1) } else { max };
+                let mut stepped = 0;
+                while stepped < limit && !b.jammed() {
+                    b.step(&mut stepping);
+                    stepped += 1;
+                    if stepping.stop {
+                        break;
+                    }
+                }
+                // A JAM counts as the whole budget used.
+                let expected = if b.jammed() { max } else { stepped };
+                let what = format!("stop at {stop_at:?} (before: {before}), max {max}");
+                assert_eq!(done, expected, "{what}");
+                assert_eq!(a, b, "{what}");
+                assert_eq!(running.ram.cycles, stepping.ram.cycles, "{what}");
             }
         }
     }
