@@ -59,8 +59,9 @@ pub trait Bus {
         self.read(addr)
     }
     /// A byte of an instruction that [`Bus::code_is_plain`] found plain, without reading
-    /// it: the data bus stays as it is. The CPU looks ahead with it (see
-    /// [`Cpu::run`]'s delay loops). The default answers 0, which ends every look ahead.
+    /// it: the data bus stays as it is. The CPU looks ahead with it for delay loops (a
+    /// `DEX` or `DEY` and a branch back to it). The default answers 0, which ends every
+    /// look ahead.
     fn peek_code(&self, addr: u16) -> u8 {
         let _ = addr;
         0
@@ -681,8 +682,8 @@ impl Cpu {
     }
 
     /// Lets the bus fast-forward a polling loop (see [`Bus::skip_polling`]) within the
-    /// `budget` of instructions after the current one. Returns the iterations skipped and the value A then
-    /// holds, from which N and Z are set: the last byte loaded for `LDA`; A as it was
+    /// `budget` of instructions after the current one. Returns the iterations skipped and
+    /// the value A then holds, from which N and Z are set: the last byte loaded for `LDA`; A as it was
     /// (`a`) for `LDX` and `LDY`, whose next real load then sets X or Y, N and Z.
     #[cold]
     fn skip_polling<B: Bus>(bus: &mut B, pc: u16, opcode: u8, budget: u32, a: u8) -> (u32, u8) {
@@ -715,7 +716,7 @@ impl Cpu {
         let skipped = u32::from(taken).min(self.budget.saturating_sub(1) / 2);
         let dex_pc = self.pc.wrapping_sub(1);
         let crosses_page = (dex_pc.wrapping_add(3) ^ dex_pc) & 0xff00 != 0;
-        // DEX (2 cycles) and the taken branch (3, 4 across a page).
+        // The decrement (2 cycles) and the taken branch (3, 4 across a page).
         bus.tick(skipped * (5 + u32::from(crosses_page)));
         self.budget -= 2 * skipped;
         counter.wrapping_sub(skipped as u8)
