@@ -683,8 +683,9 @@ impl Cpu {
 
     /// Lets the bus fast-forward a polling loop (see [`Bus::skip_polling`]) within the
     /// `budget` of instructions after the current one. Returns the iterations skipped and
-    /// the value A then holds, from which N and Z are set: the last byte loaded for `LDA`; A as it was
-    /// (`a`) for `LDX` and `LDY`, whose next real load then sets X or Y, N and Z.
+    /// the value A then holds, from which N and Z are set: the last byte loaded for `LDA`;
+    /// A as it was (`a`) for `LDX` and `LDY`, whose next real load then sets X or Y, N
+    /// and Z.
     #[cold]
     fn skip_polling<B: Bus>(bus: &mut B, pc: u16, opcode: u8, budget: u32, a: u8) -> (u32, u8) {
         let polled = bus.skip_polling(pc, opcode, budget / 2);
