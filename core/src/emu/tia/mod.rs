@@ -524,8 +524,9 @@ impl Tia {
                 }
                 let colors = self.color;
                 let collision = self.covered_pixels(hpos, px.len(), |i, on| {
-                    px[i] =
-                        colors[PRIORITY[(hpos + i >= 80) as usize][(on | prio) as usize] as usize]
+                    // (The masks keep the look-ups' indices in range without a test.)
+                    let slot = PRIORITY[(hpos + i >= 80) as usize][(on | prio) as usize];
+                    px[i] = colors[usize::from(slot & 3)]
                 });
                 self.collision.latch(collision);
             }
@@ -574,7 +575,7 @@ impl Tia {
         const GROUP_BITS: u64 = (1 << GROUP) - 1;
         let mut collision = 0u16;
         let mut show = |i: usize, on: u8| {
-            collision |= LATCHES[usize::from(on)];
+            collision |= LATCHES[usize::from(on) % LATCHES.len()];
             pixel(i, on);
         };
         for (k, mut word) in cover.into_iter().enumerate() {
@@ -963,7 +964,10 @@ impl Tia {
             // WSYNC, RSYNC, audio, HMxx, HMCLR.
             WSYNC | RSYNC | AUDC0..=AUDV1 | HMP0..=HMBL | HMCLR => false,
             VBLANK => (value ^ self.vblank) & 0x02 != 0,
-            COLUP0..=COLUBK => self.color[COLOR_SLOT[addr - COLUP0]] != self.color_value(value),
+            // Colours are only seen, and a frame not drawn shows nothing.
+            COLUP0..=COLUBK => {
+                self.drawing && self.color[COLOR_SLOT[addr - COLUP0]] != self.color_value(value)
+            }
             PF0 => self.playfield.pf0_changes(value),
             PF1 => self.playfield.pf1_changes(value),
             PF2 => self.playfield.pf2_changes(value),
