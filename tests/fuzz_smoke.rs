@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 use dqn_core::ale::Game;
 use dqn_core::emu::cart::detect;
-use dqn_core::learn::net::safetensors::{F32Tensor, write_f32};
+use dqn_core::learn::net::safetensors::{F32Tensor, Stored, write};
 use dqn_core::learn::net::{Nature2015Params, Nips2013Params};
 use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
@@ -474,8 +474,8 @@ fn network_seeds() -> Vec<(String, Vec<u8>)> {
     let mut q = boxed::<Nature2015Params>(());
     q.init(8, 18).unwrap();
     let (nips, nature) = (
-        std_host::checkpoint::network_bytes(&p),
-        std_host::checkpoint::network_bytes(&q),
+        std_host::checkpoint::network_bytes(&p, Stored::F32),
+        std_host::checkpoint::network_bytes(&q, Stored::F32),
     );
     vec![
         ("nips2013-3-actions.safetensors".to_string(), nips),
@@ -503,7 +503,7 @@ fn out_layer_seed() -> Vec<u8> {
         },
     ];
     let mut buf = vec![0u8; 16 << 10];
-    let n = write_f32(&mut buf, &tensors).unwrap();
+    let n = write(&mut buf, &tensors, Stored::F32).unwrap();
     buf.truncate(n);
     buf
 }

@@ -7,7 +7,9 @@
 //!   moment, possibly inside a checkpoint write;
 //! - the same seed and settings give the same result, on 1 thread or 2;
 //! - damaged, truncated and mismatched checkpoints are refused with a message naming the
-//!   problem, and a run directory that holds a run is never overwritten.
+//!   problem, and a run directory that holds a run is never overwritten;
+//! - `export` writes a bf16 model whose manifest entry `eval` reads back and replays
+//!   game for game.
 //!
 //! Only `another_games_roms_are_refused` needs the Atari ROMs (it is reported ignored
 //! without them; under `CI=true` missing ROMs fail it). `std-host/tests/train_signal.rs`
@@ -749,4 +751,103 @@ fn with_number(text: &str, key: &str, value: &str) -> String {
     let at = text.find(key).unwrap() + key.len();
     let end = at + text[at..].find(|c: char| !c.is_ascii_digit()).unwrap();
     format!("{}{value}{}", &text[..at], &text[end..])
+}
+
+#[test]
+fn an_exported_model_plays_as_its_manifest_says() {
+    use std_host::export::{ExportArgs, MANIFEST, export, read_manifest};
+    let run = scratch("export");
+    train(tiny(&run, 600, 1)).unwrap();
+    let models = run.join("models");
+    fs::create_dir_all(&models).unwrap();
+    let args = |ckpt: &Path, file: &str| ExportArgs {
+        checkpoint: ckpt.to_path_buf(),
+        out: models.join(file),
+        rom: None,
+        episodes: 3,
+        epsilon: 0.05,
+        seed: 0,
+        precision: Some(std_host::args::PrecisionArg::F32),
+    };
+    let best = run.join("best");
+    let m = export(&args(&best, "catch.safetensors")).unwrap();
+    let file = fs::read(models.join("catch.safetensors")).unwrap();
+    let state: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(best.join("state.json")).unwrap()).unwrap();
+    assert_eq!(m.game, "catch");
+    assert_eq!(m.preset.as_deref(), Some("nature2015"));
+    assert_eq!(m.agent_steps, state["steps"].as_u64().unwrap());
+    assert_eq!(
+        m.training_eval_mean_score,
+        state["eval_mean_score"].as_f64()
+    );
+    assert_eq!((m.dtype.as_str(), m.bytes), ("BF16", file.len() as u64));
+    assert_eq!(
+        m.md5,
+        std_host::checkpoint::hex_encode(&dqn_core::util::md5::md5(&file))
+    );
+    assert_eq!(m.eval.episodes, 3);
+    // Half the bytes of the f32 network, and a safetensors file PyTorch reads as bf16.
+    let f32_len = fs::metadata(best.join("network.safetensors"))
+        .unwrap()
+        .len();
+    assert!(
+        file.len() as u64 <= f32_len / 2 + 512,
+        "{} of {f32_len}",
+        file.len()
+    );
+    let header_len = u64::from_le_bytes(file[..8].try_into().unwrap()) as usize;
+    let header = std::str::from_utf8(&file[8..8 + header_len]).unwrap();
+    assert!(
+        header.contains("\"conv1.weight\":{\"dtype\":\"BF16\""),
+        "{header}"
+    );
+    // The file alone plays the recorded games: eval takes the game and the settings
+    // (here a run's own, episodes of at most 400 frames) from its manifest entry.
+    let e = &m.eval;
+    assert_eq!(e.max_episode_frames, 400);
+    let replay = EvalArgs {
+        episodes: Some(e.episodes),
+        steps: None,
+        rom: None,
+        ..eval_args(&models.join("catch.safetensors"))
+    };
+    let r = evaluate(&replay).unwrap();
+    assert_eq!((r.stats.mean, r.stats.best), (e.mean, e.best));
+    assert_eq!(r.stats.steps, e.agent_steps);
+    // A file replaced after the export no longer matches its entry.
+    let mut other = file.clone();
+    *other.last_mut().unwrap() ^= 1;
+    fs::write(models.join("catch.safetensors"), &other).unwrap();
+    let err = evaluate(&replay).unwrap_err().report();
+    assert!(
+        err.contains("its entry in") && err.contains("export it again"),
+        "{err}"
+    );
+    fs::write(models.join("catch.safetensors"), &file).unwrap();
+    // A second model gets its own entry; exporting a file again replaces its entry.
+    export(&args(&run.join("final"), "catch-final.safetensors")).unwrap();
+    export(&args(&best, "catch.safetensors")).unwrap();
+    let listed = read_manifest(&models.join(MANIFEST)).unwrap().unwrap();
+    let files: Vec<&str> = listed.models.iter().map(|m| m.file.as_str()).collect();
+    assert_eq!(files, ["catch-final.safetensors", "catch.safetensors"]);
+    // A bare safetensors file has no steps or game to record.
+    let e = export(&ExportArgs {
+        rom: Some("catch".into()),
+        ..args(&models.join("catch.safetensors"), "again.safetensors")
+    })
+    .unwrap_err()
+    .report();
+    assert!(e.contains("needs a checkpoint directory"), "{e}");
+    // A damaged manifest is named, and nothing is written.
+    fs::write(models.join(MANIFEST), "{\"format\": 1, \"models\": [").unwrap();
+    let e = export(&args(&best, "other.safetensors"))
+        .unwrap_err()
+        .report();
+    assert!(
+        e.contains(MANIFEST) && e.contains("not a models manifest"),
+        "{e}"
+    );
+    assert!(!models.join("other.safetensors").exists());
+    let _ = fs::remove_dir_all(&run);
 }

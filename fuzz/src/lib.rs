@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use dqn_core::ale::{Config, Game, Rom};
 use dqn_core::emu::cart::detect;
 use dqn_core::learn::agent::{AgentState, Counters};
-use dqn_core::learn::net::safetensors::SafeTensors;
+use dqn_core::learn::net::safetensors::{SafeTensors, Stored};
 use dqn_core::learn::net::{Nature2015, Nips2013, Params, tensor_specs};
 use dqn_core::learn::net::{Nature2015Params, Nips2013Params, Nips2013Trainer};
 use dqn_core::learn::preprocess::FRAME_LEN;
@@ -192,9 +192,9 @@ fn load_and_round_trip<A: dqn_core::learn::net::Arch, const P: usize>(
     if checkpoint::load_network(data, Path::new("fuzz.safetensors"), params).is_err() {
         return Reached::Parsed;
     }
-    let mut out = vec![0u8; params.safetensors_len()];
+    let mut out = vec![0u8; params.safetensors_len(Stored::F32)];
     let n = params
-        .save_safetensors(&mut out)
+        .save_safetensors(&mut out, Stored::F32)
         .expect("a loaded network saves");
     again
         .load_safetensors(&out[..n])

@@ -24,7 +24,7 @@ use std::io::{BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
 use dqn_core::learn::agent::{AgentState, Counters};
-use dqn_core::learn::net::safetensors::{self, F32Tensor, SafeTensors};
+use dqn_core::learn::net::safetensors::{self, F32Tensor, SafeTensors, Stored};
 use dqn_core::learn::net::{Arch, Params, Trainer, tensor_specs};
 use dqn_core::learn::preprocess::FRAME_LEN;
 use dqn_core::learn::replay::{META_LEN, ReplayMemory};
@@ -163,11 +163,11 @@ pub fn hex_decode(s: &str) -> Option<Vec<u8>> {
     dqn_core::util::hex::decode_into(s.as_bytes(), &mut out).then_some(out)
 }
 
-/// The safetensors bytes of a network.
-pub fn network_bytes<A: Arch, const P: usize>(params: &Params<A, P>) -> Vec<u8> {
-    let mut out = vec![0u8; params.safetensors_len()];
+/// The safetensors bytes of a network, its elements stored as `stored`.
+pub fn network_bytes<A: Arch, const P: usize>(params: &Params<A, P>, stored: Stored) -> Vec<u8> {
+    let mut out = vec![0u8; params.safetensors_len(stored)];
     let n = params
-        .save_safetensors(&mut out)
+        .save_safetensors(&mut out, stored)
         .expect("the buffer has safetensors_len bytes");
     out.truncate(n);
     out
@@ -190,8 +190,8 @@ fn moment_bytes<A: Arch, const P: usize, const S: usize>(t: &Trainer<A, P, S>) -
             });
         }
     }
-    let mut out = vec![0u8; safetensors::encoded_len(&tensors)];
-    let n = safetensors::write_f32(&mut out, &tensors).expect("sized by encoded_len");
+    let mut out = vec![0u8; safetensors::encoded_len(&tensors, Stored::F32)];
+    let n = safetensors::write(&mut out, &tensors, Stored::F32).expect("sized by encoded_len");
     out.truncate(n);
     out
 }
@@ -274,8 +274,14 @@ pub fn save<A: Arch, const P: usize, const S: usize>(
             });
             Ok(())
         };
-        put("network.safetensors", &network_bytes(&trainer.online))?;
-        put("target.safetensors", &network_bytes(&trainer.target))?;
+        put(
+            "network.safetensors",
+            &network_bytes(&trainer.online, Stored::F32),
+        )?;
+        put(
+            "target.safetensors",
+            &network_bytes(&trainer.target, Stored::F32),
+        )?;
         put("optimizer.safetensors", &moment_bytes(trainer))?;
         let replay_info = match replay {
             None => None,

@@ -20,10 +20,12 @@ use crate::train::{PhiArg, RunConfig, Source, check_manifest};
 pub struct EvalArgs {
     /// A checkpoint: its directory, its network.safetensors, a run directory (the newest
     /// of its latest checkpoint and final/), or any PyTorch safetensors state_dict of
-    /// either network.
+    /// either network (a model `export` wrote plays with the game and the settings its
+    /// entry in the manifest.json beside it records).
     #[arg(long)]
     pub checkpoint: PathBuf,
-    /// ROM file or game name [default: the one the checkpoint was trained on].
+    /// ROM file or game name [default: the one the checkpoint was trained on, or the
+    /// game a models manifest.json beside a safetensors file names].
     #[arg(long)]
     pub rom: Option<String>,
     /// Play a ROM named after a game whose MD5 it does not have with that game's rules
@@ -119,6 +121,10 @@ pub struct Loaded {
     pub max_episode_frames: u32,
     pub precision: Precision,
     pub variant: crate::args::GameVariant,
+    /// The checkpoint's `state.json`, unless a bare safetensors file was given.
+    pub manifest: Option<checkpoint::Manifest>,
+    /// The preset of the run configuration the checkpoint records, if any.
+    pub preset: Option<crate::train::Preset>,
 }
 
 impl Loaded {
@@ -166,6 +172,11 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
         Some(d) => Some(checkpoint::read_manifest(d, checkpoint::Needed::Network)?),
         None => None,
     };
+    // A bare file that `export` wrote plays with the settings its entry records.
+    let model = match &dir {
+        Some(_) => None,
+        None => crate::export::entry_of(&net_path)?,
+    };
     // A run configuration that is there but does not parse is an error: falling back to
     // the preset's settings would play with settings the run never had. (A checkpoint
     // written outside `train` may hold none: null or `{}`.)
@@ -193,11 +204,16 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
             .map(|c| c.rom_path.clone())
             .filter(|p| Path::new(p).is_file())
             .unwrap_or_else(|| m.game.clone()),
-        (None, None) => {
-            return Err(Error::Usage(
-                "--rom is required with a bare safetensors file".into(),
-            ));
-        }
+        (None, None) => match &model {
+            Some(e) => e.game.clone(),
+            None => {
+                return Err(Error::Usage(
+                    "--rom is required with a bare safetensors file that no manifest.json \
+                     beside it lists"
+                        .into(),
+                ));
+            }
+        },
     };
     let rom = crate::rom::load(&rom_spec)?;
     let net_bytes = match (&dir, &manifest) {
@@ -206,10 +222,17 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
         }
         _ => std::fs::read(&net_path).map_err(Error::io("read", &net_path))?,
     };
-    let arch = match (args.arch, &manifest) {
+    if let Some(e) = &model {
+        crate::export::check_entry(e, &net_bytes, &net_path)?;
+    }
+    let arch_name = manifest.as_ref().map(|m| m.arch.as_str());
+    let arch = match (
+        args.arch,
+        arch_name.or(model.as_ref().map(|e| e.arch.as_str())),
+    ) {
         (Some(a), _) => a,
-        (None, Some(m)) if m.arch == Nature2015::NAME => NetArch::Nature2015,
-        (None, Some(m)) if m.arch == Nips2013::NAME => NetArch::Nips2013,
+        (None, Some(Nature2015::NAME)) => NetArch::Nature2015,
+        (None, Some(Nips2013::NAME)) => NetArch::Nips2013,
         _ => infer_arch(&net_bytes, &net_path)?,
     };
     let md5 = checkpoint::hex_encode(&md5(&rom.bytes));
@@ -238,17 +261,36 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
             );
         }
     }
-    match &manifest {
-        Some(m) => eprintln!(
+    if let Some(e) = model.as_ref().filter(|e| e.rom_md5 != md5) {
+        eprintln!(
+            "note: ROM {} differs from the one the model's manifest entry was evaluated on \
+             (MD5 {})",
+            rom.path.display(),
+            e.rom_md5
+        );
+    }
+    match (&manifest, &model) {
+        (Some(m), _) => eprintln!(
             "loaded {} ({} network, {}, agent step {})",
             net_path.display(),
             arch.name(),
             m.game,
             m.steps
         ),
-        None => eprintln!("loaded {} ({} network)", net_path.display(), arch.name()),
+        (None, Some(e)) => eprintln!(
+            "loaded {} ({} network, {}, agent step {}; settings from its manifest entry)",
+            net_path.display(),
+            arch.name(),
+            e.game,
+            e.agent_steps
+        ),
+        (None, None) => eprintln!("loaded {} ({} network)", net_path.display(), arch.name()),
     }
-    let base = run_config.unwrap_or_else(|| RunConfig::preset(arch.preset(), game));
+    let preset = run_config.as_ref().map(|c| c.preset);
+    let mut base = run_config.unwrap_or_else(|| RunConfig::preset(arch.preset(), game));
+    if let Some(e) = &model {
+        e.eval.settings_into(&mut base);
+    }
     let phi = args.phi.unwrap_or(base.phi);
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);
     let noop_max = args.noop_max.unwrap_or(base.noop_max);
@@ -269,6 +311,8 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
             mode: args.variant.mode.or(base.mode),
             difficulty: args.variant.difficulty.or(base.difficulty),
         },
+        manifest,
+        preset,
     })
 }
 
@@ -294,7 +338,8 @@ pub fn load_net<A: Arch, const P: usize, const S: usize>(
     Ok(policy)
 }
 
-fn play<A: Arch, const P: usize, const S: usize>(
+/// Plays the evaluation of `config` with the network of safetensors `bytes`.
+pub fn play<A: Arch, const P: usize, const S: usize>(
     bytes: &[u8],
     path: &Path,
     precision: Precision,

@@ -11,6 +11,7 @@ pub mod builtin;
 pub mod checkpoint;
 pub mod error;
 pub mod eval;
+pub mod export;
 pub mod files;
 pub mod font;
 pub mod infer;

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
-use std_host::{bench, bench_emu, eval, infer, play, plot, record, states, train};
+use std_host::{bench, bench_emu, eval, export, infer, play, plot, record, states, train};
 
 mod games;
 
@@ -29,6 +29,10 @@ enum Command {
     Train(Box<train::TrainArgs>),
     /// Plays epsilon-greedy games with a trained network: mean, std and best score.
     Eval(eval::EvalArgs),
+    /// A trained network as a model to ship: bf16 safetensors with PyTorch's names, and
+    /// its entry (game, ROM MD5, preset, steps, its own evaluation) in the manifest.json
+    /// beside it.
+    Export(export::ExportArgs),
     /// An animated GIF of one game of a trained network, with its score and, with
     /// --values, its predicted value over time (the paper's Figure 3).
     Play(play::PlayArgs),
@@ -73,6 +77,7 @@ fn main() -> ExitCode {
         Some(Command::States(args)) => states::run(args),
         Some(Command::Train(args)) => train::run(*args),
         Some(Command::Eval(args)) => eval::run(args),
+        Some(Command::Export(args)) => export::run(args),
         Some(Command::Play(args)) => play::run(args),
         Some(Command::Plot(args)) => plot::run(args),
         Some(Command::Games(args)) => games::run(args),

@@ -34,11 +34,12 @@ use crate::train::PhiArg;
 pub struct PlayArgs {
     /// A checkpoint: its directory, its network.safetensors, a run directory (the newest
     /// of its latest checkpoint and final/), or a PyTorch safetensors state_dict of
-    /// either network.
+    /// either network (a model `export` wrote plays with the game and the settings its
+    /// entry in the manifest.json beside it records).
     #[arg(long)]
     pub checkpoint: PathBuf,
     /// ROM file or game name (`catch` is built in) [default: the one the checkpoint was
-    /// trained on].
+    /// trained on, or the game a models manifest.json beside a safetensors file names].
     #[arg(long)]
     pub rom: Option<String>,
     /// As `eval --force-game`.

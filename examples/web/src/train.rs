@@ -19,6 +19,7 @@ use dqn_core::learn::agent::{
 use dqn_core::learn::net::{
     Loss, Nips2013Trainer, Optimizer, STATE_LEN, TargetMode, TdConfig, TrainConfig,
 };
+use dqn_core::learn::net::safetensors::Stored;
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::replay::ReplayMemory;
 
@@ -234,7 +235,7 @@ pub extern "C" fn save_network() -> i32 {
         let Some(run) = run else {
             return fail("no run");
         };
-        match UPLOAD.with(|u| run.trainer.online.save_safetensors(u)) {
+        match UPLOAD.with(|u| run.trainer.online.save_safetensors(u, Stored::F32)) {
             Ok(n) => n as i32,
             Err(e) => fail(e),
         }

@@ -84,6 +84,14 @@ impl PhiArg {
             PhiArg::Nature2015 => PhiMode::Nature2015,
         }
     }
+
+    /// `nips2013` or `nature2015`, as `--phi` and `config.json` spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PhiArg::Nips2013 => "nips2013",
+            PhiArg::Nature2015 => "nature2015",
+        }
+    }
 }
 
 impl From<PhiMode> for PhiArg {

@@ -219,14 +219,19 @@ impl<A: Arch, const P: usize> Params<A, P> {
     }
 
     /// Bytes [`Params::save_safetensors`] writes.
-    pub fn safetensors_len(&self) -> usize {
-        safetensors::encoded_len(&self.f32_tensors())
+    pub fn safetensors_len(&self, stored: safetensors::Stored) -> usize {
+        safetensors::encoded_len(&self.f32_tensors(), stored)
     }
 
     /// Writes the parameters as a safetensors file PyTorch loads into the same module
-    /// (`load_state_dict(safetensors.torch.load_file(...))`). Returns the bytes written.
-    pub fn save_safetensors(&self, out: &mut [u8]) -> Result<usize, safetensors::Error> {
-        safetensors::write_f32(out, &self.f32_tensors())
+    /// (`load_state_dict(safetensors.torch.load_file(...))`), the elements stored as
+    /// `stored`. Returns the bytes written.
+    pub fn save_safetensors(
+        &self,
+        out: &mut [u8],
+        stored: safetensors::Stored,
+    ) -> Result<usize, safetensors::Error> {
+        safetensors::write(out, &self.f32_tensors(), stored)
     }
 
     fn f32_tensors(&self) -> heapless::Vec<safetensors::F32Tensor<'_>, 10> {

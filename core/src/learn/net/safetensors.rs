@@ -8,6 +8,8 @@
 
 use core::fmt;
 
+use super::bf16::to_bf16;
+
 /// Largest header accepted (the format's own limit is 100 MB).
 pub const MAX_HEADER: usize = 100_000_000;
 /// Largest tensor rank accepted.
@@ -575,7 +577,35 @@ impl fmt::Write for Out<'_> {
     }
 }
 
-fn header(out: &mut Out<'_>, tensors: &[F32Tensor<'_>]) {
+/// How [`write()`] stores the elements of f32 tensors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Stored {
+    /// As they are.
+    F32,
+    /// Rounded to the nearest bf16, ties to even ([`to_bf16`]): half the bytes, the
+    /// same range.
+    Bf16,
+}
+
+impl Stored {
+    /// The safetensors dtype string.
+    pub fn dtype(self) -> &'static str {
+        match self {
+            Stored::F32 => "F32",
+            Stored::Bf16 => "BF16",
+        }
+    }
+
+    fn size(self) -> usize {
+        match self {
+            Stored::F32 => 4,
+            Stored::Bf16 => 2,
+        }
+    }
+}
+
+fn header(out: &mut Out<'_>, tensors: &[F32Tensor<'_>], stored: Stored) {
     use fmt::Write;
     let mut off = 0;
     let _ = out.write_str("{");
@@ -583,34 +613,40 @@ fn header(out: &mut Out<'_>, tensors: &[F32Tensor<'_>]) {
         if i > 0 {
             let _ = out.write_str(",");
         }
-        let _ = write!(out, "\"{}\":{{\"dtype\":\"F32\",\"shape\":[", t.name);
+        let dtype = stored.dtype();
+        let _ = write!(out, "\"{}\":{{\"dtype\":\"{dtype}\",\"shape\":[", t.name);
         for (j, d) in t.shape[..t.rank.min(4)].iter().enumerate() {
             let _ = write!(out, "{}{d}", if j > 0 { "," } else { "" });
         }
-        let end = off + 4 * t.data.len();
+        let end = off + stored.size() * t.data.len();
         let _ = write!(out, "],\"data_offsets\":[{off},{end}]}}");
         off = end;
     }
     let _ = out.write_str("}");
 }
 
-/// Bytes [`write_f32`] produces for `tensors`.
-pub fn encoded_len(tensors: &[F32Tensor<'_>]) -> usize {
+/// Bytes [`write()`] produces for `tensors` stored as `stored`.
+pub fn encoded_len(tensors: &[F32Tensor<'_>], stored: Stored) -> usize {
     let mut o = Out { buf: &mut [], n: 0 };
-    header(&mut o, tensors);
+    header(&mut o, tensors, stored);
     let h = o.n.div_ceil(8) * 8;
-    8 + h + tensors.iter().map(|t| 4 * t.data.len()).sum::<usize>()
+    8 + h
+        + tensors
+            .iter()
+            .map(|t| stored.size() * t.data.len())
+            .sum::<usize>()
 }
 
-/// Writes a safetensors file of f32 tensors (names must need no JSON escaping), the
-/// header padded with spaces to a multiple of 8 bytes as the reference writer does.
-pub fn write_f32(buf: &mut [u8], tensors: &[F32Tensor<'_>]) -> Result<usize, Error> {
-    let need = encoded_len(tensors);
+/// Writes a safetensors file of f32 tensors (names must need no JSON escaping) with
+/// their elements stored as `stored`, the header padded with spaces to a multiple of 8
+/// bytes as the reference writer does.
+pub fn write(buf: &mut [u8], tensors: &[F32Tensor<'_>], stored: Stored) -> Result<usize, Error> {
+    let need = encoded_len(tensors, stored);
     if buf.len() < need {
         return Err(Error::BufferTooSmall(need));
     }
     let mut o = Out { buf, n: 8 };
-    header(&mut o, tensors);
+    header(&mut o, tensors, stored);
     let h = o.n - 8;
     let padded = h.div_ceil(8) * 8;
     for _ in h..padded {
@@ -619,7 +655,10 @@ pub fn write_f32(buf: &mut [u8], tensors: &[F32Tensor<'_>]) -> Result<usize, Err
     o.buf[..8].copy_from_slice(&(padded as u64).to_le_bytes());
     for t in tensors {
         for x in t.data {
-            o.put(&x.to_le_bytes());
+            match stored {
+                Stored::F32 => o.put(&x.to_le_bytes()),
+                Stored::Bf16 => o.put(&to_bf16(*x).to_le_bytes()),
+            }
         }
     }
     Ok(o.n)

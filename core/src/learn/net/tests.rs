@@ -4,6 +4,7 @@
 extern crate std;
 
 use super::*;
+use crate::learn::net::safetensors::Stored;
 use std::boxed::Box;
 use std::vec::Vec;
 
@@ -229,12 +230,44 @@ fn init_matches_pytorch_default_distribution() {
 }
 
 #[test]
+fn safetensors_stored_as_bf16_load_as_the_rounded_parameters() {
+    big(|| {
+        let mut p = Box::new(Nips2013Params::zeroed());
+        p.init(3, 6).unwrap();
+        let mut f32_buf = std::vec![0u8; p.safetensors_len(Stored::F32)];
+        p.save_safetensors(&mut f32_buf, Stored::F32).unwrap();
+        let mut buf = std::vec![0u8; p.safetensors_len(Stored::Bf16)];
+        let n = p.save_safetensors(&mut buf, Stored::Bf16).unwrap();
+        assert_eq!(n, buf.len());
+        let header_len = |b: &[u8]| u64::from_le_bytes(b[..8].try_into().unwrap()) as usize;
+        let data_len = |b: &[u8]| b.len() - 8 - header_len(b);
+        assert_eq!(2 * data_len(&buf), data_len(&f32_buf));
+        let header = core::str::from_utf8(&buf[8..8 + header_len(&buf)]).unwrap();
+        assert_eq!(header.matches("\"dtype\":\"BF16\"").count(), 8, "{header}");
+        let mut q = Box::new(Nips2013Params::zeroed());
+        q.load_safetensors(&buf).unwrap();
+        assert_eq!(q.n_actions(), 6);
+        for (i, (x, y)) in p.flat().iter().zip(q.flat()).enumerate() {
+            assert_eq!(
+                bf16::from_bf16(bf16::to_bf16(*x)).to_bits(),
+                y.to_bits(),
+                "element {i}"
+            );
+        }
+        assert!(
+            p.flat().iter().zip(q.flat()).any(|(x, y)| x != y),
+            "nothing was rounded"
+        );
+    });
+}
+
+#[test]
 fn safetensors_round_trip_and_corruption() {
     big(|| {
         let mut p = Box::new(Nips2013Params::zeroed());
         p.init(3, 6).unwrap();
-        let mut buf = std::vec![0u8; p.safetensors_len()];
-        let n = p.save_safetensors(&mut buf).unwrap();
+        let mut buf = std::vec![0u8; p.safetensors_len(Stored::F32)];
+        let n = p.save_safetensors(&mut buf, Stored::F32).unwrap();
         assert_eq!(n, buf.len());
         let mut q = Box::new(Nips2013Params::zeroed());
         q.load_safetensors(&buf).unwrap();
@@ -677,8 +710,8 @@ fn weights_with_a_nan_or_an_infinity_are_refused_naming_the_tensor() {
             let mut p = Box::new(Nips2013Params::zeroed());
             p.init(3, 4).unwrap();
             p.flat_mut()[at] = bad;
-            let mut buf = std::vec![0u8; p.safetensors_len()];
-            p.save_safetensors(&mut buf).unwrap();
+            let mut buf = std::vec![0u8; p.safetensors_len(Stored::F32)];
+            p.save_safetensors(&mut buf, Stored::F32).unwrap();
             let mut q = Box::new(Nips2013Params::zeroed());
             q.init(4, 4).unwrap();
             let before = q.flat().to_vec();
