@@ -148,9 +148,10 @@ pub struct LaneLayout {
     /// padding; a conv input gradient before [`depth_to_space`](super::layers), and the
     /// first layer's scaled frames.
     pub s2d: Region,
-    /// An im2row matrix, `[H' * W', C_in * k * k]` of the largest conv (or the columns
-    /// of the lane's input channels).
-    pub row: Region,
+    /// The lane's part of a conv weight gradient in the grouped layout of the shifted
+    /// GEMMs, `[t * t, C' , C_out]` (see [`conv_weight_grad`](super::layers)), as large
+    /// as the largest conv's weights.
+    pub dwg: Region,
     /// The lane's columns of a conv weight gradient, `[C_out, C_in * k * k]` of the
     /// largest conv at most.
     pub dw: Region,
@@ -189,7 +190,6 @@ impl Layout {
         let mut off = 0;
         let mut i = 0;
         let mut max_w = 0;
-        let mut max_col = 0;
         let mut max_ext = 0;
         while i < convs.len() {
             let c = convs[i];
@@ -211,9 +211,6 @@ impl Layout {
             off += c.weights() + c.c_out;
             if c.weights() > max_w {
                 max_w = c.weights();
-            }
-            if c.patch() * c.positions() > max_col {
-                max_col = c.patch() * c.positions();
             }
             let ext = c.c_out * c.side_out() * (c.side_in / c.stride);
             if ext > max_ext {
@@ -270,7 +267,7 @@ impl Layout {
         let lane = LaneLayout {
             ext: lane_at.take(max_ext),
             s2d: lane_at.take(STATE_LEN + S2D_PAD),
-            row: lane_at.take(max_col),
+            dwg: lane_at.take(max_w),
             dw: lane_at.take(max_w),
             len: 0,
         };

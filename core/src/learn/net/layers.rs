@@ -1,6 +1,6 @@
 //! Layer pairs, forward and backward, on one sample (convolutions) or a minibatch
 //! (linear). Outputs come first; every buffer's shape is in a comment. Convolutions are
-//! space-to-depth + shifted GEMMs forward and im2row + GEMM backward, in caller-owned
+//! space-to-depth + shifted GEMMs forward and backward, in caller-owned
 //! scratch. A layer's parameters travel as one struct ([`ConvLayer`], [`Linear`]), its
 //! gradients as another ([`LayerGrads`]), and the GEMM it runs on as a third ([`Gemm`]).
 
@@ -70,30 +70,37 @@ fn unit(v: u8) -> f32 {
     f32::from(v) / 255.0
 }
 
-/// Space-to-depth by the stride: `s2d[c*s*s + dy*s + dx, Y, X] = inp[c, Y*s + dy, X*s + dx]`.
-/// A stride-`s` convolution becomes a stride-1 one over `s*s` times the channels, whose
-/// im2col rows are contiguous runs.
-fn space_to_depth(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
+/// Space-to-depth by the stride of the input channels `chans` (from `c0 = chans.start`):
+/// `s2d[(c - c0)*s*s + dy*s + dx, Y, X] = inp[c, Y*s + dy, X*s + dx]`. A stride-`s`
+/// convolution becomes a stride-1 one over `s*s` times the channels, whose im2col rows
+/// are contiguous runs.
+fn space_to_depth(s2d: &mut [f32], inp: Input<'_>, cv: &Conv, chans: Range<usize>) {
     // One copy per stride: with `s` a constant, each input row splits into its `s`
     // output rows through vector shuffles instead of one strided load per element.
     match cv.stride {
-        4 => space_to_depth_s::<4>(s2d, inp, cv),
-        2 => space_to_depth_s::<2>(s2d, inp, cv),
-        1 => space_to_depth_s::<1>(s2d, inp, cv),
-        _ => space_to_depth_any(s2d, inp, cv),
+        4 => space_to_depth_s::<4>(s2d, inp, cv, chans),
+        2 => space_to_depth_s::<2>(s2d, inp, cv, chans),
+        1 => space_to_depth_s::<1>(s2d, inp, cv, chans),
+        _ => space_to_depth_any(s2d, inp, cv, chans),
     }
 }
 
-fn space_to_depth_s<const S: usize>(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
-    // s2d: [C_in * S * S, q, q], inp: [C_in, H, W]
+fn space_to_depth_s<const S: usize>(
+    s2d: &mut [f32],
+    inp: Input<'_>,
+    cv: &Conv,
+    chans: Range<usize>,
+) {
+    // s2d: [chans * S * S, q, q], inp: [C_in, H, W]
     let side = cv.side_in;
     let q = side / S;
     let plane = q * q;
-    for c in 0..cv.c_in {
+    let c0 = chans.start;
+    for c in chans {
         for y_in in 0..q * S {
             let (y, dy) = (y_in / S, y_in % S);
             let at = c * side * side + y_in * side;
-            let first = (c * S * S + dy * S) * plane + y * q;
+            let first = ((c - c0) * S * S + dy * S) * plane + y * q;
             let mut planes = s2d[first..first + (S - 1) * plane + q].chunks_mut(plane);
             let mut rows: [&mut [f32]; S] =
                 core::array::from_fn(|_| planes.next().map_or(&mut [][..], |r| &mut r[..q]));
@@ -118,11 +125,11 @@ fn space_to_depth_s<const S: usize>(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) 
 }
 
 /// [`space_to_depth`] for a stride without its own copy.
-fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
+fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv, chans: Range<usize>) {
     let (s, side) = (cv.stride, cv.side_in);
     let q = side / s;
     let mut o = 0;
-    for c in 0..cv.c_in {
+    for c in chans {
         for dy in 0..s {
             for dx in 0..s {
                 for y in 0..q {
@@ -141,49 +148,6 @@ fn space_to_depth_any(s2d: &mut [f32], inp: Input<'_>, cv: &Conv) {
                         }
                     }
                     o += q;
-                }
-            }
-        }
-    }
-}
-
-/// `row[(oy, ox), (c - c0, ky, kx)] = inp[c, oy * s + ky, ox * s + kx]` for the input
-/// channels `c` in `chans` (`c0 = chans.start`): the transpose of im2col (or of the
-/// columns of those channels), built directly (runs of `k` contiguous inputs), so that
-/// the weight gradient reads it as a row-major operand without a transposing copy.
-pub fn im2row(row: &mut [f32], inp: &[f32], cv: &Conv, chans: Range<usize>) {
-    // One copy per kernel size, so that each run is a fixed-size move: with the sizes
-    // matched at run time the compiler merges the arms back into a `memcpy` call per
-    // 4- or 8-float run.
-    match cv.k {
-        8 => im2row_k::<8>(row, inp, cv, chans),
-        4 => im2row_k::<4>(row, inp, cv, chans),
-        3 => im2row_k::<3>(row, inp, cv, chans),
-        _ => im2row_k::<0>(row, inp, cv, chans),
-    }
-}
-
-/// [`im2row`] for kernel size `K` (0: any, read from `cv`).
-fn im2row_k<const K: usize>(row: &mut [f32], x: &[f32], cv: &Conv, chans: Range<usize>) {
-    // row: [H' * W', chans * k * k], x: [C_in, H, W]
-    let (k, s, side, so) = (cv.k, cv.stride, cv.side_in, cv.side_out());
-    let kk = chans.len() * k * k;
-    for oy in 0..so {
-        for ox in 0..so {
-            let dst = &mut row[(oy * so + ox) * kk..(oy * so + ox + 1) * kk];
-            let mut o = 0;
-            for c in chans.clone() {
-                for ky in 0..k {
-                    let at = c * side * side + (oy * s + ky) * side + ox * s;
-                    let d = &mut dst[o..o + k];
-                    match (
-                        <&mut [f32; K]>::try_from(&mut *d),
-                        <&[f32; K]>::try_from(&x[at..at + k]),
-                    ) {
-                        (Ok(d), Ok(src)) if K > 0 => *d = *src,
-                        _ => d.copy_from_slice(&x[at..at + k]),
-                    }
-                    o += k;
                 }
             }
         }
@@ -233,7 +197,7 @@ pub fn conv_forward(
     let (s, so, co) = (cv.stride, cv.side_out(), cv.c_out);
     let (q, t, cs) = (cv.side_in / s, cv.k / s, cv.c_in * s * s);
     let n = so * q;
-    space_to_depth(s2d, inp, cv);
+    space_to_depth(s2d, inp, cv, 0..cv.c_in);
     s2d[cv.in_len()..cv.in_len() + S2D_PAD].fill(0.0);
     let ext = &mut ext[..co * n];
     for (row, &bias) in ext.chunks_exact_mut(n).zip(&b[..co]) {
@@ -266,50 +230,84 @@ pub fn conv_forward(
     }
 }
 
-/// The weight gradient of [`conv_forward`] for one sample, the columns of input channels
-/// `chans`: accumulates `dw` `[C_out, chans * k * k]`, with `row` (im2row) and `s2d` (the
-/// first layer's frames scaled) as scratch.
+/// The weight gradient of [`conv_forward`] for one sample, the weights of input channels
+/// `chans`, as the adjoint of its shifted GEMMs: accumulates `dwg` `[t * t, C'', C_out]`
+/// (`C'' = chans * s * s`), whose group `g` is `dwg[g][c'', co] += Σ_j s2d[c'', base_g +
+/// j] · dext[j, co]` over the `q`-wide output rows `j` (the junk columns' gradient zero),
+/// with `dext` (the output gradient widened and transposed) and `s2d` (the input's
+/// space-to-depth) as scratch. [`ungroup_weight_grad`] turns it into `[C_out, chans, k,
+/// k]`. No im2row copy: each group reads the space-to-depth rows in place.
 #[allow(clippy::too_many_arguments)]
 pub fn conv_weight_grad(
-    dw: &mut [f32],
+    dwg: &mut [f32],
     dout: &[f32],   // [C_out, H', W']
     inp: Input<'_>, // [C_in, H, W]
     cv: &Conv,
     chans: Range<usize>,
-    row: &mut [f32],
+    dext: &mut [f32],
     s2d: &mut [f32],
     g: &mut Gemm<'_>,
 ) {
-    let (p, co) = (cv.positions(), cv.c_out);
-    let kk = chans.len() * cv.k * cv.k;
-    let dout = &dout[..co * p];
-    // Frames are scaled once (28,224 values for nips2013, not the 102,400 of its patch
-    // matrix), only the planes of `chans`, into the s2d scratch.
-    let inp: &[f32] = match inp {
-        Input::F32(x) => x,
-        Input::U8(x) => {
-            let plane = cv.side_in * cv.side_in;
-            let planes = chans.start * plane..chans.end * plane;
-            for (d, v) in s2d[planes.clone()].iter_mut().zip(&x[planes]) {
-                *d = unit(*v);
+    let (s, so, co) = (cv.stride, cv.side_out(), cv.c_out);
+    let (q, t) = (cv.side_in / s, cv.k / s);
+    let (n, cs) = (so * q, chans.len() * s * s);
+    let planes = cs * q * q;
+    space_to_depth(s2d, inp, cv, chans);
+    // Past the planes the groups read junk columns only, whose gradient is zero; zeros
+    // there keep 0 · junk finite.
+    s2d[planes..planes + S2D_PAD].fill(0.0);
+    let dext = &mut dext[..n * co];
+    for (j, row) in dext.chunks_exact_mut(co).enumerate() {
+        let (oy, ox) = (j / q, j % q);
+        if ox < so {
+            for (d, o) in row.iter_mut().zip(0..co) {
+                *d = dout[(o * so + oy) * so + ox];
             }
-            &s2d[..x.len()]
+        } else {
+            row.fill(0.0);
         }
-    };
-    im2row(row, inp, cv, chans);
-    // dW[co, r] += Σ_p dout[co, p] · row[p, r]
-    g.kernel.gemm(
-        co,
-        kk,
-        p,
-        View::rows(dout, p),
-        View::rows(&row[..kk * p], kk),
-        dw,
-        kk,
-        1,
-        true,
-        g.scratch,
-    );
+    }
+    for grp in 0..t * t {
+        let base = (grp / t) * q + grp % t;
+        g.kernel.gemm(
+            cs,
+            co,
+            n,
+            View {
+                data: &s2d[base..],
+                rs: q * q,
+                cs: 1,
+            },
+            View::rows(dext, co),
+            &mut dwg[grp * cs * co..(grp + 1) * cs * co],
+            co,
+            1,
+            true,
+            g.scratch,
+        );
+    }
+}
+
+/// The weight gradient of `c_len` input channels in [`conv_weight_grad`]'s grouped
+/// layout `dwg` `[t * t, c_len * s * s, C_out]` as `dw` `[C_out, c_len, k, k]`: the inverse
+/// of [`regroup_weights`]' permutation, transposed.
+pub fn ungroup_weight_grad(dw: &mut [f32], dwg: &[f32], cv: &Conv, c_len: usize) {
+    let (k, s, co) = (cv.k, cv.stride, cv.c_out);
+    let (t, cs) = (k / s, c_len * s * s);
+    for g in 0..t * t {
+        let (gy, gx) = (g / t, g % t);
+        for c in 0..c_len {
+            for dy in 0..s {
+                for dx in 0..s {
+                    let from = &dwg[(g * cs + (c * s + dy) * s + dx) * co..][..co];
+                    let col = (c * k + gy * s + dy) * k + gx * s + dx;
+                    for (o, v) in from.iter().enumerate() {
+                        dw[o * c_len * k * k + col] = *v;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// `db[r] += Σ_p dout[r, p]` for one sample's output gradient rows `dout` `[rows, p]`.
@@ -510,8 +508,8 @@ pub fn relu_backward(dx: &mut [f32], y: &[f32]) {
     }
 }
 
-/// `dst.copy_from_slice(src)` for the short runs of im2row and the conv outputs (the
-/// run lengths these architectures have), as inline fixed-size moves: a `memcpy` call per
+/// `dst.copy_from_slice(src)` for the short rows of the conv outputs and their gradients
+/// (the run lengths these architectures have), as inline fixed-size moves: a `memcpy` call per
 /// 3-to-20-float run costs more than the copy.
 #[inline(always)]
 fn copy_short(dst: &mut [f32], src: &[f32]) {
@@ -566,14 +564,88 @@ mod tests {
             let bytes: Vec<u8> = (0..len).map(|i| (i * 37 % 251) as u8).collect();
             let floats: Vec<f32> = bytes.iter().map(|&b| unit(b)).collect();
             for inp in [Input::U8(&bytes), Input::F32(&floats)] {
-                let mut got = std::vec![-1.0f32; len];
-                space_to_depth(&mut got, inp, &cv);
-                for c in 0..cv.c_in {
-                    for (dy, dx) in (0..s).flat_map(|dy| (0..s).map(move |dx| (dy, dx))) {
-                        for (y, x) in (0..q).flat_map(|y| (0..q).map(move |x| (y, x))) {
-                            let want = floats[c * side * side + (y * s + dy) * side + x * s + dx];
-                            let at = ((c * s * s + dy * s + dx) * q + y) * q + x;
-                            assert_eq!(got[at].to_bits(), want.to_bits(), "stride {s} at {at}");
+                for chans in [0..3, 1..3, 2..3] {
+                    let mut got = std::vec![-1.0f32; len];
+                    space_to_depth(&mut got, inp, &cv, chans.clone());
+                    for c in chans.clone() {
+                        let cl = c - chans.start;
+                        for (dy, dx) in (0..s).flat_map(|dy| (0..s).map(move |dx| (dy, dx))) {
+                            for (y, x) in (0..q).flat_map(|y| (0..q).map(move |x| (y, x))) {
+                                let want =
+                                    floats[c * side * side + (y * s + dy) * side + x * s + dx];
+                                let at = ((cl * s * s + dy * s + dx) * q + y) * q + x;
+                                assert_eq!(got[at].to_bits(), want.to_bits(), "stride {s} at {at}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_weight_gradient_follows_its_definition() {
+        // dW[o, c, ky, kx] = Σ_{oy, ox} dout[o, oy, ox] · inp[c, oy·s + ky, ox·s + kx],
+        // summed over two samples, for the input channels of each lane.
+        let kernel = Kernel::portable();
+        let mut scratch = crate::util::in_place::boxed::<GemmScratch>(());
+        for (stride, k, side) in [(4, 8, 20), (2, 4, 10), (1, 3, 9)] {
+            let cv = Conv {
+                c_in: 3,
+                c_out: 5,
+                k,
+                stride,
+                side_in: side,
+            };
+            let (so, p) = (cv.side_out(), cv.positions());
+            let value = |i: usize, m: usize| ((i * m % 97) as f32 - 48.0) / 16.0;
+            let inputs: Vec<Vec<f32>> = (0..2)
+                .map(|b| (0..cv.in_len()).map(|i| value(i + b, 31)).collect())
+                .collect();
+            let douts: Vec<Vec<f32>> = (0..2)
+                .map(|b| (0..cv.c_out * p).map(|i| value(i + 7 * b, 53)).collect())
+                .collect();
+            for chans in [0..3, 0..1, 1..3] {
+                let cl = chans.len();
+                let mut dwg = std::vec![0.0f32; cv.c_out * cl * k * k];
+                let mut dext = std::vec![f32::NAN; cv.c_out * so * (side / stride)];
+                let mut s2d = std::vec![f32::NAN; cv.in_len() + S2D_PAD];
+                for (x, d) in inputs.iter().zip(&douts) {
+                    let mut g = Gemm {
+                        kernel,
+                        scratch: &mut scratch,
+                    };
+                    let inp = Input::F32(x);
+                    conv_weight_grad(
+                        &mut dwg,
+                        d,
+                        inp,
+                        &cv,
+                        chans.clone(),
+                        &mut dext,
+                        &mut s2d,
+                        &mut g,
+                    );
+                }
+                let mut dw = std::vec![f32::NAN; dwg.len()];
+                ungroup_weight_grad(&mut dw, &dwg, &cv, cl);
+                for o in 0..cv.c_out {
+                    for (ci, c) in chans.clone().enumerate() {
+                        for (ky, kx) in (0..k).flat_map(|y| (0..k).map(move |x| (y, x))) {
+                            let mut want = 0.0f64;
+                            for (x, d) in inputs.iter().zip(&douts) {
+                                for (oy, ox) in (0..so).flat_map(|y| (0..so).map(move |x| (y, x))) {
+                                    let at = c * side * side + (oy * stride + ky) * side;
+                                    want += f64::from(d[(o * so + oy) * so + ox])
+                                        * f64::from(x[at + ox * stride + kx]);
+                                }
+                            }
+                            let got = dw[((o * cl + ci) * k + ky) * k + kx];
+                            assert!(
+                                (f64::from(got) - want).abs() < 1e-3,
+                                "stride {stride}, channels {chans:?}: dW[{o}, {c}, {ky}, {kx}] \
+                                 = {got}, want {want}"
+                            );
                         }
                     }
                 }

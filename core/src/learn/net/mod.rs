@@ -29,8 +29,8 @@
 //!
 //! | | parameters | `size_of` trainer | `size_of` workspace | `size_of` f32-only workspace |
 //! |---|---|---|---|---|
-//! | [`Nips2013Trainer`] | 680,770 | 37,224,360 | 26,331,976 | 8,471,880 |
-//! | [`Nature2015Trainer`] | 1,693,362 | 76,924,264 | 49,830,408 | 16,237,832 |
+//! | [`Nips2013Trainer`] | 680,770 | 36,470,696 | 25,578,312 | 7,718,216 |
+//! | [`Nature2015Trainer`] | 1,693,362 | 76,399,976 | 49,306,120 | 15,713,544 |
 //!
 //! (online + target + two moments + the workspace's gradient, activations and their
 //! gradients for 32 samples, regrouped conv weights, and for each of the [`LANES`]

@@ -371,12 +371,12 @@ fn documented_sizes() {
     assert_eq!(Nips2013::PARAMS, 680_770);
     assert_eq!(Nature2015::PARAMS, 1_693_362);
     if size_of::<usize>() == 8 {
-        assert_eq!(size_of::<Nips2013Trainer>(), 37_224_360);
-        assert_eq!(size_of::<Nips2013Workspace>(), 26_331_976);
-        assert_eq!(size_of::<Nips2013F32Workspace>(), 8_471_880);
-        assert_eq!(size_of::<Nature2015Trainer>(), 76_924_264);
-        assert_eq!(size_of::<Nature2015Workspace>(), 49_830_408);
-        assert_eq!(size_of::<Nature2015F32Workspace>(), 16_237_832);
+        assert_eq!(size_of::<Nips2013Trainer>(), 36_470_696);
+        assert_eq!(size_of::<Nips2013Workspace>(), 25_578_312);
+        assert_eq!(size_of::<Nips2013F32Workspace>(), 7_718_216);
+        assert_eq!(size_of::<Nature2015Trainer>(), 76_399_976);
+        assert_eq!(size_of::<Nature2015Workspace>(), 49_306_120);
+        assert_eq!(size_of::<Nature2015F32Workspace>(), 15_713_544);
     }
 }
 

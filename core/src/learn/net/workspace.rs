@@ -22,7 +22,7 @@ use super::gemm::{GemmScratch, Kernel};
 use super::layers::{
     self, ConvLayer, ConvScratch, Gemm, Input, LayerGrads, Linear, conv_bias_grad, conv_forward,
     conv_input_grad, conv_weight_grad, linear_backward, linear_forward, relu_backward,
-    relu_forward,
+    relu_forward, ungroup_weight_grad,
 };
 use super::parallel::{self, Parallel};
 use super::simd::{ColumnShares, Shares};
@@ -126,18 +126,18 @@ struct Lane<'a> {
     ext: &'a mut [f32],
     /// A space-to-depth conv input (+ padding) or input gradient; scaled frames.
     s2d: &'a mut [f32],
-    /// An im2row matrix (the columns of the lane's input channels).
-    row: &'a mut [f32],
+    /// The lane's part of a conv weight gradient, grouped as the shifted GEMMs compute it.
+    dwg: &'a mut [f32],
     /// The lane's columns of a conv weight gradient.
     dw: &'a mut [f32],
 }
 
 fn lane_views<'a>(mem: &'a mut [f32], l: &LaneLayout) -> Lane<'a> {
-    let [ext, s2d, row, dw] = split(
+    let [ext, s2d, dwg, dw] = split(
         mem,
-        [l.ext.range(), l.s2d.range(), l.row.range(), l.dw.range()],
+        [l.ext.range(), l.s2d.range(), l.dwg.range(), l.dw.range()],
     );
-    Lane { ext, s2d, row, dw }
+    Lane { ext, s2d, dwg, dw }
 }
 
 /// What an f32 pass runs on: the GEMM kernel, the host's threads, and the GEMM packing
@@ -431,8 +431,8 @@ fn backward<A: Arch, const P: usize>(
             // The weight gradient of the lane's input channels, summed over the samples
             // in order (from zero, as one thread sums it), then put in its columns.
             let c = chans(t);
-            let dwl = &mut lane.dw[..cv.c_out * c.len() * kk];
-            dwl.fill(0.0);
+            let dwg = &mut lane.dwg[..cv.c_out * c.len() * kk];
+            dwg.fill(0.0);
             if !c.is_empty() {
                 for b in 0..n {
                     let x = match inp {
@@ -440,9 +440,11 @@ fn backward<A: Arch, const P: usize>(
                         Some(x) => Input::F32(&x[b * il..(b + 1) * il]),
                     };
                     let d = &dout[b * ol..(b + 1) * ol];
-                    conv_weight_grad(dwl, d, x, cv, c.clone(), lane.row, lane.s2d, g);
+                    conv_weight_grad(dwg, d, x, cv, c.clone(), lane.ext, lane.s2d, g);
                 }
             }
+            let dwl = &mut lane.dw[..cv.c_out * c.len() * kk];
+            ungroup_weight_grad(dwl, dwg, cv, c.len());
             dw.write(t, dwl);
             let (r, db) = (rows(t), db.take(t));
             db.fill(0.0);
