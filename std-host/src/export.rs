@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use dqn_core::learn::agent;
+use dqn_core::learn::net::bf16::Bf16Kernel;
+use dqn_core::learn::net::gemm::Kernel;
 use dqn_core::learn::net::safetensors::Stored;
 use dqn_core::learn::net::{Arch, Params, Precision};
 use dqn_core::util::in_place::boxed;
@@ -99,6 +101,9 @@ pub struct ModelEval {
     pub seed: u64,
     /// `f32` or `bf16`: the precision the network computed in.
     pub precision: String,
+    /// The matrix kernel it computed with (`bench net --json`'s `"kernel"`): another
+    /// kernel may add in another order, so its games may part ways with these.
+    pub kernel: String,
     pub phi: PhiArg,
     pub frame_skip: u32,
     pub noop_max: u32,
@@ -285,6 +290,7 @@ pub fn export(args: &ExportArgs) -> Result<Model> {
                 Precision::Bf16 => "bf16",
             }
             .to_string(),
+            kernel: kernel_name(l.precision).to_string(),
             phi: l.phi,
             frame_skip: l.frame_skip,
             noop_max: l.noop_max,
@@ -303,6 +309,14 @@ pub fn export(args: &ExportArgs) -> Result<Model> {
     crate::files::write_atomically(&manifest_path, json.as_bytes())
         .map_err(Error::io("write", &manifest_path))?;
     Ok(model)
+}
+
+/// The kernel a network computing in `precision` runs on here.
+pub fn kernel_name(precision: Precision) -> &'static str {
+    match precision {
+        Precision::F32 => Kernel::detect().name(),
+        Precision::Bf16 => Bf16Kernel::detect_permitted().name(),
+    }
 }
 
 /// The network of safetensors `bytes` (checked as every load is), stored as bf16.
