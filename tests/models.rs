@@ -37,21 +37,12 @@ fn shipped_models_play_as_their_manifest_says() {
             _ => std_host::args::PrecisionArg::F32,
         };
         let r = evaluate(&EvalArgs {
-            checkpoint: path.clone(),
             rom: Some(roms.join(format!("{}.bin", m.game)).display().to_string()),
-            force_game: false,
-            steps: None,
             episodes: Some(e.episodes),
             epsilon: e.epsilon,
             seed: e.seed,
-            arch: None,
-            phi: None,
-            frame_skip: None,
-            noop_max: None,
-            sticky_actions: None,
             precision: Some(precision),
-            variant: Default::default(),
-            json: false,
+            ..EvalArgs::of(path.clone())
         })
         .unwrap_or_else(|err| panic!("{}: {}", m.file, err.report()));
         let s = &r.stats;

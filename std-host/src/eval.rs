@@ -69,6 +69,29 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
+impl EvalArgs {
+    /// `eval --checkpoint checkpoint` with every other flag at its default.
+    pub fn of(checkpoint: PathBuf) -> Self {
+        EvalArgs {
+            checkpoint,
+            rom: None,
+            force_game: false,
+            steps: None,
+            episodes: None,
+            epsilon: 0.05,
+            seed: 0,
+            arch: None,
+            phi: None,
+            frame_skip: None,
+            noop_max: None,
+            sticky_actions: None,
+            precision: None,
+            variant: Default::default(),
+            json: false,
+        }
+    }
+}
+
 /// The architecture of a safetensors network (see [`crate::infer::detect_arch`]).
 fn infer_arch(bytes: &[u8], path: &Path) -> Result<NetArch> {
     crate::infer::detect_arch(bytes, path)
@@ -128,6 +151,24 @@ pub struct Loaded {
 }
 
 impl Loaded {
+    /// The evaluation of `epsilon`-greedy play for `steps` agent steps, else `episodes`
+    /// whole games, with the loaded settings.
+    pub fn eval_config(
+        &self,
+        epsilon: f64,
+        steps: Option<u64>,
+        episodes: u64,
+    ) -> agent::EvalConfig {
+        agent::EvalConfig {
+            phi: self.phi.mode(),
+            frame_skip: self.frame_skip,
+            noop_max: self.noop_max,
+            epsilon,
+            steps,
+            episodes,
+        }
+    }
+
     /// The environment factory of the evaluation settings (the ROM checked by [`load`]).
     pub fn factory(&self) -> Result<EnvFactory<'_>> {
         Rom::identify(&self.rom.bytes, &self.rom.stem())
@@ -143,14 +184,7 @@ impl Loaded {
 pub fn evaluate(args: &EvalArgs) -> Result<EvalReport> {
     let l = load(args)?;
     let factory = l.factory()?;
-    let config = agent::EvalConfig {
-        phi: l.phi.mode(),
-        frame_skip: l.frame_skip,
-        noop_max: l.noop_max,
-        epsilon: args.epsilon,
-        steps: args.steps,
-        episodes: args.episodes.unwrap_or(30),
-    };
+    let config = l.eval_config(args.epsilon, args.steps, args.episodes.unwrap_or(30));
     let (bytes, path) = (&l.net_bytes, &l.net_path);
     let stats = with_arch!(
         l.arch,
@@ -360,6 +394,17 @@ mod tests {
     struct Cli {
         #[command(flatten)]
         args: EvalArgs,
+    }
+
+    #[test]
+    fn of_gives_the_flags_defaults() {
+        let parsed = Cli::try_parse_from(["eval", "--checkpoint", "x"])
+            .unwrap()
+            .args;
+        assert_eq!(
+            format!("{parsed:?}"),
+            format!("{:?}", EvalArgs::of("x".into()))
+        );
     }
 
     #[test]

@@ -8,7 +8,6 @@
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use dqn_core::learn::agent;
 use dqn_core::learn::net::bf16::Bf16Kernel;
 use dqn_core::learn::net::gemm::Kernel;
 use dqn_core::learn::net::safetensors::Stored;
@@ -229,21 +228,12 @@ pub fn export(args: &ExportArgs) -> Result<Model> {
         models: Vec::new(),
     });
     let eval_args = EvalArgs {
-        checkpoint: args.checkpoint.clone(),
         rom: args.rom.clone(),
-        force_game: false,
-        steps: None,
         episodes: Some(args.episodes),
         epsilon: args.epsilon,
         seed: args.seed,
-        arch: None,
-        phi: None,
-        frame_skip: None,
-        noop_max: None,
-        sticky_actions: None,
         precision: args.precision,
-        variant: Default::default(),
-        json: false,
+        ..EvalArgs::of(args.checkpoint.clone())
     };
     let l = eval::load(&eval_args)?;
     let Some(state) = &l.manifest else {
@@ -255,14 +245,7 @@ pub fn export(args: &ExportArgs) -> Result<Model> {
     };
     let bytes = crate::arch::with_arch!(l.arch, bf16_model(&l.net_bytes, &l.net_path))?;
     let factory = l.factory()?;
-    let config = agent::EvalConfig {
-        phi: l.phi.mode(),
-        frame_skip: l.frame_skip,
-        noop_max: l.noop_max,
-        epsilon: args.epsilon,
-        steps: None,
-        episodes: args.episodes,
-    };
+    let config = l.eval_config(args.epsilon, None, args.episodes);
     let stats = crate::arch::with_arch!(
         l.arch,
         play(&bytes, &args.out, l.precision, &factory, &config, args.seed)
