@@ -825,6 +825,17 @@ fn an_exported_model_plays_as_its_manifest_says() {
         "{err}"
     );
     fs::write(models.join("catch.safetensors"), &file).unwrap();
+    // Its settings are read from a file, so checked as flags are.
+    let listed = fs::read_to_string(models.join(MANIFEST)).unwrap();
+    let edited = with_number(&listed, "\"noop_max\": ", "4000000000");
+    assert!(edited.contains("\"noop_max\": 4000000000,"), "{edited}");
+    fs::write(models.join(MANIFEST), edited).unwrap();
+    let err = evaluate(&replay).unwrap_err().report();
+    assert!(
+        err.contains(MANIFEST) && err.contains("noop_max 4000000000"),
+        "{err}"
+    );
+    fs::write(models.join(MANIFEST), listed).unwrap();
     // A second model gets its own entry; exporting a file again replaces its entry.
     export(&args(&run.join("final"), "catch-final.safetensors")).unwrap();
     export(&args(&best, "catch.safetensors")).unwrap();

@@ -324,6 +324,8 @@ pub fn load(args: &EvalArgs) -> Result<Loaded> {
     let mut base = run_config.unwrap_or_else(|| RunConfig::preset(arch.preset(), game));
     if let Some(e) = &model {
         e.eval.settings_into(&mut base);
+        // Read from a file, so checked as train's flags are.
+        base.validate(Source::File(&crate::export::manifest_path(&net_path)))?;
     }
     let phi = args.phi.unwrap_or(base.phi);
     let frame_skip = args.frame_skip.unwrap_or(base.frame_skip);

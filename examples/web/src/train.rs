@@ -16,10 +16,10 @@ use dqn_core::ale::Rom;
 use dqn_core::learn::agent::{
     self, Agent, AgentConfig, EnvFactory, EpsilonSchedule, Minibatch, NetLearner, seeds,
 };
+use dqn_core::learn::net::safetensors::Stored;
 use dqn_core::learn::net::{
     Loss, Nips2013Trainer, Optimizer, STATE_LEN, TargetMode, TdConfig, TrainConfig,
 };
-use dqn_core::learn::net::safetensors::Stored;
 use dqn_core::learn::preprocess::PhiMode;
 use dqn_core::learn::replay::ReplayMemory;
 
