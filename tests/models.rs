@@ -3,7 +3,8 @@
 //! a network of its game; and played again with the settings the entry records, it
 //! scores what the entry says. On the kernel that recorded it (`"kernel"`) the games
 //! are replayed exactly; another kernel may add in another order and so play other
-//! games, and then the mean must lie within three standard errors of the recorded one.
+//! games, and then the two means must lie within three standard errors of their
+//! difference (each mean's standard error taken from the recorded std).
 //!
 //! Needs the Atari ROMs for the games (reported ignored without them; under `CI=true`
 //! missing ROMs fail it). A missing `models/manifest.json` always fails.
@@ -59,10 +60,10 @@ fn shipped_models_play_as_their_manifest_says() {
                 m.file
             );
         } else {
-            let se = e.std / (e.episodes as f64).sqrt();
+            let se = (2.0 * e.std * e.std / e.episodes as f64).sqrt();
             assert!(
                 (s.mean - e.mean).abs() <= 3.0 * se,
-                "{}: mean {} against the recorded {} (standard error {se})",
+                "{}: mean {} against the recorded {} (standard error of the difference {se})",
                 m.file,
                 s.mean,
                 e.mean
