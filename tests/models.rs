@@ -37,8 +37,15 @@ fn shipped_models_play_as_their_manifest_says() {
             "bf16" => std_host::args::PrecisionArg::Bf16,
             _ => std_host::args::PrecisionArg::F32,
         };
+        // An Atari game's ROM from the ROM directory; the built-in game by its name.
+        let rom = roms.join(format!("{}.bin", m.game));
+        let rom = if rom.is_file() {
+            rom.display().to_string()
+        } else {
+            m.game.clone()
+        };
         let r = evaluate(&EvalArgs {
-            rom: Some(roms.join(format!("{}.bin", m.game)).display().to_string()),
+            rom: Some(rom),
             episodes: Some(e.episodes),
             epsilon: e.epsilon,
             seed: e.seed,
