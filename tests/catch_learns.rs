@@ -37,21 +37,11 @@ fn run_dir(precision: PrecisionArg) -> PathBuf {
 /// Plays the run's final network with the given epsilon; (mean, best, games).
 fn play(run: &Path, epsilon: f64, precision: PrecisionArg) -> (f64, i64, u64) {
     let report = evaluate(&EvalArgs {
-        checkpoint: run.to_path_buf(),
-        rom: None,
-        force_game: false,
-        steps: None,
         episodes: Some(EVAL_GAMES),
         epsilon,
         seed: 1234,
-        arch: None,
-        phi: None,
-        frame_skip: None,
-        noop_max: None,
-        sticky_actions: None,
         precision: Some(precision),
-        variant: Default::default(),
-        json: false,
+        ..EvalArgs::of(run.to_path_buf())
     })
     .unwrap_or_else(|e| panic!("eval (epsilon {epsilon}): {e}"));
     assert_eq!(report.game, "catch");

@@ -76,21 +76,10 @@ fn tiny(run_dir: &Path, steps: u64, threads: u64) -> TrainArgs {
 /// `eval` of `ckpt` on Catch for 50 agent steps.
 fn eval_args(ckpt: &Path) -> EvalArgs {
     EvalArgs {
-        checkpoint: ckpt.to_path_buf(),
         rom: Some("catch".to_string()),
-        force_game: false,
         steps: Some(50),
-        episodes: None,
-        epsilon: 0.05,
-        seed: 0,
-        arch: None,
-        phi: None,
-        frame_skip: None,
-        noop_max: None,
-        sticky_actions: None,
         precision: Some(std_host::args::PrecisionArg::F32),
-        variant: Default::default(),
-        json: false,
+        ..EvalArgs::of(ckpt.to_path_buf())
     }
 }
 
@@ -472,21 +461,10 @@ fn another_games_roms_are_refused() {
     args.checkpoint_replay = false;
     train(args).unwrap();
     let eval = |ckpt: &Path| EvalArgs {
-        checkpoint: ckpt.to_path_buf(),
         rom: Some(roms.join("breakout.bin").display().to_string()),
-        force_game: false,
         steps: Some(50),
-        episodes: None,
-        epsilon: 0.05,
-        seed: 0,
-        arch: None,
-        phi: None,
-        frame_skip: None,
-        noop_max: None,
-        sticky_actions: None,
         precision: Some(std_host::args::PrecisionArg::F32),
-        variant: Default::default(),
-        json: false,
+        ..EvalArgs::of(ckpt.to_path_buf())
     };
     // A checkpoint of another game (Catch has 3 actions, Breakout 4): refused, naming both.
     let e = evaluate(&eval(&run.join("final"))).err().unwrap().report();
