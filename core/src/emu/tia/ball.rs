@@ -122,10 +122,10 @@ impl Ball {
     /// HMOVE, with `motion` the pixels each motion nibble moves by at this time.
     #[inline]
     pub fn hmove(&mut self, motion: &[i8; 16]) {
-        self.move_to(moved(
-            self.pos,
-            i16::from(motion[usize::from(self.motion & 15)]),
-        ));
+        let by = i16::from(motion[usize::from(self.motion & 15)]);
+        if by != 0 {
+            self.move_to(moved(self.pos, by));
+        }
     }
 }
 

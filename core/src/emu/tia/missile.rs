@@ -131,11 +131,12 @@ impl Missile {
     /// ends the Cosmic Ark motion.
     #[inline]
     pub fn hmove(&mut self, motion: &[i8; 16]) {
-        self.move_to(moved(
-            self.pos,
-            i16::from(motion[usize::from(self.motion & 15)]),
-        ));
-        self.cosmic_ark = false;
+        // (The mask is a function of the position but for Cosmic Ark's motion.)
+        let by = i16::from(motion[usize::from(self.motion & 15)]);
+        if by != 0 || self.cosmic_ark {
+            self.move_to(moved(self.pos, by));
+            self.cosmic_ark = false;
+        }
     }
 
     /// Starts ALE's Cosmic Ark motion (see the module docs).

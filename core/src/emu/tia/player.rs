@@ -47,6 +47,9 @@ pub struct Player {
     /// The graphic drawn: `grp` or `delayed`, mirrored if reflected.
     pub(super) shown: u8,
     pub(super) mask: Mask,
+    /// The first copy is hidden for the rest of the line (after a RESPx): `mask` is not
+    /// the plain one of `pos` and `number`.
+    first_hidden: bool,
 }
 
 /// A RESPx about to happen: where it puts the player, and where that falls among the
@@ -85,6 +88,7 @@ impl Player {
             vdel: false,
             shown: 0,
             mask: player_mask(0, false, 0),
+            first_hidden: false,
         }
     }
 
@@ -97,7 +101,7 @@ impl Player {
     #[inline]
     pub fn nusiz(&mut self, value: u8) {
         self.number = value & 7;
-        self.mask = player_mask(self.pos, false, self.number);
+        self.plain_mask();
     }
 
     /// Where RESPx written at colour clock `hpos` of the line puts the player.
@@ -114,7 +118,8 @@ impl Player {
     #[inline]
     pub fn resp(&mut self, reset: Reset) {
         self.pos = reset.pos;
-        self.mask = player_mask(reset.pos, reset.lands != -1, self.number);
+        self.first_hidden = reset.lands != -1;
+        self.mask = player_mask(reset.pos, self.first_hidden, self.number);
     }
 
     #[inline]
@@ -171,13 +176,26 @@ impl Player {
     /// HMOVE, with `motion` the pixels each motion nibble moves by at this time.
     #[inline]
     pub fn hmove(&mut self, motion: &[i8; 16]) {
-        self.pos = moved(self.pos, i16::from(motion[usize::from(self.motion & 15)]));
-        self.mask = player_mask(self.pos, false, self.number);
+        // (Most HMOVEs leave most objects where they are.)
+        let by = i16::from(motion[usize::from(self.motion & 15)]);
+        if by != 0 || self.first_hidden {
+            self.pos = moved(self.pos, by);
+            self.plain_mask();
+        }
     }
 
     /// The line is over: the next one draws every copy again.
     #[inline]
     pub fn end_of_line(&mut self) {
+        if self.first_hidden {
+            self.plain_mask();
+        }
+    }
+
+    /// Every copy drawn at `pos`.
+    #[inline]
+    fn plain_mask(&mut self) {
+        self.first_hidden = false;
         self.mask = player_mask(self.pos, false, self.number);
     }
 
@@ -355,5 +373,21 @@ mod tests {
         assert_eq!(columns(&p), copies(&[117, 133], 8));
         // Inside a copy: the caller lets it finish first.
         assert!(p.reset_at(HBLANK + 118).in_copy());
+    }
+
+    #[test]
+    fn hmove_without_motion_draws_every_copy_again() {
+        let mut p = at(HBLANK + 35);
+        p.nusiz(1);
+        p.resp(p.reset_at(HBLANK + 95));
+        assert_eq!(columns(&p), copies(&[116], 8));
+        p.hmclr();
+        p.hmove(&MOTION[0]);
+        assert_eq!(p.pos, 100);
+        assert_eq!(columns(&p), copies(&[100, 116], 8));
+        // And the plain mask stays so through the next line and HMOVE.
+        p.end_of_line();
+        p.hmove(&MOTION[0]);
+        assert_eq!(columns(&p), copies(&[100, 116], 8));
     }
 }
