@@ -523,9 +523,10 @@ impl Tia {
                     px.fill(bk);
                 }
                 let colors = self.color;
-                let collision = self.covered_pixels(hpos, px.len(), |i, on| {
+                let middle = 80usize.saturating_sub(hpos);
+                let collision = self.covered_pixels(hpos, px.len(), middle, |i, on, right| {
                     // (The masks keep the look-ups' indices in range without a test.)
-                    let slot = PRIORITY[(hpos + i >= 80) as usize][(on | prio) as usize];
+                    let slot = PRIORITY[usize::from(right)][(on | prio) as usize];
                     px[i] = colors[usize::from(slot & 3)]
                 });
                 self.collision.latch(collision);
@@ -540,20 +541,28 @@ impl Tia {
         if self.vblank & 0x02 != 0 || objects & objects.wrapping_sub(1) == 0 {
             return;
         }
-        let collision = self.covered_pixels(hpos, count, |_, _| {});
+        let collision = self.covered_pixels(hpos, count, 0, |_, _, _| {});
         self.collision.latch(collision);
     }
 
-    /// Calls `pixel(i, objects)` for every pixel `i` of the span of `len` pixels from
-    /// visible column `hpos` that a movable object's mask covers, with the objects
-    /// ([`PF_BIT`], ...) showing there; returns the collision latches they set.
+    /// Calls `pixel(i, objects, right)` for every pixel `i` of the span of `len` pixels
+    /// from visible column `hpos` that a movable object's mask covers, with the objects
+    /// ([`PF_BIT`], ...) showing there and whether `i` is `middle` or past it; returns
+    /// the collision latches they set. (Split so, each of a group's two loops has its
+    /// half of the line fixed: the priorities differ between the halves.)
     ///
     /// Columns go in groups of [`GROUP`], and a group with a covered pixel is evaluated
     /// whole: a fixed-length loop without branches, which the compiler turns into a few
     /// vector instructions. That costs less than testing each object at each covered
     /// pixel, even for a group with a single one.
     #[inline(always)]
-    fn covered_pixels(&self, hpos: usize, len: usize, mut pixel: impl FnMut(usize, u8)) -> u16 {
+    fn covered_pixels(
+        &self,
+        hpos: usize,
+        len: usize,
+        middle: usize,
+        mut pixel: impl FnMut(usize, u8, bool),
+    ) -> u16 {
         let shown = ShownObjects::of(self);
         // The union of what the enabled movers may cover in this span.
         let movers = [
@@ -574,9 +583,9 @@ impl Tia {
         }
         const GROUP_BITS: u64 = (1 << GROUP) - 1;
         let mut collision = 0u16;
-        let mut show = |i: usize, on: u8| {
+        let mut show = |i: usize, on: u8, right: bool| {
             collision |= LATCHES[usize::from(on) % LATCHES.len()];
-            pixel(i, on);
+            pixel(i, on, right);
         };
         for (k, mut word) in cover.into_iter().enumerate() {
             while word != 0 {
@@ -585,7 +594,9 @@ impl Tia {
                 let covered = (word >> first) & GROUP_BITS;
                 word &= !(GROUP_BITS << first);
                 let on = shown.at(hpos + start);
-                for_each_bit(covered, |j| show(start + j, on[j]));
+                let left = (1u64 << middle.saturating_sub(start).min(GROUP)) - 1;
+                for_each_bit(covered & left, |j| show(start + j, on[j], false));
+                for_each_bit(covered & !left, |j| show(start + j, on[j], true));
             }
         }
         collision
@@ -1182,17 +1193,21 @@ mod tests {
             }
             let hpos = usize::from(byte()) % WIDTH;
             let len = 1 + usize::from(byte()) % (WIDTH - hpos);
+            let middle = usize::from(byte()) % (WIDTH + 1);
             let mut seen = [None; WIDTH];
-            let latches = tia.covered_pixels(hpos, len, |i, on| seen[i] = Some(on));
+            let latches = tia.covered_pixels(hpos, len, middle, |i, on, right| {
+                seen[i] = Some((on, right))
+            });
             let mut expected_latches = 0;
             for (i, seen) in seen.iter().enumerate() {
                 let x = hpos + i;
-                let expected = (i < len && covered(&tia, x)).then(|| column(&tia, x));
+                let expected =
+                    (i < len && covered(&tia, x)).then(|| (column(&tia, x), i >= middle));
                 assert_eq!(
                     *seen, expected,
                     "column {x} of a span from {hpos}, {len} long"
                 );
-                expected_latches |= expected.map_or(0, |on| LATCHES[usize::from(on)]);
+                expected_latches |= expected.map_or(0, |(on, _)| LATCHES[usize::from(on)]);
             }
             assert_eq!(latches, expected_latches);
         }
