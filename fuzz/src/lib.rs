@@ -29,6 +29,7 @@ use dqn_core::learn::preprocess::FRAME_LEN;
 use dqn_core::learn::replay::{MIN_CAPACITY, ReplayMemory, Step};
 use dqn_core::util::in_place::boxed;
 use dqn_core::util::md5::md5;
+use std_host::args::PrecisionArg;
 use std_host::checkpoint::{self, SaveRequest};
 use std_host::train::{Preset, RunConfig, Source, check_manifest};
 
@@ -240,6 +241,8 @@ fn run_config() -> RunConfig {
     c.replay_size = REPLAY_CAPACITY;
     c.learning_starts = 4;
     c.batch_size = 2;
+    // The preset's precision is the machine's best; the seeds must not depend on it.
+    c.precision = PrecisionArg::F32;
     c
 }
 
