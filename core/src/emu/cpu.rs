@@ -353,7 +353,6 @@ impl Cpu {
     #[inline(always)]
     fn fetch_and_execute<const PLAIN: bool, B: Bus>(&mut self, bus: &mut B) {
         let opcode = self.fetch::<PLAIN, B>(bus);
-        bus.tick(u32::from(CYCLES[opcode as usize]));
         self.execute::<PLAIN, B>(bus, opcode);
     }
 
@@ -848,221 +847,231 @@ impl Cpu {
             }};
         }
 
+        // Every arm charges the opcode's base cycles before its first operand access:
+        // each arm knows its opcode, so the charge is the addition of a constant, not a
+        // look-up that every instruction would share.
+        macro_rules! charged {
+            ($body:expr) => {{
+                bus.tick(u32::from(CYCLES[opcode as usize]));
+                $body
+            }};
+        }
+
         match opcode {
             // --- loads and stores ---
-            0xa9 => load!(a, imm),
-            0xa5 => load!(a, zp),
-            0xb5 => load!(a, zpx),
-            0xad => load!(a, abs),
-            0xbd => load!(a, absx_r),
-            0xb9 => load!(a, absy_r),
-            0xa1 => load!(a, indx),
-            0xb1 => load!(a, indy_r),
-            0xa2 => load!(x, imm),
-            0xa6 => load!(x, zp),
-            0xb6 => load!(x, zpy),
-            0xae => load!(x, abs),
-            0xbe => load!(x, absy_r),
-            0xa0 => load!(y, imm),
-            0xa4 => load!(y, zp),
-            0xb4 => load!(y, zpx),
-            0xac => load!(y, abs),
-            0xbc => load!(y, absx_r),
-            0x85 => store!(self.a, zp),
-            0x95 => store!(self.a, zpx),
-            0x8d => store!(self.a, abs),
-            0x9d => store!(self.a, absx),
-            0x99 => store!(self.a, absy),
-            0x81 => store!(self.a, indx),
-            0x91 => store!(self.a, indy),
-            0x86 => store!(self.x, zp),
-            0x96 => store!(self.x, zpy),
-            0x8e => store!(self.x, abs),
-            0x84 => store!(self.y, zp),
-            0x94 => store!(self.y, zpx),
-            0x8c => store!(self.y, abs),
+            0xa9 => charged!(load!(a, imm)),
+            0xa5 => charged!(load!(a, zp)),
+            0xb5 => charged!(load!(a, zpx)),
+            0xad => charged!(load!(a, abs)),
+            0xbd => charged!(load!(a, absx_r)),
+            0xb9 => charged!(load!(a, absy_r)),
+            0xa1 => charged!(load!(a, indx)),
+            0xb1 => charged!(load!(a, indy_r)),
+            0xa2 => charged!(load!(x, imm)),
+            0xa6 => charged!(load!(x, zp)),
+            0xb6 => charged!(load!(x, zpy)),
+            0xae => charged!(load!(x, abs)),
+            0xbe => charged!(load!(x, absy_r)),
+            0xa0 => charged!(load!(y, imm)),
+            0xa4 => charged!(load!(y, zp)),
+            0xb4 => charged!(load!(y, zpx)),
+            0xac => charged!(load!(y, abs)),
+            0xbc => charged!(load!(y, absx_r)),
+            0x85 => charged!(store!(self.a, zp)),
+            0x95 => charged!(store!(self.a, zpx)),
+            0x8d => charged!(store!(self.a, abs)),
+            0x9d => charged!(store!(self.a, absx)),
+            0x99 => charged!(store!(self.a, absy)),
+            0x81 => charged!(store!(self.a, indx)),
+            0x91 => charged!(store!(self.a, indy)),
+            0x86 => charged!(store!(self.x, zp)),
+            0x96 => charged!(store!(self.x, zpy)),
+            0x8e => charged!(store!(self.x, abs)),
+            0x84 => charged!(store!(self.y, zp)),
+            0x94 => charged!(store!(self.y, zpx)),
+            0x8c => charged!(store!(self.y, abs)),
 
             // --- transfers and stack ---
-            0xaa => {
+            0xaa => charged!({
                 self.x = self.a;
                 self.set_nz(self.x);
-            }
-            0xa8 => {
+            }),
+            0xa8 => charged!({
                 self.y = self.a;
                 self.set_nz(self.y);
-            }
-            0x8a => {
+            }),
+            0x8a => charged!({
                 self.a = self.x;
                 self.set_nz(self.a);
-            }
-            0x98 => {
+            }),
+            0x98 => charged!({
                 self.a = self.y;
                 self.set_nz(self.a);
-            }
-            0xba => {
+            }),
+            0xba => charged!({
                 self.x = self.sp;
                 self.set_nz(self.x);
-            }
-            0x9a => self.sp = self.x,
-            0x48 => self.push(bus, self.a),
-            0x08 => self.push(bus, self.status()),
-            0x68 => {
+            }),
+            0x9a => charged!(self.sp = self.x),
+            0x48 => charged!(self.push(bus, self.a)),
+            0x08 => charged!(self.push(bus, self.status())),
+            0x68 => charged!({
                 self.stack_dummy_read(bus);
                 self.a = bus.read_low(0x0100 | u16::from(self.sp));
                 self.set_nz(self.a);
-            }
-            0x28 => {
+            }),
+            0x28 => charged!({
                 self.stack_dummy_read(bus);
                 let p = bus.read_low(0x0100 | u16::from(self.sp));
                 self.set_status(p);
-            }
+            }),
 
             // --- arithmetic and logic ---
-            0x69 => {
+            0x69 => charged!({
                 let v = read!(imm);
                 self.adc(v)
-            }
-            0x65 => {
+            }),
+            0x65 => charged!({
                 let v = read!(zp);
                 self.adc(v)
-            }
-            0x75 => {
+            }),
+            0x75 => charged!({
                 let v = read!(zpx);
                 self.adc(v)
-            }
-            0x6d => {
+            }),
+            0x6d => charged!({
                 let v = read!(abs);
                 self.adc(v)
-            }
-            0x7d => {
+            }),
+            0x7d => charged!({
                 let v = read!(absx_r);
                 self.adc(v)
-            }
-            0x79 => {
+            }),
+            0x79 => charged!({
                 let v = read!(absy_r);
                 self.adc(v)
-            }
-            0x61 => {
+            }),
+            0x61 => charged!({
                 let v = read!(indx);
                 self.adc(v)
-            }
-            0x71 => {
+            }),
+            0x71 => charged!({
                 let v = read!(indy_r);
                 self.adc(v)
-            }
-            0xe9 | 0xeb => {
+            }),
+            0xe9 | 0xeb => charged!({
                 let v = read!(imm);
                 self.sbc(v)
-            }
-            0xe5 => {
+            }),
+            0xe5 => charged!({
                 let v = read!(zp);
                 self.sbc(v)
-            }
-            0xf5 => {
+            }),
+            0xf5 => charged!({
                 let v = read!(zpx);
                 self.sbc(v)
-            }
-            0xed => {
+            }),
+            0xed => charged!({
                 let v = read!(abs);
                 self.sbc(v)
-            }
-            0xfd => {
+            }),
+            0xfd => charged!({
                 let v = read!(absx_r);
                 self.sbc(v)
-            }
-            0xf9 => {
+            }),
+            0xf9 => charged!({
                 let v = read!(absy_r);
                 self.sbc(v)
-            }
-            0xe1 => {
+            }),
+            0xe1 => charged!({
                 let v = read!(indx);
                 self.sbc(v)
-            }
-            0xf1 => {
+            }),
+            0xf1 => charged!({
                 let v = read!(indy_r);
                 self.sbc(v)
-            }
-            0x29 => logic!(&=, imm),
-            0x25 => logic!(&=, zp),
-            0x35 => logic!(&=, zpx),
-            0x2d => logic!(&=, abs),
-            0x3d => logic!(&=, absx_r),
-            0x39 => logic!(&=, absy_r),
-            0x21 => logic!(&=, indx),
-            0x31 => logic!(&=, indy_r),
-            0x09 => logic!(|=, imm),
-            0x05 => logic!(|=, zp),
-            0x15 => logic!(|=, zpx),
-            0x0d => logic!(|=, abs),
-            0x1d => logic!(|=, absx_r),
-            0x19 => logic!(|=, absy_r),
-            0x01 => logic!(|=, indx),
-            0x11 => logic!(|=, indy_r),
-            0x49 => logic!(^=, imm),
-            0x45 => logic!(^=, zp),
-            0x55 => logic!(^=, zpx),
-            0x4d => logic!(^=, abs),
-            0x5d => logic!(^=, absx_r),
-            0x59 => logic!(^=, absy_r),
-            0x41 => logic!(^=, indx),
-            0x51 => logic!(^=, indy_r),
-            0xc9 => {
+            }),
+            0x29 => charged!(logic!(&=, imm)),
+            0x25 => charged!(logic!(&=, zp)),
+            0x35 => charged!(logic!(&=, zpx)),
+            0x2d => charged!(logic!(&=, abs)),
+            0x3d => charged!(logic!(&=, absx_r)),
+            0x39 => charged!(logic!(&=, absy_r)),
+            0x21 => charged!(logic!(&=, indx)),
+            0x31 => charged!(logic!(&=, indy_r)),
+            0x09 => charged!(logic!(|=, imm)),
+            0x05 => charged!(logic!(|=, zp)),
+            0x15 => charged!(logic!(|=, zpx)),
+            0x0d => charged!(logic!(|=, abs)),
+            0x1d => charged!(logic!(|=, absx_r)),
+            0x19 => charged!(logic!(|=, absy_r)),
+            0x01 => charged!(logic!(|=, indx)),
+            0x11 => charged!(logic!(|=, indy_r)),
+            0x49 => charged!(logic!(^=, imm)),
+            0x45 => charged!(logic!(^=, zp)),
+            0x55 => charged!(logic!(^=, zpx)),
+            0x4d => charged!(logic!(^=, abs)),
+            0x5d => charged!(logic!(^=, absx_r)),
+            0x59 => charged!(logic!(^=, absy_r)),
+            0x41 => charged!(logic!(^=, indx)),
+            0x51 => charged!(logic!(^=, indy_r)),
+            0xc9 => charged!({
                 let v = read!(imm);
                 self.compare(self.a, v)
-            }
-            0xc5 => {
+            }),
+            0xc5 => charged!({
                 let v = read!(zp);
                 self.compare(self.a, v)
-            }
-            0xd5 => {
+            }),
+            0xd5 => charged!({
                 let v = read!(zpx);
                 self.compare(self.a, v)
-            }
-            0xcd => {
+            }),
+            0xcd => charged!({
                 let v = read!(abs);
                 self.compare(self.a, v)
-            }
-            0xdd => {
+            }),
+            0xdd => charged!({
                 let v = read!(absx_r);
                 self.compare(self.a, v)
-            }
-            0xd9 => {
+            }),
+            0xd9 => charged!({
                 let v = read!(absy_r);
                 self.compare(self.a, v)
-            }
-            0xc1 => {
+            }),
+            0xc1 => charged!({
                 let v = read!(indx);
                 self.compare(self.a, v)
-            }
-            0xd1 => {
+            }),
+            0xd1 => charged!({
                 let v = read!(indy_r);
                 self.compare(self.a, v)
-            }
-            0xe0 => {
+            }),
+            0xe0 => charged!({
                 let v = read!(imm);
                 self.compare(self.x, v)
-            }
-            0xe4 => {
+            }),
+            0xe4 => charged!({
                 let v = read!(zp);
                 self.compare(self.x, v)
-            }
-            0xec => {
+            }),
+            0xec => charged!({
                 let v = read!(abs);
                 self.compare(self.x, v)
-            }
-            0xc0 => {
+            }),
+            0xc0 => charged!({
                 let v = read!(imm);
                 self.compare(self.y, v)
-            }
-            0xc4 => {
+            }),
+            0xc4 => charged!({
                 let v = read!(zp);
                 self.compare(self.y, v)
-            }
-            0xcc => {
+            }),
+            0xcc => charged!({
                 let v = read!(abs);
                 self.compare(self.y, v)
-            }
-            0x24 | 0x2c => {
+            }),
+            0x24 | 0x2c => charged!({
                 let v = if opcode == 0x24 {
                     read!(zp)
                 } else {
@@ -1070,80 +1079,80 @@ impl Cpu {
                 };
                 self.set_n_z(v & 0x80 != 0, self.a & v == 0);
                 self.set_flag(FLAG_V, v & 0x40 != 0);
-            }
+            }),
 
             // --- increments and decrements ---
-            0xe8 => {
+            0xe8 => charged!({
                 self.x = self.x.wrapping_add(1);
                 self.set_nz(self.x);
-            }
-            0xc8 => {
+            }),
+            0xc8 => charged!({
                 self.y = self.y.wrapping_add(1);
                 self.set_nz(self.y);
-            }
-            0xca => {
+            }),
+            0xca => charged!({
                 if PLAIN {
                     self.x = self.skip_delay_loop(bus, self.x);
                 }
                 self.x = self.x.wrapping_sub(1);
                 self.set_nz(self.x);
-            }
-            0x88 => {
+            }),
+            0x88 => charged!({
                 if PLAIN {
                     self.y = self.skip_delay_loop(bus, self.y);
                 }
                 self.y = self.y.wrapping_sub(1);
                 self.set_nz(self.y);
-            }
-            0xe6 => modify!(inc, zp),
-            0xf6 => modify!(inc, zpx),
-            0xee => modify!(inc, abs),
-            0xfe => modify!(inc, absx),
-            0xc6 => modify!(dec, zp),
-            0xd6 => modify!(dec, zpx),
-            0xce => modify!(dec, abs),
-            0xde => modify!(dec, absx),
+            }),
+            0xe6 => charged!(modify!(inc, zp)),
+            0xf6 => charged!(modify!(inc, zpx)),
+            0xee => charged!(modify!(inc, abs)),
+            0xfe => charged!(modify!(inc, absx)),
+            0xc6 => charged!(modify!(dec, zp)),
+            0xd6 => charged!(modify!(dec, zpx)),
+            0xce => charged!(modify!(dec, abs)),
+            0xde => charged!(modify!(dec, absx)),
 
             // --- shifts and rotates ---
-            0x0a => modify_acc!(Self::asl),
-            0x06 => modify!(Self::asl, zp),
-            0x16 => modify!(Self::asl, zpx),
-            0x0e => modify!(Self::asl, abs),
-            0x1e => modify!(Self::asl, absx),
-            0x4a => modify_acc!(Self::lsr),
-            0x46 => modify!(Self::lsr, zp),
-            0x56 => modify!(Self::lsr, zpx),
-            0x4e => modify!(Self::lsr, abs),
-            0x5e => modify!(Self::lsr, absx),
-            0x2a => modify_acc!(Self::rol),
-            0x26 => modify!(Self::rol, zp),
-            0x36 => modify!(Self::rol, zpx),
-            0x2e => modify!(Self::rol, abs),
-            0x3e => modify!(Self::rol, absx),
-            0x6a => modify_acc!(Self::ror),
-            0x66 => modify!(Self::ror, zp),
-            0x76 => modify!(Self::ror, zpx),
-            0x6e => modify!(Self::ror, abs),
-            0x7e => modify!(Self::ror, absx),
+            0x0a => charged!(modify_acc!(Self::asl)),
+            0x06 => charged!(modify!(Self::asl, zp)),
+            0x16 => charged!(modify!(Self::asl, zpx)),
+            0x0e => charged!(modify!(Self::asl, abs)),
+            0x1e => charged!(modify!(Self::asl, absx)),
+            0x4a => charged!(modify_acc!(Self::lsr)),
+            0x46 => charged!(modify!(Self::lsr, zp)),
+            0x56 => charged!(modify!(Self::lsr, zpx)),
+            0x4e => charged!(modify!(Self::lsr, abs)),
+            0x5e => charged!(modify!(Self::lsr, absx)),
+            0x2a => charged!(modify_acc!(Self::rol)),
+            0x26 => charged!(modify!(Self::rol, zp)),
+            0x36 => charged!(modify!(Self::rol, zpx)),
+            0x2e => charged!(modify!(Self::rol, abs)),
+            0x3e => charged!(modify!(Self::rol, absx)),
+            0x6a => charged!(modify_acc!(Self::ror)),
+            0x66 => charged!(modify!(Self::ror, zp)),
+            0x76 => charged!(modify!(Self::ror, zpx)),
+            0x6e => charged!(modify!(Self::ror, abs)),
+            0x7e => charged!(modify!(Self::ror, absx)),
 
             // --- control flow ---
-            0x4c => self.pc = self.fetch_word::<PLAIN, B>(bus),
-            0x6c => {
+            0x4c => charged!(self.pc = self.fetch_word::<PLAIN, B>(bus)),
+            0x6c => charged!({
                 let ptr = self.fetch_word::<PLAIN, B>(bus);
                 let hi_addr = (ptr & 0xff00) | (ptr.wrapping_add(1) & 0x00ff);
                 let lo = bus.read(ptr);
                 let hi = bus.read(hi_addr);
                 self.pc = u16::from_le_bytes([lo, hi]);
-            }
-            0x20 => {
+            }),
+            0x20 => charged!({
                 let lo = self.fetch::<PLAIN, B>(bus);
                 bus.read_low(0x0100 | u16::from(self.sp));
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_again(bus, self.pc as u8);
                 let hi = self.fetch::<PLAIN, B>(bus);
                 self.pc = u16::from_le_bytes([lo, hi]);
-            }
-            0x60 => {
+            }),
+            0x60 => charged!({
                 self.stack_dummy_read(bus);
                 let lo = bus.read_low(0x0100 | u16::from(self.sp));
                 self.sp = self.sp.wrapping_add(1);
@@ -1151,8 +1160,8 @@ impl Cpu {
                 self.pc = u16::from_le_bytes([lo, hi]);
                 bus.read(self.pc);
                 self.pc = self.pc.wrapping_add(1);
-            }
-            0x40 => {
+            }),
+            0x40 => charged!({
                 self.stack_dummy_read(bus);
                 let p = bus.read_low(0x0100 | u16::from(self.sp));
                 self.set_status(p);
@@ -1161,8 +1170,8 @@ impl Cpu {
                 self.sp = self.sp.wrapping_add(1);
                 let hi = bus.read_low(0x0100 | u16::from(self.sp));
                 self.pc = u16::from_le_bytes([lo, hi]);
-            }
-            0x00 => {
+            }),
+            0x00 => charged!({
                 self.fetch::<PLAIN, B>(bus);
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_again(bus, self.pc as u8);
@@ -1171,185 +1180,187 @@ impl Cpu {
                 let lo = bus.read(0xfffe);
                 let hi = bus.read(0xffff);
                 self.pc = u16::from_le_bytes([lo, hi]);
-            }
-            0x10 => self.branch::<PLAIN, B>(bus, 0x10, !self.n()),
-            0x30 => self.branch::<PLAIN, B>(bus, 0x30, self.n()),
-            0x50 => self.branch::<PLAIN, B>(bus, 0x50, !self.flag(FLAG_V)),
-            0x70 => self.branch::<PLAIN, B>(bus, 0x70, self.flag(FLAG_V)),
-            0x90 => self.branch::<PLAIN, B>(bus, 0x90, !self.c),
-            0xb0 => self.branch::<PLAIN, B>(bus, 0xb0, self.c),
-            0xd0 => self.branch::<PLAIN, B>(bus, 0xd0, !self.z()),
-            0xf0 => self.branch::<PLAIN, B>(bus, 0xf0, self.z()),
+            }),
+            0x10 => charged!(self.branch::<PLAIN, B>(bus, 0x10, !self.n())),
+            0x30 => charged!(self.branch::<PLAIN, B>(bus, 0x30, self.n())),
+            0x50 => charged!(self.branch::<PLAIN, B>(bus, 0x50, !self.flag(FLAG_V))),
+            0x70 => charged!(self.branch::<PLAIN, B>(bus, 0x70, self.flag(FLAG_V))),
+            0x90 => charged!(self.branch::<PLAIN, B>(bus, 0x90, !self.c)),
+            0xb0 => charged!(self.branch::<PLAIN, B>(bus, 0xb0, self.c)),
+            0xd0 => charged!(self.branch::<PLAIN, B>(bus, 0xd0, !self.z())),
+            0xf0 => charged!(self.branch::<PLAIN, B>(bus, 0xf0, self.z())),
 
             // --- flags ---
-            0x18 => self.c = false,
-            0x38 => self.c = true,
-            0x58 => self.set_flag(FLAG_I, false),
-            0x78 => self.set_flag(FLAG_I, true),
-            0xb8 => self.set_flag(FLAG_V, false),
-            0xd8 => self.set_flag(FLAG_D, false),
-            0xf8 => self.set_flag(FLAG_D, true),
+            0x18 => charged!(self.c = false),
+            0x38 => charged!(self.c = true),
+            0x58 => charged!(self.set_flag(FLAG_I, false)),
+            0x78 => charged!(self.set_flag(FLAG_I, true)),
+            0xb8 => charged!(self.set_flag(FLAG_V, false)),
+            0xd8 => charged!(self.set_flag(FLAG_D, false)),
+            0xf8 => charged!(self.set_flag(FLAG_D, true)),
 
             // --- NOPs, documented and not; the operand is still read ---
-            0xea | 0x1a | 0x3a | 0x5a | 0x7a | 0xda | 0xfa => {}
-            0x80 | 0x82 | 0x89 | 0xc2 | 0xe2 => {
+            0xea | 0x1a | 0x3a | 0x5a | 0x7a | 0xda | 0xfa => charged!(()),
+            0x80 | 0x82 | 0x89 | 0xc2 | 0xe2 => charged!({
                 read!(imm);
-            }
-            0x04 | 0x44 | 0x64 => {
+            }),
+            0x04 | 0x44 | 0x64 => charged!({
                 read!(zp);
-            }
-            0x14 | 0x34 | 0x54 | 0x74 | 0xd4 | 0xf4 => {
+            }),
+            0x14 | 0x34 | 0x54 | 0x74 | 0xd4 | 0xf4 => charged!({
                 read!(zpx);
-            }
-            0x0c => {
+            }),
+            0x0c => charged!({
                 read!(abs);
-            }
-            0x1c | 0x3c | 0x5c | 0x7c | 0xdc | 0xfc => {
+            }),
+            0x1c | 0x3c | 0x5c | 0x7c | 0xdc | 0xfc => charged!({
                 read!(absx_r);
-            }
+            }),
 
             // --- undocumented combined operations ---
-            0x03 => modify!(slo, indx),
-            0x07 => modify!(slo, zp),
-            0x0f => modify!(slo, abs),
-            0x13 => modify!(slo, indy),
-            0x17 => modify!(slo, zpx),
-            0x1b => modify!(slo, absy),
-            0x1f => modify!(slo, absx),
-            0x23 => modify!(rla, indx),
-            0x27 => modify!(rla, zp),
-            0x2f => modify!(rla, abs),
-            0x33 => modify!(rla, indy),
-            0x37 => modify!(rla, zpx),
-            0x3b => modify!(rla, absy),
-            0x3f => modify!(rla, absx),
-            0x43 => modify!(sre, indx),
-            0x47 => modify!(sre, zp),
-            0x4f => modify!(sre, abs),
-            0x53 => modify!(sre, indy),
-            0x57 => modify!(sre, zpx),
-            0x5b => modify!(sre, absy),
-            0x5f => modify!(sre, absx),
-            0x63 => modify!(rra, indx),
-            0x67 => modify!(rra, zp),
-            0x6f => modify!(rra, abs),
-            0x73 => modify!(rra, indy),
-            0x77 => modify!(rra, zpx),
-            0x7b => modify!(rra, absy),
-            0x7f => modify!(rra, absx),
-            0xc3 => modify!(dcp, indx),
-            0xc7 => modify!(dcp, zp),
-            0xcf => modify!(dcp, abs),
-            0xd3 => modify!(dcp, indy),
-            0xd7 => modify!(dcp, zpx),
-            0xdb => modify!(dcp, absy),
-            0xdf => modify!(dcp, absx),
-            0xe3 => modify!(isb, indx),
-            0xe7 => modify!(isb, zp),
-            0xef => modify!(isb, abs),
-            0xf3 => modify!(isb, indy),
-            0xf7 => modify!(isb, zpx),
-            0xfb => modify!(isb, absy),
-            0xff => modify!(isb, absx),
-            0x83 => store!(self.a & self.x, indx),
-            0x87 => store!(self.a & self.x, zp),
-            0x8f => store!(self.a & self.x, abs),
-            0x97 => store!(self.a & self.x, zpy),
-            0xa3 => {
+            0x03 => charged!(modify!(slo, indx)),
+            0x07 => charged!(modify!(slo, zp)),
+            0x0f => charged!(modify!(slo, abs)),
+            0x13 => charged!(modify!(slo, indy)),
+            0x17 => charged!(modify!(slo, zpx)),
+            0x1b => charged!(modify!(slo, absy)),
+            0x1f => charged!(modify!(slo, absx)),
+            0x23 => charged!(modify!(rla, indx)),
+            0x27 => charged!(modify!(rla, zp)),
+            0x2f => charged!(modify!(rla, abs)),
+            0x33 => charged!(modify!(rla, indy)),
+            0x37 => charged!(modify!(rla, zpx)),
+            0x3b => charged!(modify!(rla, absy)),
+            0x3f => charged!(modify!(rla, absx)),
+            0x43 => charged!(modify!(sre, indx)),
+            0x47 => charged!(modify!(sre, zp)),
+            0x4f => charged!(modify!(sre, abs)),
+            0x53 => charged!(modify!(sre, indy)),
+            0x57 => charged!(modify!(sre, zpx)),
+            0x5b => charged!(modify!(sre, absy)),
+            0x5f => charged!(modify!(sre, absx)),
+            0x63 => charged!(modify!(rra, indx)),
+            0x67 => charged!(modify!(rra, zp)),
+            0x6f => charged!(modify!(rra, abs)),
+            0x73 => charged!(modify!(rra, indy)),
+            0x77 => charged!(modify!(rra, zpx)),
+            0x7b => charged!(modify!(rra, absy)),
+            0x7f => charged!(modify!(rra, absx)),
+            0xc3 => charged!(modify!(dcp, indx)),
+            0xc7 => charged!(modify!(dcp, zp)),
+            0xcf => charged!(modify!(dcp, abs)),
+            0xd3 => charged!(modify!(dcp, indy)),
+            0xd7 => charged!(modify!(dcp, zpx)),
+            0xdb => charged!(modify!(dcp, absy)),
+            0xdf => charged!(modify!(dcp, absx)),
+            0xe3 => charged!(modify!(isb, indx)),
+            0xe7 => charged!(modify!(isb, zp)),
+            0xef => charged!(modify!(isb, abs)),
+            0xf3 => charged!(modify!(isb, indy)),
+            0xf7 => charged!(modify!(isb, zpx)),
+            0xfb => charged!(modify!(isb, absy)),
+            0xff => charged!(modify!(isb, absx)),
+            0x83 => charged!(store!(self.a & self.x, indx)),
+            0x87 => charged!(store!(self.a & self.x, zp)),
+            0x8f => charged!(store!(self.a & self.x, abs)),
+            0x97 => charged!(store!(self.a & self.x, zpy)),
+            0xa3 => charged!({
                 let v = read!(indx);
                 load_ax(self, v)
-            }
-            0xa7 => {
+            }),
+            0xa7 => charged!({
                 let v = read!(zp);
                 load_ax(self, v)
-            }
-            0xaf => {
+            }),
+            0xaf => charged!({
                 let v = read!(abs);
                 load_ax(self, v)
-            }
-            0xb3 => {
+            }),
+            0xb3 => charged!({
                 let v = read!(indy_r);
                 load_ax(self, v)
-            }
-            0xb7 => {
+            }),
+            0xb7 => charged!({
                 let v = read!(zpy);
                 load_ax(self, v)
-            }
-            0xbf => {
+            }),
+            0xbf => charged!({
                 let v = read!(absy_r);
                 load_ax(self, v)
-            }
-            0x0b | 0x2b => {
+            }),
+            0x0b | 0x2b => charged!({
                 let v = read!(imm);
                 self.a &= v;
                 self.set_nz(self.a);
                 self.c = self.n();
-            }
-            0x4b => {
+            }),
+            0x4b => charged!({
                 let v = read!(imm);
                 self.a &= v;
                 self.a = self.lsr(self.a);
-            }
-            0x6b => {
+            }),
+            0x6b => charged!({
                 let v = read!(imm);
                 self.arr(v);
-            }
-            0x8b => {
+            }),
+            0x8b => charged!({
                 let v = read!(imm);
                 self.a = (self.a | 0xee) & self.x & v;
                 self.set_nz(self.a);
-            }
-            0xab => {
+            }),
+            0xab => charged!({
                 let v = read!(imm);
                 self.a = (self.a | 0xee) & v;
                 self.x = self.a;
                 self.set_nz(self.a);
-            }
-            0xcb => {
+            }),
+            0xcb => charged!({
                 let v = read!(imm);
                 let diff = u16::from(self.x & self.a).wrapping_sub(u16::from(v));
                 self.x = diff as u8;
                 self.set_nz(self.x);
                 self.c = diff & 0x100 == 0;
-            }
-            0xbb => {
+            }),
+            0xbb => charged!({
                 let v = read!(absy_r);
                 let r = self.sp & v;
                 self.a = r;
                 self.x = r;
                 self.sp = r;
                 self.set_nz(r);
-            }
-            0x93 => {
+            }),
+            0x93 => charged!({
                 let addr = addr!(indy);
                 self.store_and_high(bus, addr, self.a & self.x);
-            }
-            0x9f => {
+            }),
+            0x9f => charged!({
                 let addr = addr!(absy);
                 self.store_and_high(bus, addr, self.a & self.x);
-            }
-            0x9b => {
+            }),
+            0x9b => charged!({
                 let addr = addr!(absy);
                 self.sp = self.a & self.x;
                 self.store_and_high(bus, addr, self.a & self.x);
-            }
-            0x9e => {
+            }),
+            0x9e => charged!({
                 let addr = addr!(absy);
                 self.store_and_high(bus, addr, self.x);
-            }
-            0x9c => {
+            }),
+            0x9c => charged!({
                 let addr = addr!(absx);
                 self.store_and_high(bus, addr, self.y);
-            }
+            }),
 
             // --- JAM ---
             0x02 | 0x12 | 0x22 | 0x32 | 0x42 | 0x52 | 0x62 | 0x72 | 0x92 | 0xb2 | 0xd2 | 0xf2 => {
-                // Ends `run` too: nothing executes until reset.
-                self.jammed = true;
-                // (The current instruction, which `run` counts down.)
-                self.budget = 1;
-                // `run` reports its whole budget used, even after a stop request.
-                self.left_at_stop = 0;
+                charged!({
+                    // Ends `run` too: nothing executes until reset.
+                    self.jammed = true;
+                    // (The current instruction, which `run` counts down.)
+                    self.budget = 1;
+                    // `run` reports its whole budget used, even after a stop request.
+                    self.left_at_stop = 0;
+                })
             }
         }
     }
