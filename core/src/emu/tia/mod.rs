@@ -667,6 +667,8 @@ impl Tia {
 
     /// Writes a TIA register at system clock `cycles`. `last_access_was_read` tells
     /// whether the CPU's previous bus access was a read (WSYNC only halts then).
+    /// Only for a write that may change something: the caller has found
+    /// [`Tia::write_changes_nothing`] false (a write that changes nothing needs no call).
     #[inline(always)]
     pub fn write(
         &mut self,
@@ -676,9 +678,7 @@ impl Tia {
         last_access_was_read: bool,
         tv: &mut FrameBuffers,
     ) -> WriteEffect {
-        if self.write_changes_nothing(addr, value, cycles) {
-            return WriteEffect::default();
-        }
+        debug_assert!(!self.write_changes_nothing(addr, value, cycles));
         let clock = cycles.wrapping_mul(3) as i32;
         let addr = (addr & 0x3f) as usize;
         if addr == WSYNC && self.before_frame_limit(clock) {
