@@ -24,12 +24,13 @@ if command -v rustup >/dev/null 2>&1; then
     rustup target add thumbv7em-none-eabihf >/dev/null 2>&1 || true
 fi
 
-# The desktop's Q-values of the fixture states.
+# The desktop's Q-values of the fixture states, in f32 as the firmware computes them
+# (the default is bf16 on a CPU with bf16 arithmetic).
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 (cd "$root" && cargo build --release --quiet -p std-host)
 "$root/target/release/std-host" infer --weights "$root/fixtures/torch/infer_nips2013.safetensors" \
-    --states "$root/fixtures/torch/infer_states.u8" --out "$out/desktop_q.f32"
+    --states "$root/fixtures/torch/infer_states.u8" --out "$out/desktop_q.f32" --precision f32
 
 (cd "$here/.." && cargo fmt --check -p dqn-firmware &&
     cargo build --release --locked --quiet -p dqn-firmware --target thumbv7em-none-eabihf)

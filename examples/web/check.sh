@@ -41,10 +41,11 @@ fi
 
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-# The desktop's Q-values of the fixture states.
+# The desktop's Q-values of the fixture states, in f32 as the page computes them
+# (the default is bf16 on a CPU with bf16 arithmetic).
 (cd "$root" && cargo build --release --quiet -p std-host)
 "$root/target/release/std-host" infer --weights "$root/fixtures/torch/infer_nips2013.safetensors" \
-    --states "$root/fixtures/torch/infer_states.u8" --out "$out/desktop_q.f32"
+    --states "$root/fixtures/torch/infer_states.u8" --out "$out/desktop_q.f32" --precision f32
 
 (cd "$here/.." && cargo fmt --check -p dqn-web)
 bash "$here/build.sh" >/dev/null
