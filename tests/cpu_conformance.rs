@@ -2,7 +2,7 @@
 //! `../shared/conformance/6502`) and Klaus Dormann's functional test
 //! (`KLAUS_6502_DIR`, default `../shared/conformance/klaus`). Every single-step case runs
 //! both ways the CPU fetches instructions: byte by byte through the bus, and as plain
-//! code (`Bus::code_is_plain`); Klaus's test runs as plain code.
+//! code (`Bus::plain_code_end`); Klaus's test runs as plain code.
 //!
 //! The single-step cases were recorded on an NMOS 6502. Our CPU follows ALE's core,
 //! which deliberately differs in a few places; [`mask_for`] names those cases and the
@@ -100,8 +100,9 @@ fn parse(bytes: &[u8]) -> Result<Vec<Case>, String> {
 /// Memory that remembers which addresses were written.
 struct TestBus {
     mem: Vec<u8>,
-    /// What [`Bus::code_is_plain`] answers: whether the CPU fetches instructions as
-    /// plain code or byte by byte through `read`.
+    /// Whether [`Bus::plain_code_end`] makes all memory plain code (but the last two
+    /// bytes), so that the CPU fetches instructions from it, or none, so that it fetches
+    /// byte by byte through `read`.
     plain_code: bool,
     written: Vec<u16>,
     cycles: u64,
@@ -118,8 +119,8 @@ impl Bus for TestBus {
     fn tick(&mut self, cycles: u32) {
         self.cycles += u64::from(cycles);
     }
-    fn code_is_plain(&self, _: u16) -> bool {
-        self.plain_code
+    fn plain_code_end(&self, pc: u16) -> u16 {
+        if self.plain_code { 0xfffe } else { pc }
     }
 }
 

@@ -84,8 +84,8 @@ impl dqn_core::emu::cpu::Bus for FlatBus {
         self.mem[addr as usize]
     }
     /// Memory without side effects: every instruction is plain code.
-    fn code_is_plain(&self, _: u16) -> bool {
-        true
+    fn plain_code_end(&self, _: u16) -> u16 {
+        0xfffe
     }
     fn write(&mut self, addr: u16, value: u8) {
         self.mem[addr as usize] = value;

@@ -173,8 +173,8 @@ impl cpu::Bus for System<'_> {
     }
 
     #[inline(always)]
-    fn code_is_plain(&self, pc: u16) -> bool {
-        self.cart.code_in_window(pc)
+    fn plain_code_end(&self, pc: u16) -> u16 {
+        self.cart.code_window_end(pc)
     }
 
     #[inline(always)]

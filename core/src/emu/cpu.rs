@@ -46,19 +46,21 @@ pub trait Bus {
     fn write_after_write(&mut self, addr: u16, value: u8) {
         self.write(addr, value);
     }
-    /// Whether the three bytes at `pc` are plain ROM: reading them has no effect but to
-    /// return them and leave them on the data bus. The CPU then fetches that instruction
-    /// with [`Bus::fetch_code`]. The default says no: every byte through [`Bus::read`].
-    fn code_is_plain(&self, pc: u16) -> bool {
-        let _ = pc;
-        false
+    /// Where the plain ROM around `pc` ends for instructions: every instruction that
+    /// starts in `pc..end` has its three bytes in plain ROM, whose reads have no effect but
+    /// to return them and leave them on the data bus; `pc` itself when the instruction at
+    /// `pc` has not. The CPU fetches such instructions with [`Bus::fetch_code`], and asks
+    /// again only when it jumps or runs past `end`, so the answer for an address must not
+    /// change while the CPU runs. The default says none: every byte through [`Bus::read`].
+    fn plain_code_end(&self, pc: u16) -> u16 {
+        pc
     }
-    /// A byte of an instruction that [`Bus::code_is_plain`] found plain, as [`Bus::read`]
-    /// would return it.
+    /// A byte of an instruction that [`Bus::plain_code_end`] found plain, as
+    /// [`Bus::read`] would return it.
     fn fetch_code(&mut self, addr: u16) -> u8 {
         self.read(addr)
     }
-    /// A byte of an instruction that [`Bus::code_is_plain`] found plain, without reading
+    /// A byte of an instruction that [`Bus::plain_code_end`] found plain, without reading
     /// it: the data bus stays as it is. The CPU looks ahead with it for delay loops (a
     /// `DEX` or `DEY` and a branch back to it). The default answers 0, which ends every
     /// look ahead.
@@ -177,6 +179,10 @@ pub struct Cpu {
     /// Instructions [`Cpu::run`] may still execute, the current one included (counted
     /// down at its end, so that the count and the loop's test are one instruction).
     budget: u32,
+    /// Instructions starting below this address are plain code ([`Bus::plain_code_end`]);
+    /// 0 (ask the bus again) after a jump, and at the start of [`Cpu::run`] and
+    /// [`Cpu::step`], so that a PC set from outside is looked at afresh.
+    plain_end: u16,
     /// The instructions left after the current one when a write asked the CPU to stop
     /// (which leaves `budget` at 1, the current one), so that [`Cpu::run`] still reports
     /// the instructions it executed.
@@ -228,6 +234,7 @@ impl Cpu {
             jammed: false,
             pending: 0,
             budget: 0,
+            plain_end: 0,
             left_at_stop: 0,
         }
     }
@@ -297,6 +304,7 @@ impl Cpu {
         if self.jammed {
             return;
         }
+        self.plain_end = 0;
         if self.pending != 0 {
             self.interrupt(bus);
         }
@@ -318,6 +326,7 @@ impl Cpu {
         // The loop runs on a local copy, whose address never escapes, so the registers
         // stay in machine registers across the calls into the bus.
         let mut cpu = *self;
+        cpu.plain_end = 0;
         cpu.budget = if cpu.jammed { 0 } else { max };
         cpu.left_at_stop = 0;
         if bus.stop_requested() && cpu.budget > 1 {
@@ -341,9 +350,15 @@ impl Cpu {
     /// Fetches and executes one instruction. The opcode matrix is inlined twice: for
     /// plain code (almost every instruction of a game) each byte is one look-up, for the
     /// rest (next to a hotspot, in RAM, on E0 and FE boards) each goes through the bus.
+    /// Which it is, is one comparison with the end of the plain code last found, while
+    /// the CPU runs on in it without a jump.
     #[inline(always)]
     fn instruction<B: Bus>(&mut self, bus: &mut B) {
-        if bus.code_is_plain(self.pc) {
+        let plain = self.pc < self.plain_end || {
+            self.plain_end = bus.plain_code_end(self.pc);
+            self.pc < self.plain_end
+        };
+        if plain {
             self.fetch_and_execute::<true, B>(bus);
         } else {
             self.fetch_and_execute::<false, B>(bus);
@@ -378,7 +393,7 @@ impl Cpu {
             }
             let lo = bus.read(vector);
             let hi = bus.read(vector + 1);
-            self.pc = u16::from_le_bytes([lo, hi]);
+            self.jump(u16::from_le_bytes([lo, hi]));
         }
     }
 
@@ -402,6 +417,13 @@ impl Cpu {
         let lo = self.fetch::<PLAIN, B>(bus);
         let hi = self.fetch::<PLAIN, B>(bus);
         u16::from_le_bytes([lo, hi])
+    }
+
+    /// Sets PC other than by fetching: the plain code it was in may end there.
+    #[inline(always)]
+    fn jump(&mut self, to: u16) {
+        self.pc = to;
+        self.plain_end = 0;
     }
 
     /// A write after a read. A device that then asks the CPU to stop ends [`Cpu::run`]
@@ -667,7 +689,7 @@ impl Cpu {
             } else {
                 1
             });
-            self.pc = target;
+            self.jump(target);
             if offset == -5 && self.budget >= 3 {
                 let (iterations, last) =
                     Self::skip_polling(bus, self.pc, opcode, self.budget - 1, self.a);
@@ -1136,13 +1158,16 @@ impl Cpu {
             0x7e => charged!(modify!(Self::ror, absx)),
 
             // --- control flow ---
-            0x4c => charged!(self.pc = self.fetch_word::<PLAIN, B>(bus)),
+            0x4c => charged!({
+                let target = self.fetch_word::<PLAIN, B>(bus);
+                self.jump(target);
+            }),
             0x6c => charged!({
                 let ptr = self.fetch_word::<PLAIN, B>(bus);
                 let hi_addr = (ptr & 0xff00) | (ptr.wrapping_add(1) & 0x00ff);
                 let lo = bus.read(ptr);
                 let hi = bus.read(hi_addr);
-                self.pc = u16::from_le_bytes([lo, hi]);
+                self.jump(u16::from_le_bytes([lo, hi]));
             }),
             0x20 => charged!({
                 let lo = self.fetch::<PLAIN, B>(bus);
@@ -1150,14 +1175,14 @@ impl Cpu {
                 self.push(bus, (self.pc >> 8) as u8);
                 self.push_again(bus, self.pc as u8);
                 let hi = self.fetch::<PLAIN, B>(bus);
-                self.pc = u16::from_le_bytes([lo, hi]);
+                self.jump(u16::from_le_bytes([lo, hi]));
             }),
             0x60 => charged!({
                 self.stack_dummy_read(bus);
                 let lo = bus.read_low(0x0100 | u16::from(self.sp));
                 self.sp = self.sp.wrapping_add(1);
                 let hi = bus.read_low(0x0100 | u16::from(self.sp));
-                self.pc = u16::from_le_bytes([lo, hi]);
+                self.jump(u16::from_le_bytes([lo, hi]));
                 bus.read(self.pc);
                 self.pc = self.pc.wrapping_add(1);
             }),
@@ -1169,7 +1194,7 @@ impl Cpu {
                 let lo = bus.read_low(0x0100 | u16::from(self.sp));
                 self.sp = self.sp.wrapping_add(1);
                 let hi = bus.read_low(0x0100 | u16::from(self.sp));
-                self.pc = u16::from_le_bytes([lo, hi]);
+                self.jump(u16::from_le_bytes([lo, hi]));
             }),
             0x00 => charged!({
                 self.fetch::<PLAIN, B>(bus);
@@ -1179,7 +1204,7 @@ impl Cpu {
                 self.set_flag(FLAG_I, true);
                 let lo = bus.read(0xfffe);
                 let hi = bus.read(0xffff);
-                self.pc = u16::from_le_bytes([lo, hi]);
+                self.jump(u16::from_le_bytes([lo, hi]));
             }),
             0x10 => charged!(self.branch::<PLAIN, B>(bus, 0x10, !self.n())),
             0x30 => charged!(self.branch::<PLAIN, B>(bus, 0x30, self.n())),
@@ -1663,8 +1688,8 @@ mod tests {
         fn tick(&mut self, cycles: u32) {
             self.0.tick(cycles);
         }
-        fn code_is_plain(&self, _: u16) -> bool {
-            true
+        fn plain_code_end(&self, _: u16) -> u16 {
+            0xfffe
         }
         fn peek_code(&self, addr: u16) -> u8 {
             self.0.mem[addr as usize]

@@ -309,10 +309,18 @@ impl<'rom> Cart<'rom> {
         }
     }
 
-    /// Whether `addr..addr + 3` are all in the window of plain ROM.
+    /// Where the instructions whose three bytes are all in the window of plain ROM end,
+    /// if the one at `addr` is one of them (in the same mirror of the window); else
+    /// `addr`. The window's bounds depend only on the board, not on its bank (the boards
+    /// refuse images too short for their banks, so the window always fills).
     #[inline(always)]
-    pub fn code_in_window(&self, addr: u16) -> bool {
-        (addr & 0x1fff).wrapping_sub(self.fast_from) < self.code_len
+    pub fn code_window_end(&self, addr: u16) -> u16 {
+        let offset = (addr & 0x1fff).wrapping_sub(self.fast_from);
+        if offset < self.code_len {
+            addr + (self.code_len - offset)
+        } else {
+            addr
+        }
     }
 
     /// The window's byte at `addr`, which the caller knows to be in it.
