@@ -71,24 +71,18 @@ impl System<'_> {
     /// A write; `after_read` tells whether the CPU's previous access was a read. RIOT RAM
     /// and a TIA write that changes nothing are handled inline, the rest out of line, so
     /// that the CPU's loop, where all of this is inlined at every store, stays small.
-    /// Returns whether the CPU is asked to stop, which only a TIA write that changes
-    /// something can have asked: elsewhere the answer is a constant `false`.
     #[inline(always)]
-    fn write_with(&mut self, addr: u16, value: u8, after_read: bool) -> bool {
-        let stop = if Riot::selects_ram(addr) {
+    fn write_with(&mut self, addr: u16, value: u8, after_read: bool) {
+        if Riot::selects_ram(addr) {
             self.riot.write_ram(addr, value);
-            false
         } else if addr & 0x1080 == 0 {
-            !self.tia.write_changes_nothing(addr, value, self.cycles) && {
+            if !self.tia.write_changes_nothing(addr, value, self.cycles) {
                 self.write_tia(addr, value, after_read);
-                self.stop
             }
         } else {
             self.write_device(addr, value);
-            false
-        };
+        }
         self.data_bus = value;
-        stop
     }
 
     #[inline(never)]
@@ -172,11 +166,6 @@ impl cpu::Bus for System<'_> {
     #[inline(always)]
     fn write(&mut self, addr: u16, value: u8) {
         self.write_with(addr, value, true);
-    }
-
-    #[inline(always)]
-    fn write_then_stop_requested(&mut self, addr: u16, value: u8) -> bool {
-        self.write_with(addr, value, true)
     }
 
     fn write_after_write(&mut self, addr: u16, value: u8) {

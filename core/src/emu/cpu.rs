@@ -68,19 +68,11 @@ pub trait Bus {
         let _ = addr;
         0
     }
-    /// [`Bus::write`], then [`Bus::stop_requested`]: what the CPU does at every write
-    /// after a read. A bus may answer `false` without a look where that write cannot have
-    /// raised the request.
-    fn write_then_stop_requested(&mut self, addr: u16, value: u8) -> bool {
-        self.write(addr, value);
-        self.stop_requested()
-    }
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
     /// True when a device has asked the CPU to stop after the current instruction
     /// (the TIA at the end of a frame). Only a write may raise it: [`Cpu::run`] checks it
-    /// after every write (through [`Bus::write_then_stop_requested`]) and once when it
-    /// starts, not after every instruction.
+    /// after every write (and once when it starts), not after every instruction.
     fn stop_requested(&self) -> bool {
         false
     }
@@ -438,22 +430,21 @@ impl Cpu {
     /// after the current instruction.
     #[inline(always)]
     fn write<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
-        let stop = bus.write_then_stop_requested(addr, v);
-        self.stop_if(stop);
+        bus.write(addr, v);
+        self.stop_if_requested(bus);
     }
 
     /// A write right after a write (see [`Bus::write_after_write`]).
     #[inline(always)]
     fn write_again<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
         bus.write_after_write(addr, v);
-        self.stop_if(bus.stop_requested());
+        self.stop_if_requested(bus);
     }
 
-    /// Ends [`Cpu::run`] after the current instruction if `requested`.
     #[inline(always)]
-    fn stop_if(&mut self, requested: bool) {
+    fn stop_if_requested<B: Bus>(&mut self, bus: &B) {
         // (Once at 1, `budget` stays so for the rest of the instruction.)
-        if requested && self.budget > 1 {
+        if bus.stop_requested() && self.budget > 1 {
             self.left_at_stop = self.budget - 1;
             self.budget = 1;
         }
