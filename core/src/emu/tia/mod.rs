@@ -408,7 +408,7 @@ impl Tia {
     // ---- drawing --------------------------------------------------------------------
 
     /// Brings the picture up to colour clock `clock`.
-    #[inline]
+    #[inline(always)]
     fn update_frame(&mut self, clock: i32, tv: &mut FrameBuffers) {
         if clock < self.clock_start_display
             || self.clock_at_last_update >= self.clock_stop_display
@@ -416,9 +416,93 @@ impl Tia {
         {
             return;
         }
-        self.draw_until(clock, tv);
+        self.catch_up(clock, tv);
     }
 
+    /// [`Tia::update_frame`] past its tests: out of line, so that its callers stay small
+    /// on their common path, where the tests find nothing to draw.
+    #[inline(never)]
+    fn catch_up(&mut self, clock: i32, tv: &mut FrameBuffers) {
+        if !self.drawing && !self.may_collide() {
+            self.skip_until(clock);
+        } else {
+            self.draw_until(clock, tv);
+        }
+    }
+
+    /// Whether two objects can collide now: not under VBLANK, and at least two enabled
+    /// (the playfield counts).
+    #[inline(always)]
+    fn may_collide(&self) -> bool {
+        let objects = self.enabled;
+        self.vblank & 0x02 == 0 && objects & objects.wrapping_sub(1) != 0
+    }
+
+    /// What [`Tia::draw_until`] does where it writes no pixel and latches no collision:
+    /// the beam moves on to `clock`, and each line it leaves ends as a drawn one would.
+    /// (A line ends once the beam goes past its last clock, as in `draw_until`, not when
+    /// it reaches it: a write at that clock still comes before the line's end.)
+    #[inline(always)]
+    fn skip_until(&mut self, clock: i32) {
+        let clock = clock.min(self.clock_stop_display);
+        // Clocks from the start of the current line, before and after.
+        let from = H_CLOCKS - self.clocks_to_end_of_line;
+        let to = from + (clock - self.clock_at_last_update);
+        self.clock_at_last_update = clock;
+        if to > H_CLOCKS {
+            self.skip_lines(from, to);
+            return;
+        }
+        let visible = |c: i32| (c - HBLANK).max(0);
+        if self.hmove_blank_enabled && from < HBLANK + 8 {
+            let ptr = self.frame_ptr;
+            self.skip_hmove_blank(from, to, |c| ptr + (visible(c) - visible(from)) as usize);
+        }
+        self.frame_ptr += (visible(to) - visible(from)) as usize;
+        self.frame_extent = self.frame_extent.max(self.frame_ptr.min(BUFFER_SIZE));
+        self.clocks_to_end_of_line = H_CLOCKS - to;
+    }
+
+    /// [`Tia::skip_until`] from clock `from` of the current line to clock `to` of the
+    /// lines from its start, past its end.
+    #[inline(never)]
+    fn skip_lines(&mut self, from: i32, to: i32) {
+        // Visible pixels from the start of the current line to clock `c` of the lines.
+        let pixels = |c: i32| (c / H_CLOCKS) * WIDTH as i32 + (c % H_CLOCKS - HBLANK).max(0);
+        let ptr = self.frame_ptr as i32;
+        let ptr_at = |c: i32| (ptr + pixels(c) - pixels(from)) as usize;
+        if self.hmove_blank_enabled {
+            // The blank waits for the first line start the beam has not passed column 8
+            // of: this line's, or the next one's.
+            let line = if from < HBLANK + 8 { 0 } else { H_CLOCKS };
+            self.skip_hmove_blank(from - line, to - line, |c| ptr_at(line + c));
+        }
+        self.frame_ptr = ptr_at(to);
+        self.frame_extent = self.frame_extent.max(self.frame_ptr.min(BUFFER_SIZE));
+        let lines_ended = (to - 1) / H_CLOCKS;
+        self.clocks_to_end_of_line = H_CLOCKS - (to - lines_ended * H_CLOCKS);
+        for _ in 0..lines_ended {
+            self.end_of_line();
+        }
+    }
+
+    /// What the HMOVE blank pending for a line does to a span that skips it, from clock
+    /// `from` (negative: before the line) to `to` of that line; `ptr_at(c)` is the frame
+    /// pointer at its clock `c`. As in `draw_until`, the blank reaches column 8 from where
+    /// the beam starts to draw the line, or from where it stops in horizontal blank.
+    #[inline(always)]
+    fn skip_hmove_blank(&mut self, from: i32, to: i32, ptr_at: impl Fn(i32) -> usize) {
+        let start = from.max(to.min(HBLANK));
+        if to > 0 && start < HBLANK + 8 {
+            let end = (ptr_at(start) + (HBLANK + 8 - start) as usize).min(BUFFER_SIZE);
+            self.frame_extent = self.frame_extent.max(end);
+            if to >= HBLANK + 8 {
+                self.hmove_blank_enabled = false;
+            }
+        }
+    }
+
+    #[inline(never)]
     fn draw_until(&mut self, mut clock: i32, tv: &mut FrameBuffers) {
         if clock > self.clock_stop_display {
             clock = self.clock_stop_display;
@@ -536,9 +620,7 @@ impl Tia {
 
     /// What an undrawn span does: the collision latches its pixels would set.
     fn latch_collisions(&mut self, hpos: usize, count: usize) {
-        // No latch under VBLANK, and none without two objects (the playfield counts).
-        let objects = self.enabled;
-        if self.vblank & 0x02 != 0 || objects & objects.wrapping_sub(1) == 0 {
+        if !self.may_collide() {
             return;
         }
         let collision = self.covered_pixels(hpos, count, 0, |_, _, _| {});
@@ -1210,6 +1292,47 @@ mod tests {
                 expected_latches |= expected.map_or(0, |(on, _)| LATCHES[usize::from(on)]);
             }
             assert_eq!(latches, expected_latches);
+        }
+    }
+
+    #[test]
+    fn skipping_a_span_moves_the_beam_as_drawing_it_does() {
+        let mut rng = XorShiftRng::seed_from_u64(16);
+        let mut tv = FrameBuffers::new();
+        let mut tia = Tia::new(Display::default());
+        tia.set_drawing(false);
+        let mut skips = 0;
+        while skips < 20_000 {
+            tia.start_frame(rng.next_u32() % H_CLOCKS as u32);
+            let mut clock = tia.clock_at_last_update;
+            while clock < tia.clock_stop_display {
+                // Mostly a few clocks, sometimes lines: a pending HMOVE blank, a RESP0 that
+                // hides the first copy until the line ends.
+                let r = rng.next_u32();
+                clock += 1 + (r % if r & 0x300 == 0 { 700 } else { 40 }) as i32;
+                tia.hmove_blank_enabled |= r & 0x3000 == 0;
+                if r & 0xc000 == 0 {
+                    let reset = tia.p0.reset_at((r >> 16) as i32 % H_CLOCKS);
+                    tia.p0.resp(reset);
+                }
+                let mut drawn = tia.clone();
+                drawn.draw_until(clock, &mut tv);
+                tia.skip_until(clock);
+                skips += 1;
+                let beam = |t: &Tia| {
+                    (
+                        t.frame_ptr,
+                        t.frame_extent,
+                        t.clock_at_last_update,
+                        t.clocks_to_end_of_line,
+                        t.hmove_blank_enabled,
+                    )
+                };
+                assert_eq!(beam(&tia), beam(&drawn), "skip {skips} to clock {clock}");
+                for x in 0..WIDTH {
+                    assert_eq!(tia.p0.mask.at(x), drawn.p0.mask.at(x), "skip {skips}");
+                }
+            }
         }
     }
 }
