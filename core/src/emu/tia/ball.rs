@@ -102,6 +102,13 @@ impl Ball {
         self.delayed = self.enabled;
     }
 
+    /// Whether the delayed enable holds ENABL already (so that latching it again changes
+    /// nothing).
+    #[inline]
+    pub fn delayed_is_current(&self) -> bool {
+        self.delayed == self.enabled
+    }
+
     /// Whether [`Ball::latch_delayed`] would change whether the ball shows.
     #[inline]
     pub fn latch_changes(&self) -> bool {

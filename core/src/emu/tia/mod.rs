@@ -143,7 +143,10 @@ pub struct Tia {
     /// Colour clocks from the frame start from which a write ends the frame.
     frame_limit_clocks: i32,
     /// For registers whose write depends on nothing but the value (see [`REPEATABLE`]),
-    /// the value last written, or `NOT_WRITTEN`: writing it again changes nothing.
+    /// the value last written, or `NOT_WRITTEN`: writing it again changes nothing. GRP0
+    /// and GRP1 too, while a write would latch what the delayed copies hold already
+    /// ([`Tia::note_repeatable_graphics`]), and CTRLPF while the line is reflected as it
+    /// says.
     last_written: [u16; 64],
     vsync_finish_clock: i32,
     partial_frame: bool,
@@ -866,6 +869,12 @@ impl Tia {
             CTRLPF => {
                 self.playfield.ctrlpf(value, hpos());
                 self.ball.ctrlpf(value);
+                // Written again, it changes nothing unless it would reflect the line anew.
+                self.last_written[CTRLPF] = if self.playfield.reflection_follows_ctrlpf() {
+                    u16::from(value)
+                } else {
+                    NOT_WRITTEN
+                };
             }
             REFP0 => self.p0.refp(value),
             REFP1 => self.p1.refp(value),
@@ -891,6 +900,7 @@ impl Tia {
                 self.p0.grp(value);
                 self.p1.latch_delayed();
                 self.refresh_players();
+                self.note_repeatable_graphics();
             }
             GRP1 => {
                 self.p1.grp(value);
@@ -898,6 +908,7 @@ impl Tia {
                 self.ball.latch_delayed();
                 self.refresh_players();
                 self.refresh_ball();
+                self.note_repeatable_graphics();
             }
             ENAM0 => {
                 self.m0.enam(value);
@@ -910,6 +921,7 @@ impl Tia {
             ENABL => {
                 self.ball.enabl(value);
                 self.refresh_ball();
+                self.note_repeatable_graphics();
             }
             HMP0 => self.p0.hmp(value),
             HMP1 => self.p1.hmp(value),
@@ -963,6 +975,23 @@ impl Tia {
         self.m1.hmove(motion);
         self.ball.hmove(motion);
         self.last_hmove_clock = clock;
+    }
+
+    /// Marks GRP0 and GRP1 in `last_written` for the writes that would change nothing:
+    /// GRP0's value when GRP1's delayed copy holds GRP1 (the write latches it again), and
+    /// GRP1's when the delayed copies of GRP0 and ENABL hold theirs.
+    #[inline]
+    fn note_repeatable_graphics(&mut self) {
+        let ((grp0, p0_latched), (grp1, p1_latched)) = (self.p0.graphics(), self.p1.graphics());
+        let repeatable = |value: u8, latched: bool| {
+            if latched {
+                u16::from(value)
+            } else {
+                NOT_WRITTEN
+            }
+        };
+        self.last_written[GRP0] = repeatable(grp0, p1_latched);
+        self.last_written[GRP1] = repeatable(grp1, p0_latched && self.ball.delayed_is_current());
     }
 
     #[inline]
@@ -1173,13 +1202,22 @@ fn moved(pos: i16, by: i16) -> i16 {
 }
 
 /// Registers whose state is set by their own writes alone, from the value alone:
-/// COLUxx, PF0-2, ENAM0/1, ENABL and HMxx (HMCLR forgets those). Writing one the value it
-/// last got changes nothing.
+/// COLUxx, REFPx, PF0-2, ENAM0/1, ENABL, HMxx (HMCLR forgets those) and VDELxx. Writing
+/// one the value it last got changes nothing.
 const REPEATABLE: [bool; 64] = {
     let mut t = [false; 64];
     let mut a = 0;
     while a < 64 {
-        t[a] = matches!(a, COLUP0..=COLUBK | PF0..=PF2 | ENAM0..=ENABL | HMP0..=HMBL);
+        t[a] = matches!(
+            a,
+            COLUP0..=COLUBK
+                | REFP0
+                | REFP1
+                | PF0..=PF2
+                | ENAM0..=ENABL
+                | HMP0..=HMBL
+                | VDELP0..=VDELBL
+        );
         a += 1;
     }
     t
@@ -1334,5 +1372,49 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_write_found_to_change_nothing_changes_nothing() {
+        let mut rng = XorShiftRng::seed_from_u64(18);
+        let mut tv = FrameBuffers::new();
+        let mut tia = Tia::new(Display::default());
+        // What the drawing reads, and what the next writes are compared with.
+        let state = |t: &Tia| {
+            let columns: [u8; WIDTH] = core::array::from_fn(|x| column(t, x));
+            let latched = (
+                t.p0.graphics(),
+                t.p1.graphics(),
+                t.ball.delayed_is_current(),
+            );
+            let shown = (t.p0.shown, t.p1.shown, t.playfield.priority, t.vblank);
+            (columns, t.enabled, t.color, shown, latched, t.last_written)
+        };
+        const REGISTERS: [usize; 17] = [
+            GRP0, GRP1, ENABL, ENAM0, VDELP0, VDELP1, VDELBL, REFP0, REFP1, CTRLPF, PF0, PF1, PF2,
+            COLUP0, COLUBK, HMP0, NUSIZ0,
+        ];
+        let mut repeats = 0;
+        for cycles in 0..19_000u32 {
+            let r = rng.next_u32();
+            let addr = REGISTERS[r as usize % REGISTERS.len()];
+            // Few values, so that writes often repeat one.
+            let value = [0x00, 0x0a, 0x30, 0xff][(r >> 8) as usize % 4];
+            // The picture as the write finds it (past any write's delay): a write that is
+            // skipped leaves the drawing to the next access.
+            let clock = cycles as i32 * 3;
+            tia.update_frame(clock + 8, &mut tv);
+            let before = state(&tia);
+            let nothing = tia.write_changes_nothing(addr as u16, value, cycles);
+            tia.write_register(addr, value, clock, cycles, true, &mut tv);
+            if nothing {
+                repeats += 1;
+                assert!(
+                    before == state(&tia),
+                    "writing {value:#x} to {addr:#x} changed something"
+                );
+            }
+        }
+        assert!(repeats > 1000, "{repeats} repeats");
     }
 }

@@ -150,6 +150,13 @@ impl Player {
         self.refresh_shown();
     }
 
+    /// GRPx, and whether the delayed graphic holds it already (so that latching it again
+    /// changes nothing).
+    #[inline]
+    pub fn graphics(&self) -> (u8, bool) {
+        (self.grp, self.delayed == self.grp)
+    }
+
     /// Whether [`Player::latch_delayed`] would change the shown graphic.
     #[inline]
     pub fn latch_changes(&self) -> bool {

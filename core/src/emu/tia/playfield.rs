@@ -107,6 +107,13 @@ impl Playfield {
         }
     }
 
+    /// Whether the line is reflected as CTRLPF says (not so after a write late in a line
+    /// changed the reflection, until the line is over).
+    #[inline]
+    pub fn reflection_follows_ctrlpf(&self) -> bool {
+        core::ptr::eq(self.mask, &PLAYFIELD[usize::from(self.ctrlpf & 1)])
+    }
+
     /// The line is over: the next one is reflected as CTRLPF says.
     #[inline]
     pub fn end_of_line(&mut self) {
