@@ -1417,4 +1417,67 @@ mod tests {
         }
         assert!(repeats > 1000, "{repeats} repeats");
     }
+
+    #[test]
+    fn drawing_left_to_the_next_access_draws_what_drawing_first_draws() {
+        // Two TIAs get the same writes; one brings the picture up to each write's clock
+        // before it, the other leaves that to the write, which may defer it.
+        let mut rng = XorShiftRng::seed_from_u64(19);
+        let (mut tv_first, mut tv_left) = (FrameBuffers::new(), FrameBuffers::new());
+        let mut first = Tia::new(Display::default());
+        // Colours unlike the blank's black.
+        first.color = [0x12, 0x34, 0x56, 0x78];
+        const REGISTERS: [usize; 22] = [
+            HMOVE, HMOVE, HMP0, HMP1, HMM0, HMM1, HMBL, HMCLR, RESP0, NUSIZ0, RESM1, GRP0, GRP1,
+            ENABL, ENAM0, PF1, COLUP0, COLUBK, CTRLPF, REFP1, VDELP1, VBLANK,
+        ];
+        let mut deferred = 0;
+        for frame in 0..60 {
+            first.start_frame(0);
+            let mut left = first.clone();
+            let mut clock = first.clock_start_display - 3 * H_CLOCKS;
+            while clock < first.clock_stop_display + H_CLOCKS {
+                let r = rng.next_u32();
+                // A few cycles on, or to a cycle where HMOVE blanks (or just does not) of
+                // this line or the next.
+                let line_start = clock - (clock - first.clock_when_frame_started) % H_CLOCKS;
+                clock = if r & 3 == 0 {
+                    let cycle = [0, 3, 9, 20, 21, 60, 75][(r >> 2) as usize % 7];
+                    let line = if r & 0x20 == 0 {
+                        line_start
+                    } else {
+                        line_start + H_CLOCKS
+                    };
+                    (line + cycle * 3).max(clock + 3)
+                } else {
+                    clock + 3 * (1 + (r >> 2) as i32 % 8)
+                };
+                let addr = REGISTERS[(r >> 8) as usize % REGISTERS.len()];
+                // Motion mostly none, objects mostly on.
+                let value =
+                    [0x00, 0x00, 0x00, 0xf0, 0x10, 0x82, 0xff, 0x02][(r >> 16) as usize % 8];
+                let cycles = (clock / 3) as u32;
+                first.update_frame(clock, &mut tv_first);
+                first.write_register(addr, value, clock, cycles, true, &mut tv_first);
+                let before = left.clock_at_last_update;
+                left.write_register(addr, value, clock, cycles, true, &mut tv_left);
+                if left.clock_at_last_update == before && first.clock_at_last_update > before {
+                    deferred += 1;
+                }
+            }
+            first.update_frame(first.clock_stop_display, &mut tv_first);
+            left.update_frame(left.clock_stop_display, &mut tv_left);
+            let beam = |t: &Tia| (t.frame_ptr, t.frame_extent, t.hmove_blank_enabled);
+            assert_eq!(beam(&left), beam(&first), "frame {frame}");
+            assert_eq!(left.collision, first.collision, "frame {frame}");
+            let (a, b) = (
+                &tv_left.buffers[left.current],
+                &tv_first.buffers[first.current],
+            );
+            if let Some(x) = (0..BUFFER_SIZE).find(|&x| a[x] != b[x]) {
+                panic!("frame {frame}: pixel {x} (line {}) differs", x / WIDTH);
+            }
+        }
+        assert!(deferred > 1000, "{deferred} deferred");
+    }
 }
