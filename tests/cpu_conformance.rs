@@ -100,7 +100,7 @@ fn parse(bytes: &[u8]) -> Result<Vec<Case>, String> {
 /// Memory that remembers which addresses were written.
 struct TestBus {
     mem: Vec<u8>,
-    /// Whether [`Bus::plain_code_end`] makes all memory plain code (but the last two
+    /// Whether [`Bus::plain_code_end`] makes all memory plain code (but the last three
     /// bytes), so that the CPU fetches instructions from it, or none, so that it fetches
     /// byte by byte through `read`.
     plain_code: bool,
@@ -120,7 +120,7 @@ impl Bus for TestBus {
         self.cycles += u64::from(cycles);
     }
     fn plain_code_end(&self, pc: u16) -> u16 {
-        if self.plain_code { 0xfffe } else { pc }
+        if self.plain_code { 0xfffd } else { pc }
     }
 }
 

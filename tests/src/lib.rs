@@ -85,7 +85,7 @@ impl dqn_core::emu::cpu::Bus for FlatBus {
     }
     /// Memory without side effects: every instruction is plain code.
     fn plain_code_end(&self, _: u16) -> u16 {
-        0xfffe
+        0xfffd
     }
     fn write(&mut self, addr: u16, value: u8) {
         self.mem[addr as usize] = value;

@@ -51,7 +51,8 @@ pub trait Bus {
     /// to return them and leave them on the data bus; `pc` itself when the instruction at
     /// `pc` has not. The CPU fetches such instructions with [`Bus::fetch_code`], and asks
     /// again only when it jumps or runs past `end`, so the answer for an address must not
-    /// change while the CPU runs. The default says none: every byte through [`Bus::read`].
+    /// change while the CPU runs, and `end` is at most $FFFD (the PC of an instruction
+    /// past it may wrap to $0000). The default says none: every byte through [`Bus::read`].
     fn plain_code_end(&self, pc: u16) -> u16 {
         pc
     }
@@ -409,6 +410,10 @@ impl Cpu {
             bus.read(self.pc)
         };
         self.pc = self.pc.wrapping_add(1);
+        if !PLAIN && self.pc == 0 {
+            // Past $FFFF, and below the `plain_end` the instruction left.
+            self.plain_end = 0;
+        }
         v
     }
 
@@ -1693,6 +1698,57 @@ mod tests {
         }
         fn peek_code(&self, addr: u16) -> u8 {
             self.0.mem[addr as usize]
+        }
+    }
+
+    /// Plain code in `$F000..$FFFD`, which remembers any fetch outside it.
+    struct PlainWindow {
+        ram: Box<Ram>,
+        fetched_outside: Option<u16>,
+    }
+
+    impl Bus for PlainWindow {
+        fn read(&mut self, addr: u16) -> u8 {
+            self.ram.read(addr)
+        }
+        fn write(&mut self, addr: u16, value: u8) {
+            self.ram.write(addr, value);
+        }
+        fn tick(&mut self, cycles: u32) {
+            self.ram.tick(cycles);
+        }
+        fn plain_code_end(&self, pc: u16) -> u16 {
+            if (0xf000..0xfffd).contains(&pc) {
+                0xfffd
+            } else {
+                pc
+            }
+        }
+        fn fetch_code(&mut self, addr: u16) -> u8 {
+            if !(0xf000..0xffff).contains(&addr) {
+                self.fetched_outside.get_or_insert(addr);
+            }
+            self.ram.read(addr)
+        }
+    }
+
+    #[test]
+    fn code_that_runs_past_ffff_is_not_plain() {
+        // NOPs from $FFFB on, wrapping to $0000; and a three-byte NOP at $FFFE.
+        for (at_fffe, pc) in [(0xea, 0x0002), (0x0c, 0x0004)] {
+            let mut ram = ram_with(&[], 0);
+            ram.mem[0xfffb..].fill(0xea);
+            ram.mem[0xfffe] = at_fffe;
+            ram.mem[..8].fill(0xea);
+            let mut bus = PlainWindow {
+                ram,
+                fetched_outside: None,
+            };
+            let mut cpu = Cpu::new();
+            cpu.pc = 0xfffb;
+            assert_eq!(cpu.run(&mut bus, 7), 7);
+            assert_eq!(cpu.pc, pc);
+            assert_eq!(bus.fetched_outside, None);
         }
     }
 

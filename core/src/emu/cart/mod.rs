@@ -311,13 +311,14 @@ impl<'rom> Cart<'rom> {
 
     /// Where the instructions whose three bytes are all in the window of plain ROM end,
     /// if the one at `addr` is one of them (in the same mirror of the window); else
-    /// `addr`. The window's bounds depend only on the board, not on its bank (the boards
+    /// `addr`. In the top mirror they end at $FFFD, before the ones whose PC runs on past
+    /// $FFFF. The window's bounds depend only on the board, not on its bank (the boards
     /// refuse images too short for their banks, so the window always fills).
     #[inline(always)]
     pub fn code_window_end(&self, addr: u16) -> u16 {
         let offset = (addr & 0x1fff).wrapping_sub(self.fast_from);
         if offset < self.code_len {
-            addr + (self.code_len - offset)
+            (addr + (self.code_len - offset)).min(0xfffd)
         } else {
             addr
         }
@@ -573,6 +574,20 @@ mod tests {
         assert_eq!(c.read(0xf923, 0), rom[0x123]);
         c.write(0x1000, 0xff);
         assert_eq!(c.read(0x1000, 0), rom[0]);
+    }
+
+    #[test]
+    fn code_window_ends_before_code_that_runs_past_ffff() {
+        let rom = image::<4096>();
+        let c = Cart::from_rom(&rom).unwrap();
+        // Three bytes in the window from $1000 to $1FFD, in every mirror but the top one.
+        assert_eq!(c.code_window_end(0x1000), 0x1ffe);
+        assert_eq!(c.code_window_end(0x1ffd), 0x1ffe);
+        assert_eq!(c.code_window_end(0x1ffe), 0x1ffe);
+        assert_eq!(c.code_window_end(0xf000), 0xfffd);
+        assert_eq!(c.code_window_end(0xfffc), 0xfffd);
+        assert_eq!(c.code_window_end(0xfffd), 0xfffd);
+        assert_eq!(c.code_window_end(0x0080), 0x0080);
     }
 
     #[test]
