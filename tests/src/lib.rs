@@ -83,7 +83,7 @@ impl dqn_core::emu::cpu::Bus for FlatBus {
     fn read(&mut self, addr: u16) -> u8 {
         self.mem[addr as usize]
     }
-    /// Memory without side effects: every instruction is plain code.
+    /// Memory without side effects: every instruction below $FFFD is plain code.
     fn plain_code_end(&self, _: u16) -> u16 {
         0xfffd
     }
