@@ -27,6 +27,12 @@ impl Collision {
         self.latches |= bits;
     }
 
+    /// Whether some of latches `bits` are not set.
+    #[inline(always)]
+    pub fn unset(&self, bits: u16) -> bool {
+        bits & !self.latches != 0
+    }
+
     /// CXCLR: clears every latch.
     #[inline]
     pub fn cxclr(&mut self) {

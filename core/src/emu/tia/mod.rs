@@ -433,12 +433,15 @@ impl Tia {
         }
     }
 
-    /// Whether two objects can collide now: not under VBLANK, and at least two enabled
-    /// (the playfield counts).
+    /// Whether a span drawn now may set a collision latch not yet set: not under VBLANK,
+    /// and two enabled objects (the playfield counts) whose latch is clear. (Once all the
+    /// latches the enabled objects can set are set, their spans change nothing.)
     #[inline(always)]
     fn may_collide(&self) -> bool {
-        let objects = self.enabled;
-        self.vblank & 0x02 == 0 && objects & objects.wrapping_sub(1) != 0
+        self.vblank & 0x02 == 0
+            && self
+                .collision
+                .unset(LATCHES[usize::from(self.enabled & 63)])
     }
 
     /// What [`Tia::draw_until`] does where it writes no pixel and latches no collision:
@@ -1420,21 +1423,58 @@ mod tests {
 
     #[test]
     fn drawing_left_to_the_next_access_draws_what_drawing_first_draws() {
-        // Two TIAs get the same writes; one brings the picture up to each write's clock
-        // before it, the other leaves that to the write, which may defer it.
-        let mut rng = XorShiftRng::seed_from_u64(19);
+        leave_updates_to_the_writes(true, 19);
+    }
+
+    #[test]
+    fn a_frame_not_drawn_left_to_the_next_access_latches_what_updating_first_latches() {
+        // Undrawn, colour writes change nothing either; CXCLR keeps unlatching collisions.
+        leave_updates_to_the_writes(false, 23);
+    }
+
+    /// The beam, the collision latches and every object, as text.
+    fn state(t: &Tia) -> alloc::string::String {
+        alloc::format!(
+            "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+            (
+                t.frame_ptr,
+                t.frame_extent,
+                t.hmove_blank_enabled,
+                t.clock_at_last_update,
+                t.clocks_to_end_of_line,
+            ),
+            t.collision,
+            t.playfield,
+            t.p0,
+            t.p1,
+            t.m0,
+            t.m1,
+            t.ball
+        )
+    }
+
+    /// Two TIAs get the same random writes. One draws and brings the picture up to each
+    /// write's clock before it; the other, drawing if `drawing`, leaves that to the
+    /// write, which may defer it. Their frames (when both draw), collisions, beams and
+    /// objects must come out the same, and so must they when brought up to date after
+    /// any write.
+    fn leave_updates_to_the_writes(drawing: bool, seed: u64) {
+        let mut rng = XorShiftRng::seed_from_u64(seed);
         let (mut tv_first, mut tv_left) = (FrameBuffers::new(), FrameBuffers::new());
+        let mut tv_scratch = FrameBuffers::new();
         let mut first = Tia::new(Display::default());
         // Colours unlike the blank's black.
         first.color = [0x12, 0x34, 0x56, 0x78];
-        const REGISTERS: [usize; 22] = [
+        const REGISTERS: [usize; 26] = [
             HMOVE, HMOVE, HMP0, HMP1, HMM0, HMM1, HMBL, HMCLR, RESP0, NUSIZ0, RESM1, GRP0, GRP1,
-            ENABL, ENAM0, PF1, COLUP0, COLUBK, CTRLPF, REFP1, VDELP1, VBLANK,
+            ENABL, ENAM0, ENAM1, PF0, PF1, COLUP0, COLUBK, CTRLPF, REFP1, VDELP1, VBLANK, CXCLR,
+            CXCLR,
         ];
         let mut deferred = 0;
         for frame in 0..60 {
             first.start_frame(0);
             let mut left = first.clone();
+            left.set_drawing(drawing);
             let mut clock = first.clock_start_display - 3 * H_CLOCKS;
             while clock < first.clock_stop_display + H_CLOCKS {
                 let r = rng.next_u32();
@@ -1464,17 +1504,23 @@ mod tests {
                 if left.clock_at_last_update == before && first.clock_at_last_update > before {
                     deferred += 1;
                 }
+                if (r >> 24) & 3 == 0 {
+                    // Brought up past any write's delay, the two are the same.
+                    let later = clock + 3 * H_CLOCKS / 2;
+                    let (mut f, mut l) = (first.clone(), left.clone());
+                    f.update_frame(later, &mut tv_scratch);
+                    l.update_frame(later, &mut tv_scratch);
+                    assert_eq!(state(&l), state(&f), "frame {frame}, clock {clock}");
+                }
             }
             first.update_frame(first.clock_stop_display, &mut tv_first);
             left.update_frame(left.clock_stop_display, &mut tv_left);
-            let beam = |t: &Tia| (t.frame_ptr, t.frame_extent, t.hmove_blank_enabled);
-            assert_eq!(beam(&left), beam(&first), "frame {frame}");
-            assert_eq!(left.collision, first.collision, "frame {frame}");
+            assert_eq!(state(&left), state(&first), "frame {frame}");
             let (a, b) = (
                 &tv_left.buffers[left.current],
                 &tv_first.buffers[first.current],
             );
-            if let Some(x) = (0..BUFFER_SIZE).find(|&x| a[x] != b[x]) {
+            if let Some(x) = (0..BUFFER_SIZE).find(|&x| drawing && a[x] != b[x]) {
                 panic!("frame {frame}: pixel {x} (line {}) differs", x / WIDTH);
             }
         }

@@ -82,10 +82,21 @@ const fn cover_bits(row: &[u8; 320]) -> CoverBits {
 
 /// Which part of a mask table an object draws from: the row for its position's alignment,
 /// and the offset that puts the position at visible column 0.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct Mask {
     row: &'static MaskRow,
     base: usize,
+}
+
+/// The row by its address (the tables' rows are told apart so, not by their 320
+/// entries).
+impl core::fmt::Debug for Mask {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Mask")
+            .field("row", &(self.row as *const MaskRow))
+            .field("base", &self.base)
+            .finish()
+    }
 }
 
 static NO_PIXELS: MaskRow = MaskRow::EMPTY;
