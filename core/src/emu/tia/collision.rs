@@ -27,9 +27,9 @@ impl Collision {
         self.latches |= bits;
     }
 
-    /// Whether some of latches `bits` are not set.
+    /// Whether one of latches `bits` is clear.
     #[inline(always)]
-    pub fn unset(&self, bits: u16) -> bool {
+    pub fn any_clear(&self, bits: u16) -> bool {
         bits & !self.latches != 0
     }
 

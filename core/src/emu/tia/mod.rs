@@ -441,7 +441,7 @@ impl Tia {
         self.vblank & 0x02 == 0
             && self
                 .collision
-                .unset(LATCHES[usize::from(self.enabled & 63)])
+                .any_clear(LATCHES[usize::from(self.enabled & 63)])
     }
 
     /// What [`Tia::draw_until`] does where it writes no pixel and latches no collision:
@@ -1520,7 +1520,7 @@ mod tests {
                 &tv_left.buffers[left.current],
                 &tv_first.buffers[first.current],
             );
-            if let Some(x) = (0..BUFFER_SIZE).find(|&x| drawing && a[x] != b[x]) {
+            if drawing && let Some(x) = (0..BUFFER_SIZE).find(|&x| a[x] != b[x]) {
                 panic!("frame {frame}: pixel {x} (line {}) differs", x / WIDTH);
             }
         }
