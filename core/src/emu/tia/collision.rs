@@ -27,10 +27,10 @@ impl Collision {
         self.latches |= bits;
     }
 
-    /// Whether one of latches `bits` is clear.
+    /// Which of latches `bits` are clear.
     #[inline(always)]
-    pub fn any_clear(&self, bits: u16) -> bool {
-        bits & !self.latches != 0
+    pub fn clear(&self, bits: u16) -> u16 {
+        bits & !self.latches
     }
 
     /// CXCLR: clears every latch.
@@ -69,6 +69,21 @@ const PAIRS: [(u8, u8, u16); 15] = [
     (P0_BIT, P1_BIT, latch_bit(CXPPMM, 7)),
     (M0_BIT, M1_BIT, latch_bit(CXPPMM, 6)),
 ];
+
+/// The two objects of each latch bit's pair, by the number of their bit
+/// (`tables::P0_BIT` is 0, ..., `PF_BIT` 5); 6 and 7 (no object) for bit 12, which
+/// reports nothing.
+pub static PAIR_OF_LATCH: [[usize; 2]; 16] = {
+    let mut t = [[6, 7]; 16];
+    let mut p = 0;
+    while p < PAIRS.len() {
+        let (a, b, bit) = PAIRS[p];
+        t[bit.trailing_zeros() as usize] =
+            [a.trailing_zeros() as usize, b.trailing_zeros() as usize];
+        p += 1;
+    }
+    t
+};
 
 /// The latches a pixel sets, by the set of object bits (`tables::P0_BIT`...) drawn there.
 pub static LATCHES: [u16; 64] = {

@@ -35,7 +35,7 @@ pub mod tables;
 use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, Ports};
 use crate::emu::event::Events;
 use ball::Ball;
-use collision::{Collision, LATCHES};
+use collision::{Collision, LATCHES, PAIR_OF_LATCH};
 use missile::Missile;
 use paddles::Paddles;
 use player::Player;
@@ -170,6 +170,12 @@ pub struct Tia {
     paddles: Paddles,
     last_hmove_clock: i32,
     hmove_blank_enabled: bool,
+
+    /// The pixels the players' and playfield's masks last showed, for the collisions of
+    /// frames not drawn (derived state, checked against what it came from at each use).
+    p0_bits: GraphicBits,
+    p1_bits: GraphicBits,
+    pf_bits: PlayfieldBits,
 }
 
 impl Tia {
@@ -210,6 +216,9 @@ impl Tia {
             paddles: Paddles::new(),
             last_hmove_clock: 0,
             hmove_blank_enabled: false,
+            p0_bits: GraphicBits::EMPTY,
+            p1_bits: GraphicBits::EMPTY,
+            pf_bits: PlayfieldBits::EMPTY,
         };
         tia.reset(0, &mut FrameBuffers::new());
         tia
@@ -441,7 +450,8 @@ impl Tia {
         self.vblank & 0x02 == 0
             && self
                 .collision
-                .any_clear(LATCHES[usize::from(self.enabled & 63)])
+                .clear(LATCHES[usize::from(self.enabled & 63)])
+                != 0
     }
 
     /// What [`Tia::draw_until`] does where it writes no pixel and latches no collision:
@@ -624,12 +634,56 @@ impl Tia {
         }
     }
 
-    /// What an undrawn span does: the collision latches its pixels would set.
+    /// What an undrawn span does: the collision latches its pixels would set. Each
+    /// object of a pair whose latch is clear is taken as a bitmap of the columns of the
+    /// span it draws, and a pair collides where the two bitmaps meet.
     fn latch_collisions(&mut self, hpos: usize, count: usize) {
-        if !self.may_collide() {
+        let clear = self
+            .collision
+            .clear(LATCHES[usize::from(self.enabled & 63)]);
+        if self.vblank & 0x02 != 0 || clear == 0 {
             return;
         }
-        let collision = self.covered_pixels(hpos, count, 0, |_, _, _| {});
+        let mut needed = 0u8;
+        for_each_bit(u64::from(clear), |bit| {
+            let [a, b] = PAIR_OF_LATCH[bit];
+            needed |= (1 << a) | (1 << b);
+        });
+        // By the number of the object's bit (P0, M0, P1, M1, BL, PF), and two empty ones.
+        let mut drawn = [[0u64; 3]; 8];
+        let wanted = |bit: u8| needed & bit != 0;
+        if wanted(P0_BIT) {
+            drawn[0] = self
+                .p0_bits
+                .window(&self.p0.mask, self.p0.shown, hpos, count);
+        }
+        if wanted(M0_BIT) {
+            drawn[1] = self.m0.mask.cover(hpos, count);
+        }
+        if wanted(P1_BIT) {
+            drawn[2] = self
+                .p1_bits
+                .window(&self.p1.mask, self.p1.shown, hpos, count);
+        }
+        if wanted(M1_BIT) {
+            drawn[3] = self.m1.mask.cover(hpos, count);
+        }
+        if wanted(BL_BIT) {
+            drawn[4] = self.ball.mask.cover(hpos, count);
+        }
+        if wanted(PF_BIT) {
+            drawn[5] = self
+                .pf_bits
+                .window(self.playfield.mask, self.playfield.bits, hpos, count);
+        }
+        let mut collision = 0u16;
+        for_each_bit(u64::from(clear), |bit| {
+            let [a, b] = PAIR_OF_LATCH[bit & 15];
+            let (a, b) = (&drawn[a & 7], &drawn[b & 7]);
+            if (a[0] & b[0]) | (a[1] & b[1]) | (a[2] & b[2]) != 0 {
+                collision |= 1 << bit;
+            }
+        });
         self.collision.latch(collision);
     }
 
@@ -1278,7 +1332,7 @@ mod tests {
     }
 
     #[test]
-    fn groups_of_columns_show_what_each_column_shows() {
+    fn groups_of_columns_and_bitmaps_show_what_each_column_shows() {
         let mut rng = XorShiftRng::seed_from_u64(15);
         let mut byte = || rng.next_u32() as u8;
         let mut tia = Tia::new(Display::default());
@@ -1333,6 +1387,14 @@ mod tests {
                 expected_latches |= expected.map_or(0, |(on, _)| LATCHES[usize::from(on)]);
             }
             assert_eq!(latches, expected_latches);
+            // An undrawn span's bitmaps find the same latches, from any latches set before.
+            let before = u16::from(byte()) << 8 | u16::from(byte());
+            tia.collision = Collision::new();
+            tia.collision.latch(before);
+            tia.latch_collisions(hpos, len);
+            let mut want = Collision::new();
+            want.latch(before | expected_latches);
+            assert_eq!(tia.collision, want, "a span from {hpos}, {len} long");
         }
     }
 

@@ -43,41 +43,59 @@ pub static PLAYER_MASK: [[[MaskRow; 8]; 2]; 4] = player_table();
 /// so the pixels an object may cover in a span can be found a word at a time.
 pub type CoverBits = [u64; 5];
 
-/// One object mask: what each entry shows, and the same as a cover bitmap.
+/// One object mask: what each entry shows, the same as a cover bitmap, and as one bitmap
+/// per bit of the entries (a player's entries are the GRP bit they show), so that the
+/// pixels one graphic draws can be put together a word at a time.
 #[derive(Debug)]
 pub struct MaskRow {
     pub px: [u8; MASK_ROW_LEN],
     pub cover: CoverBits,
+    planes: [CoverBits; 8],
 }
 
 impl MaskRow {
     pub const EMPTY: MaskRow = MaskRow {
         px: [0; MASK_ROW_LEN],
         cover: [0; 5],
+        planes: [[0; 5]; 8],
     };
 
     const fn new(row: [u8; 320]) -> MaskRow {
-        let cover = cover_bits(&row);
         let mut px = [0; MASK_ROW_LEN];
+        let mut cover = [0u64; 5];
+        let mut planes = [[0u64; 5]; 8];
         let mut x = 0;
         while x < 320 {
             px[x] = row[x];
+            if row[x] != 0 {
+                cover[x / 64] |= 1 << (x % 64);
+            }
+            let mut bit = 0;
+            while bit < 8 {
+                if row[x] & (1 << bit) != 0 {
+                    planes[bit][x / 64] |= 1 << (x % 64);
+                }
+                bit += 1;
+            }
             x += 1;
         }
-        MaskRow { px, cover }
+        MaskRow { px, cover, planes }
     }
-}
 
-const fn cover_bits(row: &[u8; 320]) -> CoverBits {
-    let mut bits = [0u64; 5];
-    let mut x = 0;
-    while x < 320 {
-        if row[x] != 0 {
-            bits[x / 64] |= 1 << (x % 64);
+    /// The entries that show some bit of `graphic`, as a bitmap.
+    #[inline]
+    fn shows(&self, graphic: u8) -> CoverBits {
+        let mut bits = [0u64; 5];
+        let mut rest = graphic;
+        while rest != 0 {
+            let plane = &self.planes[rest.trailing_zeros() as usize];
+            for (b, p) in bits.iter_mut().zip(plane) {
+                *b |= p;
+            }
+            rest &= rest - 1;
         }
-        x += 1;
+        bits
     }
-    bits
 }
 
 /// Which part of a mask table an object draws from: the row for its position's alignment,
@@ -137,9 +155,106 @@ impl Mask {
     }
 }
 
+/// The pixels a player's mask draws for one graphic, over the mask's whole row: kept
+/// with the row and graphic they came from, and put together again only when either
+/// changes (a kernel changes the graphic about once a line, and draws several spans of
+/// each line).
+#[derive(Clone, Copy, Debug)]
+pub struct GraphicBits {
+    row: &'static MaskRow,
+    graphic: u8,
+    bits: CoverBits,
+}
+
+impl GraphicBits {
+    pub const EMPTY: GraphicBits = GraphicBits {
+        row: &NO_PIXELS,
+        graphic: 0,
+        bits: [0; 5],
+    };
+
+    /// The columns `hpos..hpos + len` where `mask` shows a bit of `graphic`, as a bitmap
+    /// from bit 0.
+    #[inline(always)]
+    pub fn window(&mut self, mask: &Mask, graphic: u8, hpos: usize, len: usize) -> [u64; 3] {
+        if !core::ptr::eq(self.row, mask.row) || self.graphic != graphic {
+            *self = GraphicBits {
+                row: mask.row,
+                graphic,
+                bits: mask.row.shows(graphic),
+            };
+        }
+        cover_window(&self.bits, mask.base + hpos, len)
+    }
+}
+
+/// The columns (0..160) showing each bit of the 20-bit playfield picture, not reflected
+/// `[0]` and reflected `[1]`, as [`PLAYFIELD`] selects them.
+static PLAYFIELD_PLANES: [[[u64; 3]; 20]; 2] = {
+    let words = playfield_words();
+    let mut t = [[[0u64; 3]; 20]; 2];
+    let mut reflect = 0;
+    while reflect < 2 {
+        let mut x = 0;
+        while x < 160 {
+            let bit = words[reflect][x].trailing_zeros() as usize;
+            t[reflect][bit][x / 64] |= 1 << (x % 64);
+            x += 1;
+        }
+        reflect += 1;
+    }
+    t
+};
+
+/// The columns the playfield covers, kept with the picture and mask they came from.
+#[derive(Clone, Copy, Debug)]
+pub struct PlayfieldBits {
+    reflect: bool,
+    picture: u32,
+    bits: [u64; 3],
+}
+
+impl PlayfieldBits {
+    pub const EMPTY: PlayfieldBits = PlayfieldBits {
+        reflect: false,
+        picture: 0,
+        bits: [0; 3],
+    };
+
+    /// The columns `hpos..hpos + len` where `picture` (20 bits) shows through `mask`
+    /// (one of [`PLAYFIELD`]), as a bitmap from bit 0.
+    #[inline(always)]
+    pub fn window(
+        &mut self,
+        mask: &'static PlayfieldMask,
+        picture: u32,
+        hpos: usize,
+        len: usize,
+    ) -> [u64; 3] {
+        let reflect = !core::ptr::eq(mask, &PLAYFIELD[0]);
+        if self.reflect != reflect || self.picture != picture {
+            let mut bits = [0u64; 3];
+            let mut rest = picture;
+            while rest != 0 {
+                let plane = &PLAYFIELD_PLANES[usize::from(reflect)][rest.trailing_zeros() as usize];
+                for (b, p) in bits.iter_mut().zip(plane) {
+                    *b |= p;
+                }
+                rest &= rest - 1;
+            }
+            *self = PlayfieldBits {
+                reflect,
+                picture,
+                bits,
+            };
+        }
+        cover_window(&self.bits, hpos, len)
+    }
+}
+
 /// Bits `start..start + len` (`len` <= 160) of a cover bitmap, from bit 0 of the result.
 #[inline]
-pub fn cover_window(bits: &CoverBits, start: usize, len: usize) -> [u64; 3] {
+pub fn cover_window(bits: &[u64], start: usize, len: usize) -> [u64; 3] {
     let (word, shift) = (start / 64, start % 64);
     let at = |i: usize| bits.get(i).copied().unwrap_or(0);
     let mut out = [0u64; 3];
