@@ -43,60 +43,102 @@ pub static PLAYER_MASK: [[[MaskRow; 8]; 2]; 4] = player_table();
 /// so the pixels an object may cover in a span can be found a word at a time.
 pub type CoverBits = [u64; 5];
 
-/// One object mask: what each entry shows, the same as a cover bitmap, and as one bitmap
-/// per bit of the entries (a player's entries are the GRP bit they show), so that the
-/// pixels one graphic draws can be put together a word at a time.
+/// One object mask: what each entry shows, and the same as a cover bitmap.
 #[derive(Debug)]
 pub struct MaskRow {
     pub px: [u8; MASK_ROW_LEN],
     pub cover: CoverBits,
-    planes: [CoverBits; 8],
+    /// The row's number in [`PLAYER_PLANES`], or [`NO_PLANES`] (a missile's or the
+    /// ball's row, whose entries are 0 or 1).
+    planes: u8,
 }
+
+const NO_PLANES: u8 = u8::MAX;
 
 impl MaskRow {
     pub const EMPTY: MaskRow = MaskRow {
         px: [0; MASK_ROW_LEN],
         cover: [0; 5],
-        planes: [[0; 5]; 8],
+        planes: NO_PLANES,
     };
 
     const fn new(row: [u8; 320]) -> MaskRow {
+        let cover = cover_bits(&row);
         let mut px = [0; MASK_ROW_LEN];
-        let mut cover = [0u64; 5];
-        let mut planes = [[0u64; 5]; 8];
         let mut x = 0;
         while x < 320 {
             px[x] = row[x];
-            if row[x] != 0 {
-                cover[x / 64] |= 1 << (x % 64);
+            x += 1;
+        }
+        MaskRow {
+            px,
+            cover,
+            planes: NO_PLANES,
+        }
+    }
+
+    /// The entries that show some bit of `graphic`, as a bitmap: from the row's planes
+    /// for a player's row, else entry by entry.
+    #[inline]
+    fn shows(&self, graphic: u8) -> CoverBits {
+        let mut bits = [0u64; 5];
+        if let Some(planes) = PLAYER_PLANES.get(usize::from(self.planes)) {
+            let mut rest = graphic;
+            while rest != 0 {
+                let plane = &planes[rest.trailing_zeros() as usize];
+                for (b, p) in bits.iter_mut().zip(plane) {
+                    *b |= p;
+                }
+                rest &= rest - 1;
             }
+        } else {
+            for (x, &entry) in self.px[..320].iter().enumerate() {
+                if entry & graphic != 0 {
+                    bits[x / 64] |= 1 << (x % 64);
+                }
+            }
+        }
+        bits
+    }
+}
+
+const fn cover_bits(row: &[u8; 320]) -> CoverBits {
+    let mut bits = [0u64; 5];
+    let mut x = 0;
+    while x < 320 {
+        if row[x] != 0 {
+            bits[x / 64] |= 1 << (x % 64);
+        }
+        x += 1;
+    }
+    bits
+}
+
+/// For each of [`PLAYER_MASK`]'s 64 rows (`MaskRow::planes`), one bitmap per GRP bit of
+/// the entries that show it, so that the pixels one graphic draws can be put together a
+/// word at a time.
+static PLAYER_PLANES: [[CoverBits; 8]; 64] = {
+    let t = player_table();
+    let mut planes = [[[0u64; 5]; 8]; 64];
+    let mut row = 0;
+    while row < 64 {
+        let mask = &t[row / 16][row / 8 % 2][row % 8];
+        let n = mask.planes as usize;
+        let mut x = 0;
+        while x < 320 {
             let mut bit = 0;
             while bit < 8 {
-                if row[x] & (1 << bit) != 0 {
-                    planes[bit][x / 64] |= 1 << (x % 64);
+                if mask.px[x] & (1 << bit) != 0 {
+                    planes[n][bit][x / 64] |= 1 << (x % 64);
                 }
                 bit += 1;
             }
             x += 1;
         }
-        MaskRow { px, cover, planes }
+        row += 1;
     }
-
-    /// The entries that show some bit of `graphic`, as a bitmap.
-    #[inline]
-    fn shows(&self, graphic: u8) -> CoverBits {
-        let mut bits = [0u64; 5];
-        let mut rest = graphic;
-        while rest != 0 {
-            let plane = &self.planes[rest.trailing_zeros() as usize];
-            for (b, p) in bits.iter_mut().zip(plane) {
-                *b |= p;
-            }
-            rest &= rest - 1;
-        }
-        bits
-    }
-}
+    planes
+};
 
 /// Which part of a mask table an object draws from: the row for its position's alignment,
 /// and the offset that puts the position at visible column 0.
@@ -563,6 +605,7 @@ const fn player_table() -> [[[MaskRow; 8]; 2]; 4] {
             let mut align = 0;
             while align < 4 {
                 t[align][suppress][number] = align_row(&row, align);
+                t[align][suppress][number].planes = (16 * align + 8 * suppress + number) as u8;
                 align += 1;
             }
             number += 1;
@@ -716,6 +759,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn every_players_row_shows_a_graphic_from_its_planes_as_entry_by_entry() {
+        let rows = PLAYER_MASK.iter().flatten().flatten();
+        for (n, row) in rows.enumerate() {
+            assert_eq!(usize::from(row.planes), n);
+            for graphic in 0..=255u8 {
+                let mut want = [0u64; 5];
+                for x in 0..320 {
+                    if row.px[x] & graphic != 0 {
+                        want[x / 64] |= 1 << (x % 64);
+                    }
+                }
+                assert_eq!(row.shows(graphic), want, "row {n}, graphic {graphic:#04x}");
+            }
+        }
+        // A missile's row has no planes: entry by entry.
+        let missile = &MISSILE_MASK[1][2][3];
+        assert_eq!(missile.planes, NO_PLANES);
+        assert_eq!(missile.shows(0xff), missile.cover);
     }
 
     #[test]
