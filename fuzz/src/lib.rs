@@ -347,11 +347,11 @@ pub fn checkpoint(data: &[u8]) -> Reached {
             return Reached::Refused;
         };
         let _ = m.agent_state();
-        if let Ok(c) = serde_json::from_value::<RunConfig>(m.config.clone()) {
-            if c.validate(Source::File(&b.dir.join("state.json"))).is_ok() {
-                let _ = (c.train_config(), c.agent_config(), c.optimizer());
-                let _ = c.eval_config(0.05, Some(c.eval_steps), 1);
-            }
+        if let Ok(c) = serde_json::from_value::<RunConfig>(m.config.clone())
+            && c.validate(Source::File(&b.dir.join("state.json"))).is_ok()
+        {
+            let _ = (c.train_config(), c.agent_config(), c.optimizer());
+            let _ = c.eval_config(0.05, Some(c.eval_steps), 1);
         }
         let n_actions = GAME.spec().minimal_actions.len();
         if check_manifest(&m, &b.dir, "nips2013", GAME.name(), n_actions, &b.rom_md5).is_err() {

@@ -387,10 +387,11 @@ pub fn remove_leftovers(checkpoints: &Path) -> usize {
         let pid = rest
             .rsplit_once(".tmp-")
             .or_else(|| rest.rsplit_once(".old-"));
-        if let Some((_, pid)) = pid {
-            if pid != mine && fs::remove_dir_all(e.path()).is_ok() {
-                removed += 1;
-            }
+        if let Some((_, pid)) = pid
+            && pid != mine
+            && fs::remove_dir_all(e.path()).is_ok()
+        {
+            removed += 1;
         }
     }
     removed

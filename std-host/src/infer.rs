@@ -106,7 +106,7 @@ pub fn q_values<A: Arch, const P: usize, const S: usize>(
     states_path: &Path,
     precision: dqn_core::learn::net::Precision,
 ) -> Result<(Vec<f32>, usize)> {
-    if states.len() % STATE_LEN != 0 {
+    if !states.len().is_multiple_of(STATE_LEN) {
         return Err(Error::format(
             states_path,
             format!(

@@ -147,7 +147,7 @@ fn worker(s: Arc<Shared>, shares: usize) {
             } else {
                 std::thread::yield_now();
             }
-            if spins % 256 == 0 && start.elapsed() > SPIN {
+            if spins.is_multiple_of(256) && start.elapsed() > SPIN {
                 let mut slot = s.job.lock().unwrap_or_else(|e| e.into_inner());
                 s.sleeping.fetch_add(1, Ordering::AcqRel);
                 while s.epoch.load(Ordering::Acquire) == seen {

@@ -232,15 +232,15 @@ impl<M: Machine> Env<M> {
     /// [`Env::reset`] before the first episode, as ale-py's `AtariEnv.reset()` does.
     pub fn new(machine: M, game: Game, config: Config) -> Result<Self, EnvError> {
         let spec = game.spec();
-        if let Some(mode) = config.mode {
-            if !spec.modes.contains(&mode) {
-                return Err(EnvError::UnsupportedMode { game, mode });
-            }
+        if let Some(mode) = config.mode
+            && !spec.modes.contains(&mode)
+        {
+            return Err(EnvError::UnsupportedMode { game, mode });
         }
-        if let Some(difficulty) = config.difficulty {
-            if !spec.difficulties.contains(&difficulty) {
-                return Err(EnvError::UnsupportedDifficulty { game, difficulty });
-            }
+        if let Some(difficulty) = config.difficulty
+            && !spec.difficulties.contains(&difficulty)
+        {
+            return Err(EnvError::UnsupportedDifficulty { game, difficulty });
         }
 
         let rules = game.rules();

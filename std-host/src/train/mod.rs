@@ -196,14 +196,14 @@ pub fn run(args: TrainArgs) -> Result<()> {
         eprintln!("checkpoint:    {}", c.display());
     }
     let best = s.run_dir.join(session::BEST);
-    if let Ok(m) = checkpoint::read_manifest(&best, checkpoint::Needed::Network) {
-        if let Some(score) = m.eval_mean_score {
-            eprintln!(
-                "best network:  {} (evaluation score {score:.2} at agent step {})",
-                best.display(),
-                m.steps
-            );
-        }
+    if let Ok(m) = checkpoint::read_manifest(&best, checkpoint::Needed::Network)
+        && let Some(score) = m.eval_mean_score
+    {
+        eprintln!(
+            "best network:  {} (evaluation score {score:.2} at agent step {})",
+            best.display(),
+            m.steps
+        );
     }
     if let Some(signal) = s.interrupted {
         return Err(Error::Interrupted {

@@ -154,7 +154,7 @@ impl<'a> Session<'a> {
         self.losses.0 += f64::from(u.td_loss);
         self.losses.1 += f64::from(u.mean_q);
         self.losses.2 += 1;
-        if n.updates % 100 != 0 {
+        if !n.updates.is_multiple_of(100) {
             return Ok(());
         }
         // Every parameter and moment, once per 100 updates (a pass over them is far
@@ -312,7 +312,7 @@ impl<'a> Session<'a> {
 
     /// Every 100 agent steps the progress bar, and without one a status line a minute.
     pub fn show_progress(&mut self, n: &Counters, epsilon: f64) {
-        if n.steps % 100 == 0 {
+        if n.steps.is_multiple_of(100) {
             let sps = (n.steps - self.sps_mark.1) as f64
                 / self.sps_mark.0.elapsed().as_secs_f64().max(1e-9);
             let status = format!(

@@ -19,7 +19,7 @@ pub const SPEC: GameSpec = GameSpec {
 const LIVES_BYTE: usize = 0;
 
 fn digit(v: u8) -> i32 {
-    if v % 8 == 0 && v <= 72 { i32::from(v / 8) } else { 0 }
+    if v.is_multiple_of(8) && v <= 72 { i32::from(v / 8) } else { 0 }
 }
 
 fn step(s: &mut State, m: &Memory) {

@@ -54,7 +54,7 @@ pub fn detect_by_content(rom: &[u8]) -> Result<Scheme, RomError> {
     let halves_equal = |half: usize| size == 2 * half && rom[..half] == rom[half..];
     let scheme = match size {
         // Supercharger tapes are multiples of 8448-byte loads; tested before anything.
-        _ if size % 8448 == 0 => Scheme::AR,
+        _ if size.is_multiple_of(8448) => Scheme::AR,
         2048 => cv_or(rom, Scheme::Rom2K),
         4096 if halves_equal(2048) => cv_or(rom, Scheme::Rom2K),
         4096 => cv_or(rom, Scheme::Rom4K),

@@ -543,7 +543,10 @@ impl<'r> Agent<'r> {
         let mut update = None;
         let steps = self.counters.steps;
         let ls = self.config.learning_starts;
-        if steps > ls && steps % self.config.train_every == 0 && self.replay.len() as u64 > ls {
+        if steps > ls
+            && steps.is_multiple_of(self.config.train_every)
+            && self.replay.len() as u64 > ls
+        {
             let n = self.config.batch_size;
             self.replay
                 .sample(&mut self.rng, self.minibatch.buffers(n))?;
@@ -555,7 +558,9 @@ impl<'r> Agent<'r> {
         } else {
             times.replay += clock.now() - t_store;
         }
-        if self.config.target_update_every > 0 && steps % self.config.target_update_every == 0 {
+        if self.config.target_update_every > 0
+            && steps.is_multiple_of(self.config.target_update_every)
+        {
             let t = clock.now();
             learner.sync_target();
             times.learn += clock.now() - t;

@@ -198,8 +198,8 @@ impl Layout {
                 assert!(c.c_in == p.c_out && c.side_in == p.side_out());
             }
             // Space-to-depth im2col needs the stride to divide the input side.
-            assert!(c.side_in >= c.k && c.stride > 0 && c.side_in % c.stride == 0);
-            assert!(c.k % c.stride == 0);
+            assert!(c.side_in >= c.k && c.stride > 0 && c.side_in.is_multiple_of(c.stride));
+            assert!(c.k.is_multiple_of(c.stride));
             arr[i] = c;
             slots[i] = Slot {
                 w: off,

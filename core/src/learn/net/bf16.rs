@@ -190,7 +190,10 @@ impl Bf16Kernel {
 /// The bounds every kernel relies on; a failure is a bug in the caller (shapes come from
 /// the layout, never from input).
 fn check(s: &Shape, terms: &[Term<'_>], c: &[f32]) {
-    assert!(s.m % 16 == 0 && s.n % 16 == 0 && s.k % 32 == 0, "{s:?}");
+    assert!(
+        s.m.is_multiple_of(16) && s.n.is_multiple_of(16) && s.k.is_multiple_of(32),
+        "{s:?}"
+    );
     assert!(s.lda >= s.k && s.ldc >= s.n);
     assert!(
         s.m == 0 || c.len() >= (s.m - 1) * s.ldc + s.n,

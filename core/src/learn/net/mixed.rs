@@ -186,8 +186,11 @@ impl MixedLayout {
         let mut i = 0;
         while i < l.n_convs {
             let g = ConvGeo::new(&l.convs[i], i == 0);
-            assert!(g.cp % 32 == 0 && g.co % 16 == 0);
-            assert!(i == 0 || g.co % 32 == 0, "a data gradient's depth is C_out");
+            assert!(g.cp.is_multiple_of(32) && g.co.is_multiple_of(16));
+            assert!(
+                i == 0 || g.co.is_multiple_of(32),
+                "a data gradient's depth is C_out"
+            );
             geo[i] = g;
             let j = up16(g.positions(MAX_BATCH));
             let j32 = up32(g.positions(MAX_BATCH));

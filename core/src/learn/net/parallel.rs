@@ -73,7 +73,7 @@ mod tests {
                 for t in 0..parts {
                     let r = band(len, parts, t, 32);
                     assert_eq!(r.start, next.min(len));
-                    assert!(r.start % 32 == 0 || r.is_empty());
+                    assert!(r.start.is_multiple_of(32) || r.is_empty());
                     next = r.end;
                 }
                 assert_eq!(next, len);
