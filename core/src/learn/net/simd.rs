@@ -1,5 +1,5 @@
-//! x86_64 micro-kernels with explicit AVX2+FMA and AVX-512 intrinsics, and the `cpuid`
-//! check that guards them.
+//! x86_64 micro-kernels with explicit AVX2+FMA and AVX-512 intrinsics, and the level
+//! of them the CPU offers ([`detect`], from [`crate::util::cpu`]).
 //!
 //! This is the only module of the network with `unsafe`: unaligned vector loads and
 //! stores through raw pointers, and calls into `#[target_feature]` functions. Soundness
@@ -219,7 +219,6 @@ impl<'a> ColumnShares<'a> {
 mod x86 {
     use super::super::gemm::Micro;
     use core::arch::x86_64::*;
-    use core::sync::atomic::{AtomicU8, Ordering};
 
     /// The widest vector extension the CPU and OS support.
     #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -229,54 +228,16 @@ mod x86 {
         Avx512 = 3,
     }
 
-    static LEVEL: AtomicU8 = AtomicU8::new(0);
-
-    /// Asks the CPU once (then caches): AVX2 and FMA, and AVX-512 F, with the OS saving
-    /// the YMM (and ZMM) state.
+    /// The widest of them the CPU and OS support (see [`crate::util::cpu`]).
     pub fn detect() -> Level {
-        match LEVEL.load(Ordering::Relaxed) {
-            1 => return Level::None,
-            2 => return Level::Avx2,
-            3 => return Level::Avx512,
-            _ => {}
-        }
-        let level = probe();
-        LEVEL.store(level as u8, Ordering::Relaxed);
-        level
-    }
-
-    fn probe() -> Level {
-        // `cpuid` exists on every x86_64 CPU; leaf 7 is only read when the maximum leaf
-        // says it exists.
-        let l0 = __cpuid(0);
-        let l1 = __cpuid(1);
-        let l7 = if l0.eax >= 7 { __cpuid_count(7, 0) } else { l1 };
-        let max_leaf = l0.eax;
-        let osxsave = l1.ecx & (1 << 27) != 0;
-        let avx = l1.ecx & (1 << 28) != 0;
-        let fma = l1.ecx & (1 << 12) != 0;
-        if max_leaf < 7 || !osxsave || !avx || !fma {
-            return Level::None;
-        }
-        // SAFETY: OSXSAVE is set, so `xgetbv` is available and enabled.
-        let xcr0 = unsafe { xgetbv0() };
-        let ymm = xcr0 & 0b110 == 0b110;
-        let zmm = xcr0 & 0b1110_0110 == 0b1110_0110;
-        let avx2 = l7.ebx & (1 << 5) != 0;
-        let avx512f = l7.ebx & (1 << 16) != 0;
-        if ymm && zmm && avx2 && avx512f {
+        let f = crate::util::cpu::features();
+        if f.avx512f {
             Level::Avx512
-        } else if ymm && avx2 {
+        } else if f.avx2_fma {
             Level::Avx2
         } else {
             Level::None
         }
-    }
-
-    #[target_feature(enable = "xsave")]
-    unsafe fn xgetbv0() -> u64 {
-        // SAFETY: the caller checked OSXSAVE.
-        unsafe { _xgetbv(0) }
     }
 
     /// AVX2+FMA micro-kernels of 12 accumulators of 8 lanes: 6 x 16, and 4 x 24 for
@@ -484,10 +445,9 @@ mod x86 {
     }
 
     /// AVX-512 micro-kernel, 8 x 32: 16 accumulators of 16 lanes, two B vectors and
-    /// two broadcast registers, in inline assembly. (AVX-512 intrinsics and the
-    /// `avx512f` target feature need Rust 1.89; the workspace's MSRV is 1.85, whose
-    /// `asm!` is stable. The assembler takes the instructions without a target feature;
-    /// `detect` has checked the CPU and OS.) `MR = 8` divides every row count the
+    /// two broadcast registers, in inline assembly. (Written while the workspace's
+    /// MSRV, 1.85, had no AVX-512 intrinsics; the assembler takes the instructions
+    /// without a target feature, and `detect` has checked the CPU and OS.) `MR = 8` divides every row count the
     /// network has (channels, batch, patch sizes), so no row of a tile is wasted.
     pub struct Avx512;
 
@@ -1179,34 +1139,12 @@ mod x86 {
         pub amx: bool,
     }
 
-    static BF16_CAPS: AtomicU8 = AtomicU8::new(0);
-
-    /// Asks the CPU once (then caches).
+    /// From [`crate::util::cpu`].
     pub fn bf16_caps() -> Bf16Caps {
-        let mut v = BF16_CAPS.load(Ordering::Relaxed);
-        if v == 0 {
-            let c = probe_bf16();
-            v = 0x80 | u8::from(c.avx512_bf16) | (u8::from(c.amx) << 1);
-            BF16_CAPS.store(v, Ordering::Relaxed);
-        }
+        let f = crate::util::cpu::features();
         Bf16Caps {
-            avx512_bf16: v & 1 != 0,
-            amx: v & 2 != 0,
-        }
-    }
-
-    fn probe_bf16() -> Bf16Caps {
-        if detect() != Level::Avx512 || __cpuid(0).eax < 7 {
-            return Bf16Caps::default();
-        }
-        let l7 = __cpuid_count(7, 0);
-        let l7_1 = __cpuid_count(7, 1);
-        // SAFETY: `detect` saw OSXSAVE.
-        let xcr0 = unsafe { xgetbv0() };
-        let tile_state = xcr0 & (0b11 << 17) == 0b11 << 17;
-        Bf16Caps {
-            avx512_bf16: l7_1.eax & (1 << 5) != 0,
-            amx: tile_state && l7.edx & (1 << 22) != 0 && l7.edx & (1 << 24) != 0,
+            avx512_bf16: f.avx512_bf16,
+            amx: f.amx_bf16,
         }
     }
 
@@ -1293,7 +1231,7 @@ mod x86 {
     pub fn gemm_avx512_bf16(s: Shape, terms: &[Term<'_>], c: &mut [f32], accumulate: bool) {
         let (lda_b, ldb_b, ldc_b) = (2 * s.lda, 4 * s.n, 4 * s.ldc);
         let c = c.as_mut_ptr();
-        let wide = s.n % 32 == 0;
+        let wide = s.n.is_multiple_of(32);
         let (rows, cols) = if wide { (8, 32) } else { (16, 16) };
         for i0 in (0..s.m).step_by(rows) {
             for j0 in (0..s.n).step_by(cols) {
