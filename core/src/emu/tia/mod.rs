@@ -30,6 +30,7 @@ pub mod paddles;
 pub mod player;
 pub mod playfield;
 pub mod regs;
+mod simd;
 pub mod tables;
 
 use crate::emu::controllers::{AnalogPin, DigitalPin, Jack, Ports};
@@ -611,27 +612,71 @@ impl Tia {
                 self.playfield.paint(px, hpos, [left, right], bk);
             }
             objects => {
-                // Playfield and background first. Other colours and every collision need
-                // a movable object, so only the pixels some object's mask covers are then
-                // recomputed from all objects, with the full priority rules.
-                let prio = self.playfield.priority;
-                if objects & PF_BIT != 0 {
-                    let left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
-                    let right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
-                    self.playfield.paint(px, hpos, [left, right], bk);
-                } else {
-                    px.fill(bk);
-                }
-                let colors = self.color;
                 let middle = 80usize.saturating_sub(hpos);
-                let collision = self.covered_pixels(hpos, px.len(), middle, |i, on, right| {
-                    // (The masks keep the look-ups' indices in range without a test.)
-                    let slot = PRIORITY[usize::from(right)][(on | prio) as usize];
-                    px[i] = colors[usize::from(slot & 3)]
-                });
-                self.collision.latch(collision);
+                if !(simd::available() && self.paint_wide(px, hpos, objects, middle)) {
+                    self.paint_narrow(px, hpos, objects, middle);
+                }
             }
         }
+    }
+
+    /// [`Tia::draw_span`]'s pixels and collisions for a span where `objects` (a mover
+    /// among them) are enabled: the playfield and background first. Other colours and
+    /// every collision need a movable object, so only the pixels some object's mask
+    /// covers are then recomputed from all objects, with the full priority rules.
+    #[inline(always)]
+    fn paint_narrow(&mut self, px: &mut [u8], hpos: usize, objects: u8, middle: usize) {
+        let bk = self.color[0];
+        let prio = self.playfield.priority;
+        if objects & PF_BIT != 0 {
+            let left = self.color[PRIORITY[0][(PF_BIT | prio) as usize] as usize];
+            let right = self.color[PRIORITY[1][(PF_BIT | prio) as usize] as usize];
+            self.playfield.paint(px, hpos, [left, right], bk);
+        } else {
+            px.fill(bk);
+        }
+        let colors = self.color;
+        let collision = self.covered_pixels(hpos, px.len(), middle, |i, on, right| {
+            // (The masks keep the look-ups' indices in range without a test.)
+            let slot = PRIORITY[usize::from(right)][(on | prio) as usize];
+            px[i] = colors[usize::from(slot & 3)]
+        });
+        self.collision.latch(collision);
+    }
+
+    /// What [`Tia::paint_narrow`] does, 64 columns at a time with [`simd::paint`];
+    /// false, painting nothing, where no mover covers a column of the span (the
+    /// playfield and background alone cost less the narrow way) or `simd::paint` cannot
+    /// run.
+    #[inline(never)]
+    fn paint_wide(&mut self, px: &mut [u8], hpos: usize, objects: u8, middle: usize) -> bool {
+        if self.mover_cover(hpos, px.len()) == [0; 3] {
+            return false;
+        }
+        let enabled = |bit: u8| objects & bit != 0;
+        let span = simd::Span {
+            players: [
+                (self.p0.mask.entries_from(hpos), self.p0.shown),
+                (self.p1.mask.entries_from(hpos), self.p1.shown),
+            ],
+            movers: [
+                (self.m0.mask.entries_from(hpos), enabled(M0_BIT)),
+                (self.m1.mask.entries_from(hpos), enabled(M1_BIT)),
+                (self.ball.mask.entries_from(hpos), enabled(BL_BIT)),
+            ],
+            playfield: (
+                self.playfield.mask.each_ref().map(|row| &row[hpos..]),
+                self.playfield.picture_bytes(),
+            ),
+        };
+        let tables = [&PRIORITY[0], &PRIORITY[1]];
+        let prio = self.playfield.priority;
+        let Some(shows) = simd::paint(px, &span, tables, prio, self.color, middle) else {
+            return false;
+        };
+        let clear = self.collision.clear(LATCHES[usize::from(objects & 63)]);
+        self.collision.latch(collisions(&shows, clear));
+        true
     }
 
     /// What an undrawn span does: the collision latches its pixels would set. Each
@@ -676,15 +721,7 @@ impl Tia {
                 .pf_bits
                 .window(self.playfield.mask, self.playfield.bits, hpos, count);
         }
-        let mut collision = 0u16;
-        for_each_bit(u64::from(clear), |bit| {
-            let [a, b] = PAIR_OF_LATCH[bit & 15];
-            let (a, b) = (&drawn[a & 7], &drawn[b & 7]);
-            if (a[0] & b[0]) | (a[1] & b[1]) | (a[2] & b[2]) != 0 {
-                collision |= 1 << bit;
-            }
-        });
-        self.collision.latch(collision);
+        self.collision.latch(collisions(&drawn, clear));
     }
 
     /// Calls `pixel(i, objects, right)` for every pixel `i` of the span of `len` pixels
@@ -706,23 +743,7 @@ impl Tia {
         mut pixel: impl FnMut(usize, u8, bool),
     ) -> u16 {
         let shown = ShownObjects::of(self);
-        // The union of what the enabled movers may cover in this span.
-        let movers = [
-            (P0_BIT, shown.p0),
-            (P1_BIT, shown.p1),
-            (M0_BIT, shown.m0),
-            (M1_BIT, shown.m1),
-            (BL_BIT, shown.bl),
-        ];
-        let mut cover = [0u64; 3];
-        for (bit, mask) in movers {
-            if self.enabled & bit != 0 {
-                let w = mask.cover(hpos, len);
-                for (c, w) in cover.iter_mut().zip(w) {
-                    *c |= w;
-                }
-            }
-        }
+        let cover = self.mover_cover(hpos, len);
         const GROUP_BITS: u64 = (1 << GROUP) - 1;
         let mut collision = 0u16;
         let mut show = |i: usize, on: u8, right: bool| {
@@ -742,6 +763,29 @@ impl Tia {
             }
         }
         collision
+    }
+
+    /// The union of what the enabled movers' masks may cover of the `len` columns from
+    /// visible column `hpos`, as a bitmap from bit 0.
+    #[inline(always)]
+    fn mover_cover(&self, hpos: usize, len: usize) -> [u64; 3] {
+        let movers = [
+            (P0_BIT, &self.p0.mask),
+            (P1_BIT, &self.p1.mask),
+            (M0_BIT, &self.m0.mask),
+            (M1_BIT, &self.m1.mask),
+            (BL_BIT, &self.ball.mask),
+        ];
+        let mut cover = [0u64; 3];
+        for (bit, mask) in movers {
+            if self.enabled & bit != 0 {
+                let w = mask.cover(hpos, len);
+                for (c, w) in cover.iter_mut().zip(w) {
+                    *c |= w;
+                }
+            }
+        }
+        cover
     }
 
     // ---- register access ------------------------------------------------------------
@@ -1225,6 +1269,21 @@ impl ShownObjects {
     }
 }
 
+/// Of the latches `clear`, those set where the bitmaps of a pair's two objects meet
+/// (`shows`: by the number of the object's bit, P0, M0, P1, M1, BL, PF, and two empty).
+#[inline(always)]
+fn collisions(shows: &[[u64; 3]; 8], clear: u16) -> u16 {
+    let mut collision = 0u16;
+    for_each_bit(u64::from(clear), |bit| {
+        let [a, b] = PAIR_OF_LATCH[bit & 15];
+        let (a, b) = (&shows[a & 7], &shows[b & 7]);
+        if (a[0] & b[0]) | (a[1] & b[1]) | (a[2] & b[2]) != 0 {
+            collision |= 1 << bit;
+        }
+    });
+    collision
+}
+
 /// Calls `f(j)` for each set bit `j` of `bits`, lowest first.
 #[inline(always)]
 fn for_each_bit(mut bits: u64, mut f: impl FnMut(usize)) {
@@ -1331,43 +1390,49 @@ mod tests {
             .any(|(bit, mask)| tia.enabled & bit != 0 && mask.at(x) != 0)
     }
 
+    /// Random playfield (and its priority and score mode), positions, sizes, graphics
+    /// and enables for every object.
+    fn scramble_objects(tia: &mut Tia, mut byte: impl FnMut() -> u8) {
+        tia.playfield.pf0(byte());
+        tia.playfield.pf1(byte());
+        tia.playfield.pf2(byte());
+        let ctrlpf = byte();
+        tia.playfield.ctrlpf(ctrlpf, 0);
+        tia.ball.ctrlpf(ctrlpf);
+        tia.ball.move_to(i16::from(byte()) % 160);
+        tia.ball.enabl(byte());
+        for p in [&mut tia.p0, &mut tia.p1] {
+            p.nusiz(byte());
+            let reset = p.reset_at(i32::from(byte()) % H_CLOCKS);
+            p.resp(reset);
+            p.grp(byte());
+        }
+        for m in [&mut tia.m0, &mut tia.m1] {
+            m.nusiz(byte());
+            m.move_to(i16::from(byte()) % 160);
+            m.enam(byte());
+        }
+        tia.enabled = 0;
+        let on = [
+            (PF_BIT, tia.playfield.on()),
+            (P0_BIT, tia.p0.on()),
+            (P1_BIT, tia.p1.on()),
+            (M0_BIT, tia.m0.on()),
+            (M1_BIT, tia.m1.on()),
+            (BL_BIT, tia.ball.on()),
+        ];
+        for (bit, on) in on {
+            tia.set_enabled(bit, on);
+        }
+    }
+
     #[test]
     fn groups_of_columns_and_bitmaps_show_what_each_column_shows() {
         let mut rng = XorShiftRng::seed_from_u64(15);
         let mut byte = || rng.next_u32() as u8;
         let mut tia = Tia::new(Display::default());
         for _ in 0..3000 {
-            tia.playfield.pf0(byte());
-            tia.playfield.pf1(byte());
-            tia.playfield.pf2(byte());
-            let ctrlpf = byte();
-            tia.playfield.ctrlpf(ctrlpf, 0);
-            tia.ball.ctrlpf(ctrlpf);
-            tia.ball.move_to(i16::from(byte()) % 160);
-            tia.ball.enabl(byte());
-            for p in [&mut tia.p0, &mut tia.p1] {
-                p.nusiz(byte());
-                let reset = p.reset_at(i32::from(byte()) % H_CLOCKS);
-                p.resp(reset);
-                p.grp(byte());
-            }
-            for m in [&mut tia.m0, &mut tia.m1] {
-                m.nusiz(byte());
-                m.move_to(i16::from(byte()) % 160);
-                m.enam(byte());
-            }
-            tia.enabled = 0;
-            let on = [
-                (PF_BIT, tia.playfield.on()),
-                (P0_BIT, tia.p0.on()),
-                (P1_BIT, tia.p1.on()),
-                (M0_BIT, tia.m0.on()),
-                (M1_BIT, tia.m1.on()),
-                (BL_BIT, tia.ball.on()),
-            ];
-            for (bit, on) in on {
-                tia.set_enabled(bit, on);
-            }
+            scramble_objects(&mut tia, &mut byte);
             let hpos = usize::from(byte()) % WIDTH;
             let len = 1 + usize::from(byte()) % (WIDTH - hpos);
             let middle = usize::from(byte()) % (WIDTH + 1);
@@ -1396,6 +1461,52 @@ mod tests {
             want.latch(before | expected_latches);
             assert_eq!(tia.collision, want, "a span from {hpos}, {len} long");
         }
+    }
+
+    /// On a CPU with AVX-512 VBMI, the wide painting gives every pixel and latch the
+    /// narrow one gives, over spans of random objects, colours and priorities, from any
+    /// latches set before. (Elsewhere only the narrow one exists, and this test says so.)
+    #[test]
+    fn painting_64_columns_at_a_time_gives_what_the_narrow_painting_gives() {
+        if !simd::available() {
+            eprintln!("no AVX-512 VBMI here: only the narrow painting runs on this CPU");
+            return;
+        }
+        let mut rng = XorShiftRng::seed_from_u64(17);
+        let mut byte = || rng.next_u32() as u8;
+        let mut tia = Tia::new(Display::default());
+        let mut wide_spans = 0;
+        for _ in 0..20_000 {
+            scramble_objects(&mut tia, &mut byte);
+            tia.color = [byte() & 0xfe, byte() & 0xfe, byte() & 0xfe, byte() & 0xfe];
+            tia.collision = Collision::new();
+            tia.collision
+                .latch(u16::from(byte()) << 8 | u16::from(byte()));
+            let objects = tia.enabled;
+            if objects & !PF_BIT == 0 {
+                continue;
+            }
+            let hpos = usize::from(byte()) % WIDTH;
+            let len = 1 + usize::from(byte()) % (WIDTH - hpos);
+            let middle = 80usize.saturating_sub(hpos);
+            let (mut narrow, mut wide) = (tia.clone(), tia.clone());
+            let (mut want, mut got) = ([0xffu8; WIDTH], [0xffu8; WIDTH]);
+            narrow.paint_narrow(&mut want[..len], hpos, objects, middle);
+            if !wide.paint_wide(&mut got[..len], hpos, objects, middle) {
+                assert_eq!(tia.mover_cover(hpos, len), [0; 3]);
+                continue;
+            }
+            wide_spans += 1;
+            assert_eq!(
+                got, want,
+                "a span from {hpos}, {len} long, objects {objects:#x}"
+            );
+            assert_eq!(
+                wide.collision, narrow.collision,
+                "a span from {hpos}, {len} long"
+            );
+        }
+        assert!(wide_spans > 5000, "{wide_spans} spans painted wide");
     }
 
     #[test]

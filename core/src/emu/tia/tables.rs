@@ -190,6 +190,13 @@ impl Mask {
         self.row.px[at..at + GROUP].try_into().unwrap()
     }
 
+    /// The entries from visible column `hpos` (0..160) to the row's end: at least the
+    /// rest of the line.
+    #[inline(always)]
+    pub fn entries_from(&self, hpos: usize) -> &'static [u8] {
+        &self.row.px[self.base + hpos..]
+    }
+
     /// The columns `hpos..hpos + len` that may draw, as a bitmap from bit 0.
     #[inline(always)]
     pub fn cover(&self, hpos: usize, len: usize) -> [u64; 3] {
