@@ -613,7 +613,7 @@ impl Tia {
             }
             objects => {
                 let middle = 80usize.saturating_sub(hpos);
-                if !(simd::available() && self.paint_wide(px, hpos, objects, middle)) {
+                if !simd::available() || self.paint_wide(px, hpos, objects, middle).is_none() {
                     self.paint_narrow(px, hpos, objects, middle);
                 }
             }
@@ -644,14 +644,20 @@ impl Tia {
         self.collision.latch(collision);
     }
 
-    /// What [`Tia::paint_narrow`] does, 64 columns at a time with [`simd::paint`];
-    /// false, painting nothing, where no mover covers a column of the span (the
-    /// playfield and background alone cost less the narrow way) or `simd::paint` cannot
-    /// run.
+    /// What [`Tia::paint_narrow`] does, 64 columns at a time with [`simd::paint`],
+    /// returning the objects' bitmaps it found (see [`Tia::shows`]); None, painting
+    /// nothing, where no mover covers a column of the span (the playfield and background
+    /// alone cost less the narrow way) or `simd::paint` cannot run.
     #[inline(never)]
-    fn paint_wide(&mut self, px: &mut [u8], hpos: usize, objects: u8, middle: usize) -> bool {
+    fn paint_wide(
+        &mut self,
+        px: &mut [u8],
+        hpos: usize,
+        objects: u8,
+        middle: usize,
+    ) -> Option<[[u64; 3]; 8]> {
         if self.mover_cover(hpos, px.len()) == [0; 3] {
-            return false;
+            return None;
         }
         let enabled = |bit: u8| objects & bit != 0;
         let span = simd::Span {
@@ -671,12 +677,10 @@ impl Tia {
         };
         let tables = [&PRIORITY[0], &PRIORITY[1]];
         let prio = self.playfield.priority;
-        let Some(shows) = simd::paint(px, &span, tables, prio, self.color, middle) else {
-            return false;
-        };
+        let shows = simd::paint(px, &span, tables, prio, self.color, middle)?;
         let clear = self.collision.clear(LATCHES[usize::from(objects & 63)]);
         self.collision.latch(collisions(&shows, clear));
-        true
+        Some(shows)
     }
 
     /// What an undrawn span does: the collision latches its pixels would set. Each
@@ -694,9 +698,17 @@ impl Tia {
             let [a, b] = PAIR_OF_LATCH[bit];
             needed |= (1 << a) | (1 << b);
         });
-        // By the number of the object's bit (P0, M0, P1, M1, BL, PF), and two empty ones.
+        let drawn = self.shows(needed, hpos, count);
+        self.collision.latch(collisions(&drawn, clear));
+    }
+
+    /// The columns `hpos..hpos + count` each of `objects` ([`P0_BIT`], ...) shows at, as
+    /// bitmaps by the number of the object's bit (P0, M0, P1, M1, BL, PF), and two empty
+    /// ones; those of the other objects empty too.
+    #[inline(always)]
+    fn shows(&mut self, objects: u8, hpos: usize, count: usize) -> [[u64; 3]; 8] {
         let mut drawn = [[0u64; 3]; 8];
-        let wanted = |bit: u8| needed & bit != 0;
+        let wanted = |bit: u8| objects & bit != 0;
         if wanted(P0_BIT) {
             drawn[0] = self
                 .p0_bits
@@ -721,7 +733,7 @@ impl Tia {
                 .pf_bits
                 .window(self.playfield.mask, self.playfield.bits, hpos, count);
         }
-        self.collision.latch(collisions(&drawn, clear));
+        drawn
     }
 
     /// Calls `pixel(i, objects, right)` for every pixel `i` of the span of `len` pixels
@@ -1464,8 +1476,8 @@ mod tests {
     }
 
     /// On a CPU with AVX-512 VBMI, the wide painting gives every pixel and latch the
-    /// narrow one gives, over spans of random objects, colours and priorities, from any
-    /// latches set before. (Elsewhere only the narrow one exists, and this test says so.)
+    /// narrow one gives, and the bitmaps of frames not drawn, over spans of random
+    /// objects, colours and priorities, from any latches set before. (Elsewhere only the narrow one exists, and this test says so.)
     #[test]
     fn painting_64_columns_at_a_time_gives_what_the_narrow_painting_gives() {
         if !simd::available() {
@@ -1492,11 +1504,16 @@ mod tests {
             let (mut narrow, mut wide) = (tia.clone(), tia.clone());
             let (mut want, mut got) = ([0xffu8; WIDTH], [0xffu8; WIDTH]);
             narrow.paint_narrow(&mut want[..len], hpos, objects, middle);
-            if !wide.paint_wide(&mut got[..len], hpos, objects, middle) {
+            let Some(shows) = wide.paint_wide(&mut got[..len], hpos, objects, middle) else {
                 assert_eq!(tia.mover_cover(hpos, len), [0; 3]);
                 continue;
-            }
+            };
             wide_spans += 1;
+            let bitmaps = tia.clone().shows(objects, hpos, len);
+            assert_eq!(
+                shows, bitmaps,
+                "the objects of a span from {hpos}, {len} long"
+            );
             assert_eq!(
                 got, want,
                 "a span from {hpos}, {len} long, objects {objects:#x}"
