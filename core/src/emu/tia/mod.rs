@@ -674,11 +674,10 @@ impl Tia {
                 self.playfield.mask.each_ref().map(|row| &row[hpos..]),
                 self.playfield.picture_bytes(),
             ),
-            prio: self.playfield.priority,
-            colors: self.color,
-            middle,
         };
-        let shows = simd::paint(px, &span)?;
+        let tables = [&PRIORITY[0], &PRIORITY[1]];
+        let prio = self.playfield.priority;
+        let shows = simd::paint(px, &span, tables, prio, self.color, middle)?;
         let clear = self.collision.clear(LATCHES[usize::from(objects & 63)]);
         self.collision.latch(collisions(&shows, clear));
         Some(shows)

@@ -25,26 +25,28 @@ pub fn available() -> bool {
 /// What shows at each column of a span, as the mask tables give it (the slices start at
 /// the span's first column and reach at least to its end): each player's entries and
 /// shown graphic, each missile's and the ball's entries and whether it is enabled, the
-/// playfield's three mask rows and picture bytes; and how it is coloured: the playfield
-/// priority and score bits (`prio`), the four colours (COLUBK, COLUPF, COLUP0, COLUP1)
-/// and the span's first pixel of the right half (`middle`).
+/// playfield's three mask rows and picture bytes.
 // (Read only by the x86_64 kernel; elsewhere `paint` paints nothing.)
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub struct Span<'a> {
     pub players: [(&'a [u8], u8); 2],
     pub movers: [(&'a [u8], bool); 3],
     pub playfield: ([&'a [u8]; 3], [u8; 3]),
-    pub prio: u8,
-    pub colors: [u8; 4],
-    pub middle: usize,
 }
 
 /// Colours `px` (at most 160 pixels) from what `span` shows: pixel `i` gets
-/// `colors[PRIORITY[right][objects | prio]]`, `right` from pixel `middle` on. Returns the
+/// `colors[tables[right][objects | prio]]`, `right` from pixel `middle` on. Returns the
 /// bitmaps of the pixels each object shows at, by the number of its bit (P0, M0, P1, M1,
 /// BL, PF, then two empty ones), or None, painting nothing, when [`available`] is not.
 #[inline(always)]
-pub fn paint(px: &mut [u8], span: &Span) -> Option<[[u64; 3]; 8]> {
+pub fn paint(
+    px: &mut [u8],
+    span: &Span,
+    tables: [&[u8; 256]; 2],
+    prio: u8,
+    colors: [u8; 4],
+    middle: usize,
+) -> Option<[[u64; 3]; 8]> {
     #[cfg(target_arch = "x86_64")]
     {
         let len = px.len();
@@ -58,29 +60,34 @@ pub fn paint(px: &mut [u8], span: &Span) -> Option<[[u64; 3]; 8]> {
             // SAFETY: `available` saw AVX-512 F, BW and VBMI with the ZMM state saved;
             // every slice holds at least the `len` entries the function reads (masked
             // loads of pixels `0..len`) and `px` the `len` it stores.
-            return Some(unsafe { x86::paint(px, span) });
+            return Some(unsafe { x86::paint(px, span, tables, prio, colors, middle) });
         }
     }
-    let _ = (px, span);
+    let _ = (px, span, tables, prio, colors, middle);
     None
 }
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::super::tables::PRIORITY;
     use super::Span;
     use core::arch::x86_64::*;
 
     #[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
-    pub unsafe fn paint(px: &mut [u8], span: &Span) -> [[u64; 3]; 8] {
-        let (prio, middle) = (usize::from(span.prio & 0xc0), span.middle);
-        let colors = i32::from_le_bytes(span.colors);
-        let palette = _mm512_castsi128_si512(_mm_cvtsi32_si128(colors));
+    pub unsafe fn paint(
+        px: &mut [u8],
+        span: &Span,
+        tables: [&[u8; 256]; 2],
+        prio: u8,
+        colors: [u8; 4],
+        middle: usize,
+    ) -> [[u64; 3]; 8] {
+        let prio = usize::from(prio & 0xc0);
+        let palette = _mm512_castsi128_si512(_mm_cvtsi32_si128(i32::from_le_bytes(colors)));
         // SAFETY: `prio` is at most 192, so 64 bytes from it stay in the 256-byte rows.
         let (left, right) = unsafe {
             (
-                _mm512_loadu_si512(PRIORITY[0].as_ptr().add(prio).cast()),
-                _mm512_loadu_si512(PRIORITY[1].as_ptr().add(prio).cast()),
+                _mm512_loadu_si512(tables[0].as_ptr().add(prio).cast()),
+                _mm512_loadu_si512(tables[1].as_ptr().add(prio).cast()),
             )
         };
         // Objects to colours, for each half: the palette entry of the priority's slot.
