@@ -1,26 +1,31 @@
 //! `std-host bench emu`: emulated frames per second. The workload is the one
 //! `fixtures/ale/bench.py` gives ale-py: actions of the game's minimal set, each held for
 //! 1..=16 `act`s of `--frame-skip` frames, no sticky actions, a reset whenever a game
-//! ends. The frames counted are the frames `act` emulated (the reset's are not), whether
-//! or not their screen was drawn; `--phi` says which screens are drawn: every frame's (as
+//! ends. As `bench.py` does for ale-py, the clock starts once the environment is built
+//! (ALE's `loadROM`, with its first reset), and the frames counted are those of
+//! `getFrameNumber` meanwhile: the frames `act` emulated (a reset's are not), whether or
+//! not their screen was drawn. `--phi` says which screens are drawn: every frame's (as
 //! ALE does), or only those the preprocessing reads (the last of each skip for
 //! `nips2013`, the last two for `nature2015`'s max-pool, none for a RAM-only agent).
 //!
 //! `--envs N` steps N environments (the `i`th with the action sequence of seed `i`) on
 //! as many threads as there are cores, each environment emulating `--frames` frames; the
-//! rate is all their frames over the wall time. An environment's run depends only on its
-//! seed, so each one ends exactly as it does alone (`run_env`).
+//! rate is all their frames over the wall time from when all of them are built. An
+//! environment's run depends only on its seed, so each one ends exactly as it does alone
+//! (`run_env`).
 
 use crate::error::{Result, ResultExt};
 use crate::rom;
 use clap::{Args, ValueEnum};
 use dqn_core::ale::Rom;
 use dqn_core::ale::env::Config;
+use dqn_core::ale::env::Env;
+use dqn_core::emu::console::Console;
 use dqn_core::util::md5::md5;
 use rand_core::{RngCore, SeedableRng};
 use rand_xorshift::XorShiftRng;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
+use std::sync::Barrier;
+use std::time::{Duration, Instant};
 
 /// Which screens of a frame skip are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -79,7 +84,7 @@ pub struct EmuBenchArgs {
 /// How one environment's run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EnvRun {
-    /// Frames emulated by `act`.
+    /// Frames emulated by `act` (`getFrameNumber`).
     pub frames: u64,
     /// Every `act`'s reward, summed.
     pub reward: i64,
@@ -89,21 +94,30 @@ pub struct EnvRun {
     pub digest: [u8; 16],
 }
 
-/// One environment of the benchmark: `frames` frames of the workload with the action
-/// sequence of `seed`, drawing the screens `phi` reads.
-pub fn run_env(
-    rom: &Rom<'_>,
-    frame_skip: u32,
-    phi: ScreensRead,
-    seed: u64,
-    frames: u64,
-) -> Result<EnvRun> {
+/// An environment of the benchmark, built (ALE's `loadROM`, with its first reset) before
+/// the clock starts, as `bench.py` builds ale-py's.
+pub type BenchEnv<'rom> = Env<Console<'rom>>;
+
+/// Builds the environment [`play`] steps: no sticky actions, `frame_skip` frames an `act`.
+pub fn start_env<'rom>(rom: &Rom<'rom>, frame_skip: u32) -> Result<BenchEnv<'rom>> {
     let config = Config {
         repeat_action_probability: 0.0,
         frame_skip,
         ..Config::default()
     };
-    let mut env = rom.env(config)?;
+    Ok(rom.env(config)?)
+}
+
+/// `frames` frames of the workload on `env` with the action sequence of `seed`, drawing
+/// the screens `phi` reads. The frames counted are those of `env.frame_number()` (ALE's
+/// `getFrameNumber`, as `bench.py` counts them).
+pub fn play(
+    env: &mut BenchEnv<'_>,
+    frame_skip: u32,
+    phi: ScreensRead,
+    seed: u64,
+    frames: u64,
+) -> Result<EnvRun> {
     let minimal = env.minimal_action_set();
     let drawn = phi.drawn(frame_skip);
     let mut rng = XorShiftRng::seed_from_u64(0x2600 + seed);
@@ -113,6 +127,7 @@ pub fn run_env(
         games: 0,
         digest: [0; 16],
     };
+    let first = env.frame_number();
     while run.frames < frames {
         let action = minimal[rng.next_u32() as usize % minimal.len()];
         let hold = 1 + rng.next_u32() % 16;
@@ -120,13 +135,12 @@ pub fn run_env(
             if run.frames >= frames {
                 break;
             }
-            let before = env.frame_number();
             run.reward += i64::from(env.act_drawing_last(action, drawn));
-            run.frames += env.frame_number() - before;
             if env.game_over() {
                 run.games += 1;
                 env.reset()?;
             }
+            run.frames = env.frame_number() - first;
         }
     }
     let mut end = env.ram().to_vec();
@@ -138,8 +152,26 @@ pub fn run_env(
     Ok(run)
 }
 
-/// Runs `envs` environments (seeds `0..envs`) over `threads` threads; the runs in seed
-/// order.
+/// One environment of the benchmark alone: built, then [`play`]ed.
+pub fn run_env(
+    rom: &Rom<'_>,
+    frame_skip: u32,
+    phi: ScreensRead,
+    seed: u64,
+    frames: u64,
+) -> Result<EnvRun> {
+    play(
+        &mut start_env(rom, frame_skip)?,
+        frame_skip,
+        phi,
+        seed,
+        frames,
+    )
+}
+
+/// Runs `envs` environments (seeds `0..envs`) over `threads` threads, environment `i` on
+/// thread `i % threads`; the runs in seed order, and the wall time from when every
+/// environment has been built to when the last one is done.
 pub fn run_envs(
     rom: &Rom<'_>,
     frame_skip: u32,
@@ -147,34 +179,47 @@ pub fn run_envs(
     envs: u32,
     frames: u64,
     threads: usize,
-) -> Result<Vec<EnvRun>> {
-    let next = AtomicUsize::new(0);
+) -> Result<(Vec<EnvRun>, Duration)> {
     let envs = envs as usize;
+    let workers = threads.clamp(1, envs);
+    // The workers and this thread: the clock starts once all have arrived.
+    let built = Barrier::new(workers + 1);
     let mut runs: Vec<Option<Result<EnvRun>>> = (0..envs).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..threads.clamp(1, envs))
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut done = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= envs {
-                            break done;
-                        }
-                        done.push((i, run_env(rom, frame_skip, phi, i as u64, frames)));
-                    }
+    let elapsed = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                let built = &built;
+                scope.spawn(move || {
+                    let mine: Vec<_> = (w..envs)
+                        .step_by(workers)
+                        .map(|i| (i, start_env(rom, frame_skip)))
+                        .collect();
+                    built.wait();
+                    mine.into_iter()
+                        .map(|(i, env)| {
+                            let run = env.and_then(|mut env| {
+                                play(&mut env, frame_skip, phi, i as u64, frames)
+                            });
+                            (i, run)
+                        })
+                        .collect::<Vec<_>>()
                 })
             })
             .collect();
-        for w in workers {
-            for (i, r) in w.join().expect("a benchmark thread panicked") {
+        built.wait();
+        let start = Instant::now();
+        for h in handles {
+            for (i, r) in h.join().expect("a benchmark thread panicked") {
                 runs[i] = Some(r);
             }
         }
+        start.elapsed()
     });
-    runs.into_iter()
+    let runs = runs
+        .into_iter()
         .map(|r| r.expect("every environment is run"))
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    Ok((runs, elapsed))
 }
 
 pub fn run(args: EmuBenchArgs) -> Result<()> {
@@ -184,8 +229,7 @@ pub fn run(args: EmuBenchArgs) -> Result<()> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut fps = Vec::new();
     for _ in 0..args.runs {
-        let start = Instant::now();
-        let runs = run_envs(
+        let (runs, elapsed) = run_envs(
             &identified,
             args.frame_skip,
             args.phi,
@@ -195,7 +239,7 @@ pub fn run(args: EmuBenchArgs) -> Result<()> {
         )
         .with_context(|| format!("ROM {}", rom.path.display()))?;
         let frames: u64 = runs.iter().map(|r| r.frames).sum();
-        fps.push(frames as f64 / start.elapsed().as_secs_f64());
+        fps.push(frames as f64 / elapsed.as_secs_f64());
     }
     fps.sort_by(f64::total_cmp);
     let median = fps[fps.len() / 2];
@@ -234,7 +278,7 @@ mod tests {
         let rom = crate::rom::built_in();
         let identified = Rom::identify(&rom.bytes, &rom.stem()).unwrap();
         for phi in [ScreensRead::EveryFrame, ScreensRead::Nature2015] {
-            let together = run_envs(&identified, 4, phi, 5, 3_000, 3).unwrap();
+            let (together, _) = run_envs(&identified, 4, phi, 5, 3_000, 3).unwrap();
             for (seed, got) in together.iter().enumerate() {
                 let alone = run_env(&identified, 4, phi, seed as u64, 3_000).unwrap();
                 assert_eq!(*got, alone, "environment {seed}, {phi:?}");
