@@ -6,7 +6,9 @@
 //! `getFrameNumber` meanwhile: the frames `act` emulated (a reset's are not), whether or
 //! not their screen was drawn. `--phi` says which screens are drawn: every frame's (as
 //! ALE does), or only those the preprocessing reads (the last of each skip for
-//! `nips2013`, the last two for `nature2015`'s max-pool, none for a RAM-only agent).
+//! `nips2013`, the last two for `nature2015`'s max-pool, none for a RAM-only agent). For
+//! a preprocessing's (`nips2013`, `nature2015`) the greyscale screen is also read after
+//! every `act`, as `bench.py --read-screen` reads ale-py's.
 //!
 //! `--envs N` steps N environments (the `i`th with the action sequence of seed `i`) on
 //! as many threads as there are cores, each environment emulating `--frames` frames; the
@@ -20,6 +22,7 @@ use clap::{Args, ValueEnum};
 use dqn_core::ale::Rom;
 use dqn_core::ale::env::Config;
 use dqn_core::ale::env::Env;
+use dqn_core::ale::screen::SCREEN_PIXELS;
 use dqn_core::emu::console::Console;
 use dqn_core::util::md5::md5;
 use rand_core::{RngCore, SeedableRng};
@@ -127,6 +130,8 @@ pub fn play(
         games: 0,
         digest: [0; 16],
     };
+    let read_screen = matches!(phi, ScreensRead::Nips2013 | ScreensRead::Nature2015);
+    let mut grey = Box::new([0u8; SCREEN_PIXELS]);
     let first = env.frame_number();
     while run.frames < frames {
         let action = minimal[rng.next_u32() as usize % minimal.len()];
@@ -136,6 +141,10 @@ pub fn play(
                 break;
             }
             run.reward += i64::from(env.act_drawing_last(action, drawn));
+            if read_screen {
+                env.screen_grayscale(&mut grey);
+                std::hint::black_box(&grey);
+            }
             if env.game_over() {
                 run.games += 1;
                 env.reset()?;

@@ -448,7 +448,10 @@ impl<M: Machine> Env<M> {
     /// The first 210 rows of the screen in grey (`getScreenGrayscale`, cut to NTSC's
     /// height, which is what the preprocessing takes; rows a shorter screen lacks are 0).
     pub fn screen_grayscale(&self, out: &mut [u8; SCREEN_PIXELS]) {
-        screen::to_grayscale(&self.ntsc_screen(), out);
+        let fb = self.machine.frame_buffer();
+        let n = fb.len().min(SCREEN_PIXELS);
+        screen::grey_into(&fb[..n], &mut out[..n]);
+        out[n..].fill(screen::grey_of(0));
     }
 
     /// The first 210 rows of the screen in RGB (`getScreenRGB`, cut as

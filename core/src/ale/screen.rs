@@ -77,7 +77,7 @@ const fn build_grey() -> [u8; 256] {
 pub const NTSC_PALETTE: [u32; 256] = build_palette();
 
 /// What `getScreenGrayscale` makes of each index.
-const GREY: [u8; 256] = build_grey();
+static GREY: [u8; 256] = build_grey();
 
 /// The RGB bytes `getScreenRGB` gives for one palette index.
 #[inline]
@@ -94,8 +94,49 @@ pub fn grey_of(index: u8) -> u8 {
 
 /// `getScreenGrayscale`: one grey byte per pixel.
 pub fn to_grayscale(screen: &[u8; SCREEN_PIXELS], out: &mut [u8; SCREEN_PIXELS]) {
-    for (o, &i) in out.iter_mut().zip(screen.iter()) {
+    grey_into(screen, out);
+}
+
+/// The grey of each palette index of `indices` into `out`, as far as both reach. With
+/// AVX-512 VBMI, 64 pixels a step: the table's four 64-byte quarters in four registers,
+/// two two-register byte permutes (`vpermi2b`, indices 0..127 of each half) and a blend
+/// on each index's bit 7; else one look-up a pixel.
+pub fn grey_into(indices: &[u8], out: &mut [u8]) {
+    let n = indices.len().min(out.len());
+    let (indices, out) = (&indices[..n], &mut out[..n]);
+    #[cfg(target_arch = "x86_64")]
+    if crate::util::cpu::features().avx512_vbmi {
+        // SAFETY: the CPU has AVX-512 F, BW and VBMI with the ZMM state saved, and the
+        // kernel's loads and stores are masked to the two slices, of the same length.
+        #[allow(unsafe_code)]
+        unsafe {
+            grey_vbmi(indices, out)
+        };
+        return;
+    }
+    for (o, &i) in out.iter_mut().zip(indices) {
         *o = grey_of(i);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+#[target_feature(enable = "avx512f,avx512bw,avx512vbmi")]
+unsafe fn grey_vbmi(indices: &[u8], out: &mut [u8]) {
+    use core::arch::x86_64::*;
+    let quarter = |k: usize| unsafe { _mm512_loadu_si512(GREY.as_ptr().add(64 * k).cast()) };
+    let (q0, q1, q2, q3) = (quarter(0), quarter(1), quarter(2), quarter(3));
+    for start in (0..indices.len()).step_by(64) {
+        let len = (indices.len() - start).min(64);
+        let lanes = u64::MAX >> (64 - len);
+        // SAFETY: lanes `0..len` from `start` are within both slices.
+        unsafe {
+            let index = _mm512_maskz_loadu_epi8(lanes, indices.as_ptr().add(start).cast());
+            let low = _mm512_permutex2var_epi8(q0, index, q1);
+            let high = _mm512_permutex2var_epi8(q2, index, q3);
+            let grey = _mm512_mask_blend_epi8(_mm512_movepi8_mask(index), low, high);
+            _mm512_mask_storeu_epi8(out.as_mut_ptr().add(start).cast(), lanes, grey);
+        }
     }
 }
 
@@ -157,6 +198,23 @@ mod tests {
         assert_eq!(grey_of(17), 0x0f);
         assert_eq!(grey_of(255), 0);
         assert_eq!(rgb_of(17), [0x40, 0x40, 0x40]);
+    }
+
+    /// Every index at every lane of a 64-pixel step, and lengths that end inside one,
+    /// against the table one pixel at a time.
+    #[test]
+    fn grey_of_many_pixels_is_grey_of_each() {
+        let indices: alloc::vec::Vec<u8> = (0..SCREEN_PIXELS)
+            .map(|i| (i * 7 + i / 256) as u8)
+            .collect();
+        for n in [0, 1, 63, 64, 65, 200, SCREEN_PIXELS] {
+            let mut out = alloc::vec![0x5au8; SCREEN_PIXELS];
+            grey_into(&indices[..n], &mut out[..n]);
+            for i in 0..SCREEN_PIXELS {
+                let want = if i < n { grey_of(indices[i]) } else { 0x5a };
+                assert_eq!(out[i], want, "pixel {i} of {n}");
+            }
+        }
     }
 
     #[test]
