@@ -92,15 +92,10 @@ pub fn grey_of(index: u8) -> u8 {
     GREY[usize::from(index)]
 }
 
-/// `getScreenGrayscale`: one grey byte per pixel.
-pub fn to_grayscale(screen: &[u8; SCREEN_PIXELS], out: &mut [u8; SCREEN_PIXELS]) {
-    grey_into(screen, out);
-}
-
-/// The grey of each palette index of `indices` into `out`, as far as both reach. With
-/// AVX-512 VBMI, 64 pixels a step: the table's four 64-byte quarters in four registers,
-/// two two-register byte permutes (`vpermi2b`, indices 0..127 of each half) and a blend
-/// on each index's bit 7; else one look-up a pixel.
+/// `getScreenGrayscale`: the grey of each palette index of `indices` into `out`, as far
+/// as both reach. With AVX-512 VBMI, 64 pixels a step: the table's four 64-byte quarters
+/// in four registers, two two-register byte permutes (`vpermi2b`, indices 0..127 of each
+/// half) and a blend on each index's bit 7; else one look-up a pixel.
 pub fn grey_into(indices: &[u8], out: &mut [u8]) {
     let n = indices.len().min(out.len());
     let (indices, out) = (&indices[..n], &mut out[..n]);
@@ -224,7 +219,7 @@ mod tests {
         screen[SCREEN_PIXELS - 1] = 250;
         let mut grey = [1u8; SCREEN_PIXELS];
         let mut rgb = [1u8; SCREEN_RGB_BYTES];
-        to_grayscale(&screen, &mut grey);
+        grey_into(&screen, &mut grey);
         to_rgb(&screen, &mut rgb);
         assert_eq!((grey[0], grey[1], grey[SCREEN_PIXELS - 1]), (122, 0, 179));
         assert_eq!(&rgb[..6], &[134, 134, 29, 0, 0, 0]);
