@@ -613,7 +613,7 @@ impl Tia {
             }
             objects => {
                 let middle = 80usize.saturating_sub(hpos);
-                if !simd::available() || self.paint_wide(px, hpos, objects, middle).is_none() {
+                if !simd::available() || !self.paint_wide(px, hpos, objects, middle) {
                     self.paint_narrow(px, hpos, objects, middle);
                 }
             }
@@ -644,12 +644,19 @@ impl Tia {
         self.collision.latch(collision);
     }
 
-    /// What [`Tia::paint_narrow`] does, 64 columns at a time with [`simd::paint`],
-    /// returning the objects' bitmaps it found (see [`Tia::shows`]); None, painting
-    /// nothing, where no mover covers a column of the span (the playfield and background
-    /// alone cost less the narrow way) or `simd::paint` cannot run.
+    /// What [`Tia::paint_narrow`] does, 64 columns at a time with [`simd::paint`]; false,
+    /// painting nothing, where no mover covers a column of the span (the playfield and
+    /// background alone cost less the narrow way) or `simd::paint` cannot run.
     #[inline(never)]
-    fn paint_wide(
+    fn paint_wide(&mut self, px: &mut [u8], hpos: usize, objects: u8, middle: usize) -> bool {
+        // (The bitmaps stay here: returned, they would be copied out for nothing.)
+        self.paint_wide_showing(px, hpos, objects, middle).is_some()
+    }
+
+    /// [`Tia::paint_wide`], returning the objects' bitmaps it found (see [`Tia::shows`])
+    /// or None.
+    #[inline(always)]
+    fn paint_wide_showing(
         &mut self,
         px: &mut [u8],
         hpos: usize,
@@ -1504,7 +1511,8 @@ mod tests {
             let (mut narrow, mut wide) = (tia.clone(), tia.clone());
             let (mut want, mut got) = ([0xffu8; WIDTH], [0xffu8; WIDTH]);
             narrow.paint_narrow(&mut want[..len], hpos, objects, middle);
-            let Some(shows) = wide.paint_wide(&mut got[..len], hpos, objects, middle) else {
+            let Some(shows) = wide.paint_wide_showing(&mut got[..len], hpos, objects, middle)
+            else {
                 assert_eq!(tia.mover_cover(hpos, len), [0; 3]);
                 continue;
             };
