@@ -112,9 +112,10 @@ impl Bus for TestBus {
     fn read(&mut self, addr: u16) -> u8 {
         self.mem[addr as usize]
     }
-    fn write(&mut self, addr: u16, value: u8) {
+    fn write(&mut self, addr: u16, value: u8) -> bool {
         self.mem[addr as usize] = value;
         self.written.push(addr);
+        false
     }
     fn tick(&mut self, cycles: u32) {
         self.cycles += u64::from(cycles);

@@ -87,8 +87,9 @@ impl dqn_core::emu::cpu::Bus for FlatBus {
     fn plain_code_end(&self, _: u16) -> u16 {
         0xfffd
     }
-    fn write(&mut self, addr: u16, value: u8) {
+    fn write(&mut self, addr: u16, value: u8) -> bool {
         self.mem[addr as usize] = value;
+        false
     }
     fn tick(&mut self, cycles: u32) {
         self.cycles += u64::from(cycles);

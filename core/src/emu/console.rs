@@ -71,27 +71,33 @@ impl System<'_> {
     /// A write; `after_read` tells whether the CPU's previous access was a read. RIOT RAM
     /// and a TIA write that changes nothing are handled inline, the rest out of line, so
     /// that the CPU's loop, where all of this is inlined at every store, stays small.
+    /// Returns whether the CPU is to stop, which only a TIA write may ask.
     #[inline(always)]
-    fn write_with(&mut self, addr: u16, value: u8, after_read: bool) {
+    fn write_with(&mut self, addr: u16, value: u8, after_read: bool) -> bool {
+        // (First: no device reads the data bus on a write, and the store then makes
+        // the one of the operand fetch before it dead.)
+        self.data_bus = value;
         if Riot::selects_ram(addr) {
             self.riot.write_ram(addr, value);
         } else if addr & 0x1080 == 0 {
             if !self.tia.write_changes_nothing(addr, value, self.cycles) {
-                self.write_tia(addr, value, after_read);
+                return self.write_tia(addr, value, after_read);
             }
         } else {
             self.write_device(addr, value);
         }
-        self.data_bus = value;
+        false
     }
 
+    /// Returns whether the CPU is to stop.
     #[inline(never)]
-    fn write_tia(&mut self, addr: u16, value: u8, after_read: bool) {
+    fn write_tia(&mut self, addr: u16, value: u8, after_read: bool) -> bool {
         let effect = self
             .tia
             .write(addr, value, self.cycles, after_read, &mut self.tv);
         self.cycles = self.cycles.wrapping_add(effect.extra_cycles);
         self.stop |= effect.end_frame;
+        self.stop
     }
 
     /// A write to the cartridge or to the RIOT's I/O and timer.
@@ -164,12 +170,12 @@ impl cpu::Bus for System<'_> {
     }
 
     #[inline(always)]
-    fn write(&mut self, addr: u16, value: u8) {
-        self.write_with(addr, value, true);
+    fn write(&mut self, addr: u16, value: u8) -> bool {
+        self.write_with(addr, value, true)
     }
 
-    fn write_after_write(&mut self, addr: u16, value: u8) {
-        self.write_with(addr, value, false);
+    fn write_after_write(&mut self, addr: u16, value: u8) -> bool {
+        self.write_with(addr, value, false)
     }
 
     #[inline(always)]

@@ -39,12 +39,14 @@ pub trait Bus {
     fn read_low(&mut self, addr: u16) -> u8 {
         self.read(addr)
     }
-    /// Writes a byte; the CPU's previous bus access was a read.
-    fn write(&mut self, addr: u16, value: u8);
+    /// Writes a byte; the CPU's previous bus access was a read. Returns
+    /// [`Bus::stop_requested`] as the write leaves it, or false where the write cannot
+    /// have raised it (a bus may answer so from knowing where a request comes from).
+    fn write(&mut self, addr: u16, value: u8) -> bool;
     /// Writes a byte right after another write: the second and third pushes of JSR, BRK
     /// and an interrupt, the only back-to-back writes (the TIA's WSYNC tells them apart).
-    fn write_after_write(&mut self, addr: u16, value: u8) {
-        self.write(addr, value);
+    fn write_after_write(&mut self, addr: u16, value: u8) -> bool {
+        self.write(addr, value)
     }
     /// Where the plain ROM around `pc` ends for instructions: every instruction that
     /// starts in `pc..end` has its three bytes in plain ROM, whose reads have no effect but
@@ -72,8 +74,9 @@ pub trait Bus {
     /// Advances the system clock by `cycles` CPU cycles.
     fn tick(&mut self, cycles: u32);
     /// True when a device has asked the CPU to stop after the current instruction
-    /// (the TIA at the end of a frame). Only a write may raise it: [`Cpu::run`] checks it
-    /// after every write (and once when it starts), not after every instruction.
+    /// (the TIA at the end of a frame). Only a write may raise it: [`Cpu::run`] looks at
+    /// what every write returns (and at this once when it starts), not at this after
+    /// every instruction.
     fn stop_requested(&self) -> bool {
         false
     }
@@ -435,21 +438,21 @@ impl Cpu {
     /// after the current instruction.
     #[inline(always)]
     fn write<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
-        bus.write(addr, v);
-        self.stop_if_requested(bus);
+        let stop = bus.write(addr, v);
+        self.stop_if(stop);
     }
 
     /// A write right after a write (see [`Bus::write_after_write`]).
     #[inline(always)]
     fn write_again<B: Bus>(&mut self, bus: &mut B, addr: u16, v: u8) {
-        bus.write_after_write(addr, v);
-        self.stop_if_requested(bus);
+        let stop = bus.write_after_write(addr, v);
+        self.stop_if(stop);
     }
 
     #[inline(always)]
-    fn stop_if_requested<B: Bus>(&mut self, bus: &B) {
+    fn stop_if(&mut self, requested: bool) {
         // (Once at 1, `budget` stays so for the rest of the instruction.)
-        if bus.stop_requested() && self.budget > 1 {
+        if requested && self.budget > 1 {
             self.left_at_stop = self.budget - 1;
             self.budget = 1;
         }
@@ -1471,8 +1474,9 @@ mod tests {
         fn read(&mut self, addr: u16) -> u8 {
             self.mem[addr as usize]
         }
-        fn write(&mut self, addr: u16, value: u8) {
+        fn write(&mut self, addr: u16, value: u8) -> bool {
             self.mem[addr as usize] = value;
+            false
         }
         fn tick(&mut self, cycles: u32) {
             self.cycles += cycles;
@@ -1615,11 +1619,12 @@ mod tests {
             fn read(&mut self, addr: u16) -> u8 {
                 self.mem[addr as usize]
             }
-            fn write(&mut self, addr: u16, value: u8) {
+            fn write(&mut self, addr: u16, value: u8) -> bool {
                 if addr == 0x0002 {
                     self.seen = Some(self.cycles);
                 }
                 self.mem[addr as usize] = value;
+                false
             }
             fn tick(&mut self, cycles: u32) {
                 self.cycles += cycles;
@@ -1650,13 +1655,15 @@ mod tests {
                 self.log.push('r');
                 self.mem[addr as usize]
             }
-            fn write(&mut self, addr: u16, value: u8) {
+            fn write(&mut self, addr: u16, value: u8) -> bool {
                 self.log.push('w');
                 self.mem[addr as usize] = value;
+                false
             }
-            fn write_after_write(&mut self, addr: u16, value: u8) {
+            fn write_after_write(&mut self, addr: u16, value: u8) -> bool {
                 self.log.push('W');
                 self.mem[addr as usize] = value;
+                false
             }
             fn tick(&mut self, _: u32) {}
         }
@@ -1687,8 +1694,8 @@ mod tests {
         fn read(&mut self, addr: u16) -> u8 {
             self.0.read(addr)
         }
-        fn write(&mut self, addr: u16, value: u8) {
-            self.0.write(addr, value);
+        fn write(&mut self, addr: u16, value: u8) -> bool {
+            self.0.write(addr, value)
         }
         fn tick(&mut self, cycles: u32) {
             self.0.tick(cycles);
@@ -1711,8 +1718,8 @@ mod tests {
         fn read(&mut self, addr: u16) -> u8 {
             self.ram.read(addr)
         }
-        fn write(&mut self, addr: u16, value: u8) {
-            self.ram.write(addr, value);
+        fn write(&mut self, addr: u16, value: u8) -> bool {
+            self.ram.write(addr, value)
         }
         fn tick(&mut self, cycles: u32) {
             self.ram.tick(cycles);
@@ -1792,9 +1799,10 @@ mod tests {
         fn read(&mut self, addr: u16) -> u8 {
             self.ram.read(addr)
         }
-        fn write(&mut self, addr: u16, value: u8) {
+        fn write(&mut self, addr: u16, value: u8) -> bool {
             self.stop |= Some(addr) == self.stop_at;
             self.ram.write(addr, value);
+            self.stop
         }
         fn tick(&mut self, cycles: u32) {
             self.ram.tick(cycles);
