@@ -16,7 +16,7 @@
 //! the ROM is PAL: PAL timing (342 lines before a forced frame end, colour loss) and,
 //! where the height property is NTSC's 210, a 250-line screen.
 
-use crate::emu::cart::{Cart, RomError};
+use crate::emu::cart::{BoardState, Cart, RomError};
 use crate::emu::controllers::{Ports, Switches};
 use crate::emu::cpu::{self, Cpu, Polled};
 use crate::emu::event::Events;
@@ -277,7 +277,7 @@ struct BeforeFrame<'rom> {
     cpu: Cpu,
     tia: Tia,
     riot: Riot,
-    cart: Cart<'rom>,
+    cart: BoardState<'rom>,
     events: Events,
     cycles: u32,
     data_bus: u8,
@@ -434,7 +434,7 @@ impl<'rom> Console<'rom> {
             cpu: self.cpu,
             tia: s.tia.clone(),
             riot: s.riot.clone(),
-            cart: s.cart.clone(),
+            cart: s.cart.board_state(),
             events: s.events.clone(),
             cycles: s.cycles,
             data_bus: s.data_bus,
@@ -455,7 +455,8 @@ impl<'rom> Console<'rom> {
         } = before;
         self.cpu = cpu;
         let s = &mut self.system;
-        (s.tia, s.riot, s.cart, s.events) = (tia, riot, cart, events);
+        (s.tia, s.riot, s.events) = (tia, riot, events);
+        s.cart.set_board_state(cart);
         (s.cycles, s.data_bus, s.not_polling) = (cycles, data_bus, not_polling);
     }
 

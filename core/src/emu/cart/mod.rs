@@ -265,6 +265,18 @@ impl<'rom> Cart<'rom> {
         }
     }
 
+    /// The board's state (banks, Superchip RAM, DPC's registers): all a cartridge holds
+    /// but the window, which follows from it.
+    pub fn board_state(&self) -> BoardState<'rom> {
+        BoardState(self.board.clone())
+    }
+
+    /// Puts the board back as [`Cart::board_state`] found it, and the window after it.
+    pub fn set_board_state(&mut self, state: BoardState<'rom>) {
+        self.board = state.0;
+        self.follow_board();
+    }
+
     /// The scheme of this cartridge.
     pub fn scheme(&self) -> Scheme {
         self.board.scheme()
@@ -363,6 +375,11 @@ impl<'rom> Cart<'rom> {
         self.board.ram()
     }
 }
+
+/// A cartridge's state without its window (see [`Cart::board_state`]): a few hundred
+/// bytes where the cartridge is over 4 KiB.
+#[derive(Clone, Debug)]
+pub struct BoardState<'rom>(Board<'rom>);
 
 /// The board of a cartridge: one variant per bankswitching scheme.
 #[derive(Clone, Debug, PartialEq, Eq)]
