@@ -376,8 +376,8 @@ impl<'rom> Cart<'rom> {
     }
 }
 
-/// A cartridge's state without its window (see [`Cart::board_state`]): a few hundred
-/// bytes where the cartridge is over 4 KiB.
+/// A cartridge's state without its window (see [`Cart::board_state`]): what the state
+/// kept before an undrawn frame needs of it, 152 bytes of the cartridge's 4,280 (x86_64).
 #[derive(Clone, Debug)]
 pub struct BoardState<'rom>(Board<'rom>);
 
