@@ -448,24 +448,25 @@ impl<M: Machine> Env<M> {
     /// The first 210 rows of the screen in grey (`getScreenGrayscale`, cut to NTSC's
     /// height, which is what the preprocessing takes; rows a shorter screen lacks are 0).
     pub fn screen_grayscale(&self, out: &mut [u8; SCREEN_PIXELS]) {
-        let fb = self.machine.frame_buffer();
-        let n = fb.len().min(SCREEN_PIXELS);
-        screen::grey_into(&fb[..n], &mut out[..n]);
-        out[n..].fill(screen::grey_of(0));
+        let rows = self.ntsc_rows();
+        screen::grey_into(rows, out);
+        out[rows.len()..].fill(screen::grey_of(0));
     }
 
     /// The first 210 rows of the screen in RGB (`getScreenRGB`, cut as
     /// [`Env::screen_grayscale`]).
     pub fn screen_rgb(&self, out: &mut [u8; SCREEN_RGB_BYTES]) {
-        screen::to_rgb(&self.ntsc_screen(), out);
+        let rows = self.ntsc_rows();
+        screen::rgb_into(rows, out);
+        for px in out[3 * rows.len()..].chunks_exact_mut(3) {
+            px.copy_from_slice(&screen::rgb_of(0));
+        }
     }
 
-    fn ntsc_screen(&self) -> [u8; SCREEN_PIXELS] {
-        let mut s = [0u8; SCREEN_PIXELS];
+    /// The frame buffer's palette indices, up to NTSC's 210 rows.
+    fn ntsc_rows(&self) -> &[u8] {
         let fb = self.machine.frame_buffer();
-        let n = fb.len().min(SCREEN_PIXELS);
-        s[..n].copy_from_slice(&fb[..n]);
-        s
+        &fb[..fb.len().min(SCREEN_PIXELS)]
     }
 
     /// The 128 RAM bytes (`getRAM`).

@@ -135,9 +135,10 @@ unsafe fn grey_vbmi(indices: &[u8], out: &mut [u8]) {
     }
 }
 
-/// `getScreenRGB`: R, G, B per pixel, row-major.
-pub fn to_rgb(screen: &[u8; SCREEN_PIXELS], out: &mut [u8; SCREEN_RGB_BYTES]) {
-    for (o, &i) in out.chunks_exact_mut(3).zip(screen.iter()) {
+/// `getScreenRGB`: R, G, B of each palette index of `indices` into `out`, row-major, as
+/// far as both reach.
+pub fn rgb_into(indices: &[u8], out: &mut [u8]) {
+    for (o, &i) in out.chunks_exact_mut(3).zip(indices) {
         o.copy_from_slice(&rgb_of(i));
     }
 }
@@ -220,7 +221,7 @@ mod tests {
         let mut grey = [1u8; SCREEN_PIXELS];
         let mut rgb = [1u8; SCREEN_RGB_BYTES];
         grey_into(&screen, &mut grey);
-        to_rgb(&screen, &mut rgb);
+        rgb_into(&screen, &mut rgb);
         assert_eq!((grey[0], grey[1], grey[SCREEN_PIXELS - 1]), (122, 0, 179));
         assert_eq!(&rgb[..6], &[134, 134, 29, 0, 0, 0]);
         assert_eq!(&rgb[SCREEN_RGB_BYTES - 3..], &[210, 182, 86]);
